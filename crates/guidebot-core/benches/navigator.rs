@@ -1,0 +1,52 @@
+//! `Navigator::step` with a full frame (12 IR, 4 ultrasonic, compass, encoders), in go-to-goal
+//! and in follow-wall. Run with `cargo bench -p guidebot-core`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use guidebot_core::{Behavior, Config, EncoderCounts, Navigator, Pose2, Route, SensorFrame, Vec2};
+
+/// A navigator and a frame that keeps it in `behavior` tick after tick.
+fn setup(behavior: Behavior) -> (Navigator, SensorFrame) {
+    let route = Route::from_points(&[Vec2::new(10.0, 0.0)]).expect("one point");
+    let mut nav = Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid");
+    let mut frame = SensorFrame::empty();
+    frame.compass = Some(0.2);
+    frame.encoders = Some(EncoderCounts::new(0, 0));
+    // Every sensor reads something (the worst case for the scan and the sums).
+    for (i, r) in frame.ranges.iter_mut().take(16).enumerate() {
+        *r = 0.7 + 0.03 * i as f32;
+    }
+    if behavior == Behavior::FollowWallRight {
+        for r in &mut frame.ranges[3..=8] {
+            *r = 0.5;
+        }
+        frame.ranges[8] = 0.45;
+    }
+    for _ in 0..20 {
+        nav.step(&frame, 0.01);
+    }
+    assert_eq!(nav.mode().behavior(), behavior, "bench setup reaches {behavior}");
+    (nav, frame)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("navigator_step");
+    for behavior in [Behavior::GoToGoal, Behavior::FollowWallRight] {
+        let (nav, mut frame) = setup(behavior);
+        group.bench_function(behavior.name(), |b| {
+            let mut nav = nav.clone();
+            let mut ticks = 0i32;
+            b.iter(|| {
+                ticks = ticks.wrapping_add(7);
+                frame.encoders = Some(EncoderCounts::new(ticks, ticks + 1));
+                black_box(nav.step(black_box(&frame), 0.01))
+            });
+        });
+    }
+    group.finish();
+    println!("size_of::<Navigator>() = {} bytes", core::mem::size_of::<Navigator>());
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,274 @@
+//! Every threshold, gain and limit of the navigator, with the paper's robot as the default.
+
+use core::fmt;
+
+use crate::kinematics::{DiffDrive, MotorLimits};
+use crate::pid::PidGains;
+use crate::sensors::{GroupRanges, SensorKind, SensorLayout};
+
+/// The paper's fixes for its two field problems, each of which can be switched off to measure
+/// what it buys.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Mitigations {
+    /// Ramp wheel set-points at `wheel_acceleration` instead of stepping them (skid).
+    pub ramp: bool,
+    /// Correct the wheel-speed difference with the crooked-drive PID (crooked drive).
+    pub crooked_drive: bool,
+    /// Correct the heading estimate from the compass, and on straight moves from a wall seen
+    /// by the side ultrasonic pair (crooked drive; skid). Off means odometry alone.
+    pub heading_hold: bool,
+}
+
+/// The navigator's configuration: robot, sensors, behaviors, automaton and tracker.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Config {
+    /// Wheel radius and axle length, m.
+    pub drive: DiffDrive,
+    /// Encoder counts per wheel revolution, ticks/rev.
+    pub ticks_per_rev: f32,
+    /// Top and stall wheel speeds, rad/s.
+    pub motors: MotorLimits,
+    /// The range sensors, in frame order.
+    pub sensors: SensorLayout,
+    /// Forward speed when the way is clear, m/s.
+    pub cruise_speed: f32,
+    /// Near the final goal the speed is at most `approach_gain · distance`, 1/s.
+    pub approach_gain: f32,
+    /// Forward speed in the unsafe behavior, m/s.
+    pub unsafe_speed: f32,
+    /// `d_0` (eq. 13): at-goal radius of the final goal, m.
+    pub goal_radius: f32,
+    /// An intermediary waypoint counts as passed within this distance, m.
+    pub pass_radius: f32,
+    /// `SR_AOE`: readings nearer than this raise at-obstacle, m per sensor group.
+    pub at_obstacle: GroupRanges,
+    /// `SR_UE`: readings nearer than this raise unsafe, m per sensor group.
+    pub unsafe_range: GroupRanges,
+    /// `SR_DUE`: readings nearer than this raise double-unsafe, m per sensor group.
+    pub double_unsafe_range: GroupRanges,
+    /// `d_FW` (eqs. 11-12): distance kept from a followed wall, from the robot centre, m.
+    pub wall_distance: f32,
+    /// `α` (eq. 7): weight of go-to-goal in the blended behavior, 0-1.
+    pub alpha: f32,
+    /// `ε` (eq. 14): how much nearer the goal counts as progress, m.
+    pub progress_margin: f32,
+    /// Zeno guard: ticks a behavior is held before an ordinary switch, ticks.
+    pub min_dwell: u32,
+    /// Ramp limit of the wheel set-points, rad/s².
+    pub wheel_acceleration: f32,
+    /// Heading PID (eq. 17): turn rate in rad/s from heading error in rad.
+    pub heading_pid: PidGains,
+    /// Crooked-drive PID: wheel-speed difference correction in rad/s from its error in rad/s.
+    pub crooked_pid: PidGains,
+    /// Time constant of the compass's heading fusion, s.
+    pub compass_time_constant: f32,
+    /// Time constant of the side-wall heading fusion on straight moves, s.
+    pub wall_time_constant: f32,
+    /// A go-to-goal move is straight while its heading error is under this, rad.
+    pub straight_tolerance: f32,
+    /// Farthest wall the side ultrasonic pair may hold the heading against, m.
+    pub wall_hold_range: f32,
+    /// Which of the paper's fixes are on.
+    pub mitigations: Mitigations,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::paper_robot()
+    }
+}
+
+impl Config {
+    /// The paper's robot with guidebot's default parameters (DESIGN.md "Default parameters").
+    pub fn paper_robot() -> Self {
+        Self {
+            drive: DiffDrive { wheel_radius: 0.05, axle_length: 0.30 },
+            ticks_per_rev: 8400.0,
+            motors: MotorLimits { max_speed: 9.0, stall_speed: 0.7 },
+            sensors: SensorLayout::paper_robot(),
+            cruise_speed: 0.35,
+            approach_gain: 1.0,
+            unsafe_speed: 0.08,
+            goal_radius: 0.05,
+            pass_radius: 0.25,
+            at_obstacle: GroupRanges { front: 0.60, corner: 0.45, side: 0.25 },
+            unsafe_range: GroupRanges { front: 0.35, corner: 0.28, side: 0.15 },
+            double_unsafe_range: GroupRanges { front: 0.22, corner: 0.22, side: 0.11 },
+            wall_distance: 0.45,
+            alpha: 0.3,
+            progress_margin: 0.10,
+            min_dwell: 3,
+            wheel_acceleration: 20.0,
+            heading_pid: PidGains {
+                kp: 4.0,
+                ki: 0.3,
+                kd: 0.15,
+                output_limit: 3.0,
+                integral_limit: 0.5,
+                derivative_filter: 0.03,
+            },
+            crooked_pid: PidGains {
+                kp: 0.3,
+                ki: 3.0,
+                kd: 0.0,
+                output_limit: 1.5,
+                integral_limit: 1.0,
+                derivative_filter: 0.0,
+            },
+            compass_time_constant: 1.0,
+            wall_time_constant: 0.2,
+            straight_tolerance: 0.1,
+            wall_hold_range: 1.5,
+            mitigations: Mitigations { ramp: true, crooked_drive: true, heading_hold: true },
+        }
+    }
+
+    /// Checks every field; the error names the first bad field and what is wrong with it.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let positive = |field: &'static str, x: f32| {
+            check(field, x.is_finite() && x > 0.0, "must be a positive number")
+        };
+        let non_negative = |field: &'static str, x: f32| {
+            check(field, x.is_finite() && x >= 0.0, "must be zero or more")
+        };
+        positive("drive.wheel_radius", self.drive.wheel_radius)?;
+        positive("drive.axle_length", self.drive.axle_length)?;
+        check(
+            "ticks_per_rev",
+            self.ticks_per_rev.is_finite() && self.ticks_per_rev >= 1.0,
+            "must be at least 1",
+        )?;
+        positive("motors.max_speed", self.motors.max_speed)?;
+        non_negative("motors.stall_speed", self.motors.stall_speed)?;
+        check(
+            "motors.stall_speed",
+            self.motors.stall_speed < self.motors.max_speed / 3.0,
+            "must be under a third of motors.max_speed",
+        )?;
+        for sensor in self.sensors.sensors() {
+            let pose = sensor.pose;
+            check("sensors.pose", pose.is_finite(), "must be finite")?;
+            non_negative("sensors.min_range", sensor.min_range)?;
+            positive("sensors.max_range", sensor.max_range)?;
+            check(
+                "sensors.max_range",
+                sensor.max_range > sensor.min_range,
+                "must exceed min_range",
+            )?;
+            non_negative("sensors.weight", sensor.weight)?;
+            non_negative("sensors.cone", sensor.cone)?;
+            if let SensorKind::Infrared(curve) = sensor.kind {
+                positive("sensors.kind.infrared.scale", curve.scale)?;
+                positive("sensors.kind.infrared.exponent", curve.exponent)?;
+                non_negative("sensors.kind.infrared.peak_range", curve.peak_range)?;
+            }
+        }
+        positive("cruise_speed", self.cruise_speed)?;
+        positive("approach_gain", self.approach_gain)?;
+        non_negative("unsafe_speed", self.unsafe_speed)?;
+        positive("goal_radius", self.goal_radius)?;
+        positive("pass_radius", self.pass_radius)?;
+        let ranges = [
+            ("at_obstacle", self.at_obstacle),
+            ("unsafe_range", self.unsafe_range),
+            ("double_unsafe_range", self.double_unsafe_range),
+        ];
+        for (field, r) in ranges {
+            check(
+                field,
+                [r.front, r.corner, r.side].iter().all(|x| x.is_finite() && *x >= 0.0),
+                "every range must be zero or more",
+            )?;
+        }
+        let nested = |inner: GroupRanges, outer: GroupRanges| {
+            inner.front <= outer.front && inner.corner <= outer.corner && inner.side <= outer.side
+        };
+        check(
+            "unsafe_range",
+            nested(self.unsafe_range, self.at_obstacle),
+            "must not exceed at_obstacle",
+        )?;
+        check(
+            "double_unsafe_range",
+            nested(self.double_unsafe_range, self.unsafe_range),
+            "must not exceed unsafe_range",
+        )?;
+        positive("wall_distance", self.wall_distance)?;
+        check("alpha", (0.0..=1.0).contains(&self.alpha), "must be between 0 and 1")?;
+        non_negative("progress_margin", self.progress_margin)?;
+        positive("wheel_acceleration", self.wheel_acceleration)?;
+        check_gains("heading_pid", &self.heading_pid)?;
+        check_gains("crooked_pid", &self.crooked_pid)?;
+        non_negative("compass_time_constant", self.compass_time_constant)?;
+        non_negative("wall_time_constant", self.wall_time_constant)?;
+        check(
+            "straight_tolerance",
+            (0.0..=core::f32::consts::PI).contains(&self.straight_tolerance),
+            "must be between 0 and π",
+        )?;
+        non_negative("wall_hold_range", self.wall_hold_range)?;
+        Ok(())
+    }
+}
+
+fn check(field: &'static str, ok: bool, problem: &'static str) -> Result<(), ConfigError> {
+    if ok { Ok(()) } else { Err(ConfigError { field, problem }) }
+}
+
+fn check_gains(field: &'static str, g: &PidGains) -> Result<(), ConfigError> {
+    let all = [g.kp, g.ki, g.kd, g.output_limit, g.integral_limit, g.derivative_filter];
+    check(
+        field,
+        all.iter().all(|x| x.is_finite() && *x >= 0.0),
+        "gains, limits and filter must be zero or more",
+    )
+}
+
+/// A configuration value the navigator cannot work with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ConfigError {
+    /// The field, as a dotted path inside `Config` (e.g. `"drive.wheel_radius"`).
+    pub field: &'static str,
+    /// What is wrong with it.
+    pub problem: &'static str,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.problem)
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_robot_is_valid() {
+        assert_eq!(Config::paper_robot().validate(), Ok(()));
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let mut c = Config::paper_robot();
+        c.drive.wheel_radius = -0.05;
+        assert_eq!(c.validate().map_err(|e| e.field), Err("drive.wheel_radius"));
+        let mut c = Config::paper_robot();
+        c.alpha = f32::NAN;
+        assert_eq!(c.validate().map_err(|e| e.field), Err("alpha"));
+        let mut c = Config::paper_robot();
+        c.unsafe_range.front = 0.9;
+        assert_eq!(c.validate().map_err(|e| e.field), Err("unsafe_range"));
+        let mut c = Config::paper_robot();
+        c.heading_pid.kp = f32::INFINITY;
+        let e = c.validate().expect_err("infinite gain");
+        assert_eq!(e.field, "heading_pid");
+        assert!(!e.problem.is_empty());
+    }
+}

@@ -1,0 +1,518 @@
+//! The navigator: the whole per-tick pipeline a robot runs, over a fixed-capacity route.
+//!
+//! odometry (eq. 3) + heading fusion -> sensor points -> events -> automaton transition ->
+//! the active behavior's vector -> tracker (eqs. 16-18) -> motor limits -> ramp -> crooked-drive
+//! compensation -> wheel command.
+
+use crate::automaton::{Behavior, Events, Mode, Supervisor, Transition};
+use crate::behaviors::{avoid_obstacles, blended, follow_wall, go_to_goal, sliding, wall_points};
+use crate::config::{Config, ConfigError};
+use crate::geometry::{Pose2, Side, Vec2, angle_between, length};
+use crate::heading::HeadingFusion;
+use crate::kinematics::{Unicycle, WheelSpeeds};
+use crate::odometry::{Odometry, WheelTravel};
+use crate::pid::PidOutput;
+use crate::sensors::{Scan, SensorFrame, SensorGeometry};
+use crate::tracker::{HeadingHold, Tracker};
+
+/// How many points a route can hold (waypoints plus the final goal).
+pub const MAX_WAYPOINTS: usize = 16;
+
+/// Longest control period the navigator integrates over, s; a longer `dt` is clamped.
+pub const MAX_DT: f32 = 1.0;
+
+/// The points to visit, in order: intermediary waypoints, then the final goal (world frame, m).
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(transparent))]
+pub struct Route {
+    points: heapless::Vec<Vec2, MAX_WAYPOINTS>,
+}
+
+/// The route already holds [`MAX_WAYPOINTS`] points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RouteFull;
+
+impl core::fmt::Display for RouteFull {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "a route holds at most {MAX_WAYPOINTS} points")
+    }
+}
+
+impl core::error::Error for RouteFull {}
+
+impl Route {
+    /// An empty route.
+    pub const fn new() -> Self {
+        Self { points: heapless::Vec::new() }
+    }
+
+    /// A route through `points`, the last being the final goal.
+    pub fn from_points(points: &[Vec2]) -> Result<Self, RouteFull> {
+        let mut route = Self::new();
+        for &p in points {
+            route.push(p).map_err(|_| RouteFull)?;
+        }
+        Ok(route)
+    }
+
+    /// Appends a point; a full route hands it back.
+    pub fn push(&mut self, point: Vec2) -> Result<(), Vec2> {
+        self.points.push(point)
+    }
+
+    /// The points in order.
+    pub fn points(&self) -> &[Vec2] {
+        &self.points
+    }
+
+    /// The final goal.
+    pub fn goal(&self) -> Option<Vec2> {
+        self.points.last().copied()
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether the route has no points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+/// What the navigator commands for one tick, and what it saw and decided on the way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Wheel set-points, rad/s: each zero or within `[stall, max]` in magnitude.
+    pub wheels: WheelSpeeds,
+    /// The behavior that produced them.
+    pub behavior: Behavior,
+    /// The events that fired this tick.
+    pub events: Events,
+    /// The behavior change this tick, if any.
+    pub transition: Option<Transition>,
+    /// The pose estimate after this tick's odometry and heading fusion.
+    pub pose: Pose2,
+    /// Index in the route of the point being driven to.
+    pub target: usize,
+    /// Distance from the pose estimate to that point, m.
+    pub dist_to_goal: f32,
+    /// `φ_d`, rad.
+    pub desired_heading: f32,
+    /// `wrap(φ_d - φ)`, rad.
+    pub heading_error: f32,
+    /// The unicycle velocity asked of the tracker, before motor limits.
+    pub requested: Unicycle,
+    /// Wheel speeds measured by the encoders over the last tick, rad/s.
+    pub measured: Option<WheelSpeeds>,
+    /// The heading PID's contributions.
+    pub heading_pid: PidOutput,
+    /// The crooked-drive PID's contributions.
+    pub crooked_pid: PidOutput,
+}
+
+/// The navigation core: call [`step`](Self::step) once per control tick.
+#[derive(Debug, Clone)]
+pub struct Navigator {
+    config: Config,
+    sensors: SensorGeometry,
+    route: Route,
+    target: usize,
+    odometry: Odometry,
+    supervisor: Supervisor,
+    tracker: Tracker,
+    hold: HeadingHold,
+    compass_offset: Option<f32>,
+    last_heading_error: f32,
+}
+
+impl Navigator {
+    /// A navigator for a robot at `start` that will drive `route`.
+    ///
+    /// Fails if the configuration is invalid or the route is empty or not finite.
+    pub fn new(config: Config, start: Pose2, route: Route) -> Result<Self, ConfigError> {
+        config.validate()?;
+        check_start(&start)?;
+        check_route(&route)?;
+        let odometry = Odometry::new(start, &config.drive, config.ticks_per_rev);
+        Ok(Self {
+            sensors: SensorGeometry::new(&config.sensors),
+            supervisor: Supervisor::new(config.min_dwell),
+            tracker: Tracker::new(&config),
+            config,
+            route,
+            target: 0,
+            odometry,
+            hold: HeadingHold::default(),
+            compass_offset: None,
+            last_heading_error: 0.0,
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The route being driven.
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    /// Index in the route of the point being driven to.
+    pub fn target(&self) -> usize {
+        self.target
+    }
+
+    /// The pose estimate.
+    pub fn pose(&self) -> Pose2 {
+        self.odometry.pose()
+    }
+
+    /// The automaton's current mode.
+    pub fn mode(&self) -> &Mode {
+        self.supervisor.mode()
+    }
+
+    /// Behavior changes so far.
+    pub fn switches(&self) -> u32 {
+        self.supervisor.switches()
+    }
+
+    /// Encoder readings rejected as glitches so far.
+    pub fn encoder_glitches(&self) -> u32 {
+        self.odometry.glitches()
+    }
+
+    /// Whether the final goal has been reached.
+    pub fn is_finished(&self) -> bool {
+        *self.supervisor.mode() == Mode::AtGoal
+    }
+
+    /// Replaces the route and starts it from its first point (the pose estimate is kept).
+    pub fn set_route(&mut self, route: Route) -> Result<(), ConfigError> {
+        check_route(&route)?;
+        self.route = route;
+        self.target = 0;
+        self.supervisor = Supervisor::new(self.config.min_dwell);
+        self.hold = HeadingHold::default();
+        Ok(())
+    }
+
+    /// Overrides the pose estimate (e.g. from a beacon at the goal) and re-reads the compass
+    /// offset at the next reading.
+    pub fn set_pose(&mut self, pose: Pose2) -> Result<(), ConfigError> {
+        check_start(&pose)?;
+        self.odometry.set_pose(pose);
+        self.compass_offset = None;
+        self.hold = HeadingHold::default();
+        Ok(())
+    }
+
+    /// Runs one control tick on this tick's sensor frame; `dt` is the time since the last
+    /// tick, s. Never panics; every output is finite and within the motor limits.
+    pub fn step(&mut self, frame: &SensorFrame, dt: f32) -> Command {
+        let dt = if dt.is_finite() && dt > 0.0 { dt.min(MAX_DT) } else { 0.0 };
+        let travel = frame.encoders.and_then(|counts| self.odometry.update(counts));
+        let measured = travel.and_then(|travel| self.odometry.wheel_speeds(travel, dt));
+        let scan = Scan::new(&self.sensors, frame);
+        self.fuse_heading(frame, &scan, travel, dt);
+        let pose = self.odometry.pose();
+
+        let mut events = Events::empty();
+        let (mut goal, mut dist) = self.target_and_distance(&pose);
+        if self.target + 1 < self.route.len() && dist <= self.config.pass_radius {
+            self.target += 1;
+            events |= Events::WAYPOINT;
+            (goal, dist) = self.target_and_distance(&pose);
+            self.supervisor.retarget(dist);
+        }
+        let final_goal = self.target + 1 == self.route.len();
+
+        let gtg = go_to_goal(&pose, goal);
+        let ao = avoid_obstacles(&self.sensors, &scan);
+        let walls = self.observe(&scan, gtg, ao, dist, final_goal, &mut events);
+        let transition = self.supervisor.update(events, dist);
+
+        let cruise = self.config.cruise_speed;
+        let away = if ao == Vec2::zeros() { gtg } else { ao };
+        let plan = match *self.supervisor.mode() {
+            Mode::GoToGoal => Some((gtg, cruise)),
+            Mode::Blended => Some((blended(gtg, ao, self.config.alpha), cruise)),
+            Mode::AvoidObstacles => Some((away, cruise)),
+            Mode::FollowWall(wall) => Some((walls.for_side(wall.side), cruise)),
+            Mode::Unsafe => Some((away, self.config.unsafe_speed)),
+            Mode::DoubleUnsafe => Some((away, 0.0)),
+            Mode::AtGoal => None,
+        };
+        let out = match plan {
+            Some((direction, speed)) => {
+                let speed =
+                    if final_goal { speed.min(self.config.approach_gain * dist) } else { speed };
+                self.tracker.track(&self.config, pose.heading, direction, speed, measured, dt)
+            }
+            None => self.tracker.stop(&self.config, pose.heading, dt),
+        };
+        self.last_heading_error = out.heading_error;
+
+        Command {
+            wheels: out.wheels,
+            behavior: self.supervisor.mode().behavior(),
+            events,
+            transition,
+            pose,
+            target: self.target,
+            dist_to_goal: dist,
+            desired_heading: out.desired_heading,
+            heading_error: out.heading_error,
+            requested: out.requested,
+            measured,
+            heading_pid: out.heading_pid,
+            crooked_pid: out.crooked_pid,
+        }
+    }
+
+    fn target_and_distance(&self, pose: &Pose2) -> (Vec2, f32) {
+        // `check_route` guarantees a non-empty route and `target` stays within it.
+        let goal = self.route.points().get(self.target).copied().unwrap_or(pose.position());
+        (goal, length(goal - pose.position()))
+    }
+
+    /// Corrects the odometry heading from the wall (on straight moves) or the compass.
+    fn fuse_heading(
+        &mut self,
+        frame: &SensorFrame,
+        scan: &Scan,
+        travel: Option<WheelTravel>,
+        dt: f32,
+    ) {
+        if !self.config.mitigations.heading_hold {
+            return;
+        }
+        let heading = self.odometry.pose().heading;
+        let straight = *self.supervisor.mode() == Mode::GoToGoal
+            && self.last_heading_error.abs() < self.config.straight_tolerance;
+        let (measured, time_constant) =
+            match self.hold.observe(&self.config, &self.sensors, scan, heading, travel, straight) {
+                Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
+                None => (self.compass_heading(frame, heading), self.config.compass_time_constant),
+            };
+        if let Some(measured) = measured {
+            let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
+            self.odometry.set_heading(fused);
+        }
+    }
+
+    /// The compass reading in the world frame; the first valid reading fixes the offset
+    /// between the compass's zero and the world's +x.
+    fn compass_heading(&mut self, frame: &SensorFrame, heading: f32) -> Option<f32> {
+        let raw = frame.compass.filter(|c| c.is_finite())?;
+        let offset = *self.compass_offset.get_or_insert(angle_between(raw, heading));
+        Some(raw + offset)
+    }
+
+    /// Raises this tick's obstacle events and computes the follow-wall vectors they need.
+    fn observe(
+        &self,
+        scan: &Scan,
+        gtg: Vec2,
+        ao: Vec2,
+        dist: f32,
+        final_goal: bool,
+        events: &mut Events,
+    ) -> WallVectors {
+        let c = &self.config;
+        let sensors = &self.sensors;
+        events.set(Events::AT_GOAL, final_goal && dist <= c.goal_radius);
+        events.set(Events::AT_OBSTACLE, scan.any_within(sensors, &c.at_obstacle));
+        events.set(Events::UNSAFE, scan.any_within(sensors, &c.unsafe_range));
+        events.set(Events::DOUBLE_UNSAFE, scan.any_within(sensors, &c.double_unsafe_range));
+        events.set(Events::CLEAR_SHOT, ao == Vec2::zeros() || gtg.dot(&ao) > 0.0);
+        events.set(Events::PROGRESS, self.supervisor.progress(dist, c.progress_margin));
+
+        let mut walls = WallVectors::default();
+        let following = matches!(self.supervisor.mode(), Mode::FollowWall(_));
+        if !(events.contains(Events::AT_OBSTACLE) || following) {
+            return walls;
+        }
+        for side in [Side::Left, Side::Right] {
+            if let Some((p1, p2)) = wall_points(sensors, scan, side) {
+                walls.set(side, follow_wall(p1, p2, side, c.wall_distance));
+            }
+        }
+        if following || events.contains(Events::CLEAR_SHOT) {
+            return walls;
+        }
+        let slides = |side: Side| {
+            let fw = walls.for_side(side);
+            matches!(sliding(gtg, ao, fw), Some((a, b)) if a > 0.0 && b > 0.0)
+        };
+        let (left, right) = (slides(Side::Left), slides(Side::Right));
+        let singular =
+            sliding(gtg, ao, walls.left).is_none() && sliding(gtg, ao, walls.right).is_none();
+        let chosen = match (left, right) {
+            (true, false) => Some(Side::Left),
+            (false, true) => Some(Side::Right),
+            // Both, or a near-singular [u_GTG u_AO] (obstacle dead ahead on the goal line):
+            // follow the side whose sensors see the obstacle nearer, as Sim.I.am does.
+            (true, true) => nearer_side(sensors, scan),
+            (false, false) if singular => nearer_side(sensors, scan),
+            (false, false) => None,
+        };
+        if let Some(side) = chosen {
+            events.insert(Events::sliding(side));
+        }
+        walls
+    }
+}
+
+/// The follow-wall vectors for both sides (zero where a side has no sensors).
+#[derive(Debug, Clone, Copy, Default)]
+struct WallVectors {
+    left: Vec2,
+    right: Vec2,
+}
+
+impl WallVectors {
+    fn set(&mut self, side: Side, v: Vec2) {
+        match side {
+            Side::Left => self.left = v,
+            Side::Right => self.right = v,
+        }
+    }
+
+    fn for_side(&self, side: Side) -> Vec2 {
+        match side {
+            Side::Left => self.left,
+            Side::Right => self.right,
+        }
+    }
+}
+
+/// The side whose sensors hold the nearest valid reading (left on a tie), if any side sees.
+fn nearer_side(sensors: &SensorGeometry, scan: &Scan) -> Option<Side> {
+    let nearest = |side: Side| {
+        sensors
+            .rays()
+            .iter()
+            .zip(scan.readings().iter().zip(scan.points()))
+            .filter(|(ray, (reading, _))| ray.side == Some(side) && reading.is_some())
+            .map(|(_, (_, point))| point.norm_squared())
+            .fold(f32::INFINITY, f32::min)
+    };
+    let (left, right) = (nearest(Side::Left), nearest(Side::Right));
+    if left.is_infinite() && right.is_infinite() {
+        None
+    } else if left <= right {
+        Some(Side::Left)
+    } else {
+        Some(Side::Right)
+    }
+}
+
+fn check_start(pose: &Pose2) -> Result<(), ConfigError> {
+    if pose.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError { field: "start", problem: "pose must be finite" })
+    }
+}
+
+fn check_route(route: &Route) -> Result<(), ConfigError> {
+    if route.is_empty() {
+        return Err(ConfigError { field: "route", problem: "must hold at least one point" });
+    }
+    if !route.points().iter().all(|p| p.x.is_finite() && p.y.is_finite()) {
+        return Err(ConfigError { field: "route", problem: "every point must be finite" });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::odometry::EncoderCounts;
+
+    fn navigator(goal: Vec2) -> Navigator {
+        let route = Route::from_points(&[goal]).expect("one point fits");
+        Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid")
+    }
+
+    #[test]
+    fn rejects_empty_route_and_bad_config() {
+        let e = Navigator::new(Config::paper_robot(), Pose2::default(), Route::new())
+            .expect_err("empty");
+        assert_eq!(e.field, "route");
+        let mut c = Config::paper_robot();
+        c.cruise_speed = 0.0;
+        let route = Route::from_points(&[Vec2::new(1.0, 0.0)]).expect("fits");
+        assert_eq!(
+            Navigator::new(c, Pose2::default(), route).expect_err("bad").field,
+            "cruise_speed"
+        );
+    }
+
+    #[test]
+    fn route_capacity() {
+        let points = [Vec2::zeros(); MAX_WAYPOINTS + 1];
+        assert_eq!(Route::from_points(&points), Err(RouteFull));
+        assert!(Route::from_points(&points[..MAX_WAYPOINTS]).is_ok());
+    }
+
+    #[test]
+    fn free_space_drives_forward_in_go_to_goal() {
+        let mut nav = navigator(Vec2::new(2.0, 0.0));
+        let mut frame = SensorFrame::empty();
+        frame.encoders = Some(EncoderCounts::new(0, 0));
+        let cmd = nav.step(&frame, 0.01);
+        assert_eq!(cmd.behavior, Behavior::GoToGoal);
+        assert!(cmd.wheels.left > 0.0 && cmd.wheels.left == cmd.wheels.right);
+        assert!((cmd.dist_to_goal - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn wall_ahead_on_the_goal_line_chooses_a_side() {
+        let mut nav = navigator(Vec2::new(3.0, 0.0));
+        let mut frame = SensorFrame::empty();
+        // A wall 0.5 m ahead of the front sensors, slightly nearer on the right.
+        for i in 3..=8 {
+            frame.ranges[i] = 0.5 + 0.01 * (8 - i) as f32;
+        }
+        let mut cmd = nav.step(&frame, 0.01);
+        for _ in 0..5 {
+            cmd = nav.step(&frame, 0.01);
+        }
+        assert!(cmd.events.contains(Events::AT_OBSTACLE));
+        assert_eq!(cmd.behavior, Behavior::FollowWallRight, "{cmd:?}");
+    }
+
+    #[test]
+    fn waypoints_are_passed_then_the_goal_reached() {
+        let route = Route::from_points(&[Vec2::new(0.1, 0.0), Vec2::new(0.04, 0.0)]).expect("fits");
+        let mut nav =
+            Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid");
+        let cmd = nav.step(&SensorFrame::empty(), 0.01);
+        assert!(cmd.events.contains(Events::WAYPOINT));
+        assert_eq!(cmd.target, 1);
+        assert!(cmd.events.contains(Events::AT_GOAL));
+        assert_eq!(cmd.behavior, Behavior::AtGoal);
+        assert!(nav.is_finished());
+    }
+
+    #[test]
+    fn compass_offset_is_taken_from_the_first_reading() {
+        let mut nav = navigator(Vec2::new(2.0, 0.0));
+        let mut frame = SensorFrame::empty();
+        frame.compass = Some(1.3);
+        nav.step(&frame, 0.01);
+        assert!(nav.pose().heading.abs() < 1e-6);
+        // The compass says the robot turned 0.5 rad; with no odometry the estimate follows it.
+        frame.compass = Some(1.8);
+        for _ in 0..1000 {
+            nav.step(&frame, 0.01);
+        }
+        assert!((nav.pose().heading - 0.5).abs() < 1e-3, "{:?}", nav.pose());
+    }
+}

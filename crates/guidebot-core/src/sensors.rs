@@ -1,0 +1,549 @@
+//! Range sensors: where each one sits on the robot, what it can measure, how an infrared
+//! sensor's voltage maps to metres, which readings are valid, and the obstacle points they give
+//! in the robot and world frames (fig. 4).
+
+use crate::geometry::{Pose2, Side, Vec2, unit};
+use crate::math;
+use crate::odometry::EncoderCounts;
+
+/// How many range sensors a layout can hold.
+pub const MAX_RANGE_SENSORS: usize = 24;
+
+/// Where a sensor looks, which sets the thresholds its readings are compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum SensorGroup {
+    /// Looking ahead.
+    Front,
+    /// Looking diagonally out of a front corner.
+    Corner,
+    /// Looking sideways.
+    Side,
+}
+
+/// A threshold distance for each sensor group, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct GroupRanges {
+    /// For front sensors, m.
+    pub front: f32,
+    /// For corner sensors, m.
+    pub corner: f32,
+    /// For side sensors, m.
+    pub side: f32,
+}
+
+impl GroupRanges {
+    /// The threshold for a group.
+    pub const fn get(&self, group: SensorGroup) -> f32 {
+        match group {
+            SensorGroup::Front => self.front,
+            SensorGroup::Corner => self.corner,
+            SensorGroup::Side => self.side,
+        }
+    }
+}
+
+/// An infrared triangulation sensor's output curve, Sharp GP2Y0A-style.
+///
+/// Beyond its peak the output voltage falls with range as `V = (d / scale)^(-1/exponent)`,
+/// i.e. `d = scale · V^(-exponent)`. Closer than the peak the voltage falls again, so a very
+/// near obstacle reads as a farther one: the sensor cannot tell, and neither can the core.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct IrCurve {
+    /// Range at 1 V output, m.
+    pub scale: f32,
+    /// Power-law exponent, dimensionless.
+    pub exponent: f32,
+    /// Range of peak output, m: the nearest unambiguous range.
+    pub peak_range: f32,
+}
+
+/// Voltage at contact as a fraction of the peak voltage (the fold below the peak range).
+const FOLD_FLOOR: f32 = 0.4;
+
+impl IrCurve {
+    /// A 0.10-0.80 m sensor like the Sharp GP2Y0A21 (the paper's side sensors).
+    pub const SHORT_RANGE: IrCurve = IrCurve { scale: 0.2786, exponent: 1.15, peak_range: 0.10 };
+    /// A 0.20-1.50 m sensor like the Sharp GP2Y0A02 (the paper's front and corner sensors).
+    pub const LONG_RANGE: IrCurve = IrCurve { scale: 0.6157, exponent: 1.1068, peak_range: 0.20 };
+
+    /// The range the curve assigns to an output voltage, m (infinite for no output).
+    pub fn range_from_volts(&self, volts: f32) -> f32 {
+        if !volts.is_finite() || volts <= 0.0 {
+            return f32::INFINITY;
+        }
+        self.scale * math::powf(volts, -self.exponent)
+    }
+
+    /// The voltage the sensor outputs for an obstacle at `range` m, including the fold below
+    /// the peak range (0 V for no obstacle).
+    pub fn volts_at_range(&self, range: f32) -> f32 {
+        if !range.is_finite() || self.scale <= 0.0 || self.exponent <= 0.0 {
+            return 0.0;
+        }
+        let beyond_peak = |d: f32| math::powf(d / self.scale, -1.0 / self.exponent);
+        if range >= self.peak_range {
+            beyond_peak(range)
+        } else {
+            let fraction = (range / self.peak_range).max(0.0);
+            beyond_peak(self.peak_range) * (FOLD_FLOOR + (1.0 - FOLD_FLOOR) * fraction)
+        }
+    }
+}
+
+/// The physics a range sensor uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum SensorKind {
+    /// Infrared triangulation with this output curve.
+    Infrared(IrCurve),
+    /// Ultrasonic time of flight: the nearest echo within its cone.
+    Ultrasonic,
+    /// A laser time-of-flight beam (one ray of a lidar).
+    Laser,
+}
+
+/// One range sensor: where it sits, which way it looks and what it can measure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct SensorSpec {
+    /// Position and pointing direction in the robot frame.
+    pub pose: Pose2,
+    /// Nearest valid reading, m.
+    pub min_range: f32,
+    /// Farthest valid reading, m.
+    pub max_range: f32,
+    /// Which thresholds apply.
+    pub group: SensorGroup,
+    /// Weight α_i in the avoid-obstacles sum (eq. 6); 0 leaves the sensor out of it.
+    pub weight: f32,
+    /// The sensing physics.
+    pub kind: SensorKind,
+    /// Full opening angle of the beam, rad (0 for a ray).
+    pub cone: f32,
+}
+
+impl SensorSpec {
+    /// The side of the robot the sensor looks to, or `None` if it looks straight ahead/back.
+    pub fn side(&self) -> Option<Side> {
+        let lateral = math::sin(self.pose.heading);
+        if lateral > 0.05 {
+            Some(Side::Left)
+        } else if lateral < -0.05 {
+            Some(Side::Right)
+        } else {
+            None
+        }
+    }
+}
+
+/// The robot's range sensors, in the order their readings appear in a [`SensorFrame`].
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(transparent))]
+pub struct SensorLayout {
+    sensors: heapless::Vec<SensorSpec, MAX_RANGE_SENSORS>,
+}
+
+impl SensorLayout {
+    /// An empty layout.
+    pub const fn new() -> Self {
+        Self { sensors: heapless::Vec::new() }
+    }
+
+    /// Adds a sensor; a full layout hands it back.
+    pub fn push(&mut self, sensor: SensorSpec) -> Result<(), SensorSpec> {
+        self.sensors.push(sensor)
+    }
+
+    /// The sensors in frame order.
+    pub fn sensors(&self) -> &[SensorSpec] {
+        &self.sensors
+    }
+
+    /// Mutable access to the sensors (to tune a preset).
+    pub fn sensors_mut(&mut self) -> &mut [SensorSpec] {
+        &mut self.sensors
+    }
+
+    /// Number of sensors.
+    pub fn len(&self) -> usize {
+        self.sensors.len()
+    }
+
+    /// Whether there are no sensors.
+    pub fn is_empty(&self) -> bool {
+        self.sensors.is_empty()
+    }
+
+    /// The paper's robot: 6 front and 2 corner long-range IR, 4 side short-range IR and
+    /// 4 side ultrasonic sensors on a 0.40 m x 0.36 m body (positions are ours; fig. 2 shows
+    /// the arrangement without dimensions).
+    ///
+    /// Frame order: IR left side rear, left side front, left corner, front 1-6 (left to
+    /// right), right corner, right side front, right side rear; then ultrasonic left front,
+    /// left rear, right front, right rear.
+    pub fn paper_robot() -> Self {
+        let deg = |d: f32| d * core::f32::consts::PI / 180.0;
+        let ir = |x: f32, y: f32, bearing: f32, group: SensorGroup| {
+            let (curve, min_range, max_range, weight) = match group {
+                SensorGroup::Side => (IrCurve::SHORT_RANGE, 0.10, 0.80, 0.5),
+                SensorGroup::Corner => (IrCurve::LONG_RANGE, 0.20, 1.50, 1.0),
+                SensorGroup::Front => (IrCurve::LONG_RANGE, 0.20, 1.50, 1.0),
+            };
+            SensorSpec {
+                pose: Pose2::new(x, y, deg(bearing)),
+                min_range,
+                max_range,
+                group,
+                weight,
+                kind: SensorKind::Infrared(curve),
+                cone: 0.0,
+            }
+        };
+        let sonar = |x: f32, y: f32, bearing: f32| SensorSpec {
+            pose: Pose2::new(x, y, deg(bearing)),
+            min_range: 0.02,
+            max_range: 4.00,
+            group: SensorGroup::Side,
+            weight: 0.0,
+            kind: SensorKind::Ultrasonic,
+            cone: deg(15.0),
+        };
+        use SensorGroup::{Corner, Front, Side as S};
+        let all = [
+            ir(-0.10, 0.18, 90.0, S),
+            ir(0.10, 0.18, 90.0, S),
+            ir(0.20, 0.18, 50.0, Corner),
+            ir(0.20, 0.15, 25.0, Front),
+            ir(0.20, 0.09, 15.0, Front),
+            ir(0.20, 0.03, 5.0, Front),
+            ir(0.20, -0.03, -5.0, Front),
+            ir(0.20, -0.09, -15.0, Front),
+            ir(0.20, -0.15, -25.0, Front),
+            ir(0.20, -0.18, -50.0, Corner),
+            ir(0.10, -0.18, -90.0, S),
+            ir(-0.10, -0.18, -90.0, S),
+            sonar(0.15, 0.18, 90.0),
+            sonar(-0.15, 0.18, 90.0),
+            sonar(0.15, -0.18, -90.0),
+            sonar(-0.15, -0.18, -90.0),
+        ];
+        let mut layout = Self::new();
+        for s in all {
+            // 16 sensors always fit in MAX_RANGE_SENSORS.
+            let _ = layout.push(s);
+        }
+        layout
+    }
+}
+
+/// One sensor with its trigonometry done once, as the control loop uses it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ray {
+    /// Where the ray starts, in the robot frame, m.
+    pub origin: Vec2,
+    /// Unit direction of the ray in the robot frame.
+    pub direction: Vec2,
+    /// Nearest valid reading, m.
+    pub min_range: f32,
+    /// Farthest valid reading, m.
+    pub max_range: f32,
+    /// Weight α_i in the avoid-obstacles sum (eq. 6).
+    pub weight: f32,
+    /// Which thresholds apply.
+    pub group: SensorGroup,
+    /// The side it looks out of, if any.
+    pub side: Option<Side>,
+    /// Whether it looks straight out of its side, square to the robot's axis.
+    pub sideways: bool,
+    /// Whether it is ultrasonic (too wide a cone to place a point on a wall).
+    pub ultrasonic: bool,
+}
+
+impl Ray {
+    /// The valid range in a raw reading: `None` for NaN, infinite, negative or out-of-range.
+    pub fn reading(&self, raw: f32) -> Option<f32> {
+        (raw.is_finite() && raw >= 0.0 && raw >= self.min_range && raw <= self.max_range)
+            .then_some(raw)
+    }
+
+    /// The point at `range` along the ray, in the robot frame.
+    pub fn point_at(&self, range: f32) -> Vec2 {
+        self.origin + self.direction * range
+    }
+}
+
+/// A [`SensorLayout`] prepared for the control loop: each sensor's ray computed once, and the
+/// side ultrasonic pairs found once, so a tick does no trigonometry for the layout.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SensorGeometry {
+    rays: heapless::Vec<Ray, MAX_RANGE_SENSORS>,
+    ultrasonic_pairs: [Option<(usize, usize)>; 2],
+}
+
+impl SensorGeometry {
+    /// Prepares a layout.
+    pub fn new(layout: &SensorLayout) -> Self {
+        let mut rays = heapless::Vec::new();
+        for s in layout.sensors() {
+            let ray = Ray {
+                origin: s.pose.position(),
+                direction: unit(s.pose.heading),
+                min_range: s.min_range,
+                max_range: s.max_range,
+                weight: s.weight,
+                group: s.group,
+                side: s.side(),
+                sideways: math::cos(s.pose.heading).abs() < 0.1,
+                ultrasonic: s.kind == SensorKind::Ultrasonic,
+            };
+            // Both vectors hold at most MAX_RANGE_SENSORS.
+            let _ = rays.push(ray);
+        }
+        let pair = |side| ultrasonic_pair(&rays, side);
+        let ultrasonic_pairs = [pair(Side::Left), pair(Side::Right)];
+        Self { rays, ultrasonic_pairs }
+    }
+
+    /// The rays in frame order.
+    pub fn rays(&self) -> &[Ray] {
+        &self.rays
+    }
+
+    /// The front and rear ultrasonic sensors looking straight out of `side`, if there are
+    /// exactly two: the straight-move controller reads a wall's angle from them.
+    pub fn ultrasonic_pair(&self, side: Side) -> Option<(usize, usize)> {
+        match side {
+            Side::Left => self.ultrasonic_pairs[0],
+            Side::Right => self.ultrasonic_pairs[1],
+        }
+    }
+}
+
+/// Indices (front, rear) of the two sideways ultrasonic rays on `side`, if exactly two at
+/// different positions along the robot.
+fn ultrasonic_pair(rays: &[Ray], side: Side) -> Option<(usize, usize)> {
+    let mut found = rays
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.ultrasonic && r.sideways && r.side == Some(side))
+        .map(|(i, _)| i);
+    let (a, b) = (found.next()?, found.next()?);
+    if found.next().is_some() {
+        return None;
+    }
+    let (xa, xb) = (rays[a].origin.x, rays[b].origin.x);
+    if (xa - xb).abs() < 0.02 {
+        None
+    } else if xa > xb {
+        Some((a, b))
+    } else {
+        Some((b, a))
+    }
+}
+
+/// Everything the robot's sensors report in one control tick.
+///
+/// Any reading may be missing: `None`, NaN, infinite, negative or out of the sensor's range
+/// all mean "no reading", and the core never lets such a value reach its outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorFrame {
+    /// Cumulative wheel encoder counts.
+    pub encoders: Option<EncoderCounts>,
+    /// Absolute heading from the compass, rad (its zero need not be the world's +x).
+    pub compass: Option<f32>,
+    /// Range readings in metres, in the layout's order; entries past the layout are ignored.
+    pub ranges: [f32; MAX_RANGE_SENSORS],
+}
+
+impl Default for SensorFrame {
+    fn default() -> Self {
+        Self::empty()
+    }
+}
+
+impl SensorFrame {
+    /// A frame with no readings at all.
+    pub const fn empty() -> Self {
+        Self { encoders: None, compass: None, ranges: [f32::NAN; MAX_RANGE_SENSORS] }
+    }
+
+    /// Stores an infrared sensor's output voltage as a range through its curve; returns
+    /// `false` (storing nothing) if `index` is not an infrared sensor of `layout`.
+    pub fn set_ir_volts(&mut self, layout: &SensorLayout, index: usize, volts: f32) -> bool {
+        match layout.sensors().get(index).map(|s| s.kind) {
+            Some(SensorKind::Infrared(curve)) if index < MAX_RANGE_SENSORS => {
+                self.ranges[index] = curve.range_from_volts(volts);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// One tick's range readings, validated and turned into obstacle points.
+///
+/// A sensor without a valid reading contributes the point at its maximum range: it sees
+/// nothing nearer, which is what the avoid and follow-wall vectors need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scan {
+    len: usize,
+    readings: [Option<f32>; MAX_RANGE_SENSORS],
+    points: [Vec2; MAX_RANGE_SENSORS],
+}
+
+impl Scan {
+    /// Validates the frame's ranges against the sensors.
+    pub fn new(sensors: &SensorGeometry, frame: &SensorFrame) -> Self {
+        let mut scan = Scan {
+            len: sensors.rays().len(),
+            readings: [None; MAX_RANGE_SENSORS],
+            points: [Vec2::zeros(); MAX_RANGE_SENSORS],
+        };
+        for (i, ray) in sensors.rays().iter().enumerate() {
+            let reading = ray.reading(frame.ranges[i]);
+            scan.readings[i] = reading;
+            scan.points[i] = ray.point_at(reading.unwrap_or(ray.max_range));
+        }
+        scan
+    }
+
+    /// Number of sensors scanned.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the layout had no sensors.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The valid readings, m, in layout order.
+    pub fn readings(&self) -> &[Option<f32>] {
+        &self.readings[..self.len]
+    }
+
+    /// Obstacle points in the robot frame, in layout order (max range where nothing was seen).
+    pub fn points(&self) -> &[Vec2] {
+        &self.points[..self.len]
+    }
+
+    /// The obstacle point of sensor `index` in the world frame, given the robot's pose.
+    pub fn world_point(&self, index: usize, robot: &Pose2) -> Option<Vec2> {
+        self.points().get(index).map(|p| robot.to_world(*p))
+    }
+
+    /// Whether any valid reading of a sensor is nearer than its group's threshold.
+    pub fn any_within(&self, sensors: &SensorGeometry, thresholds: &GroupRanges) -> bool {
+        sensors
+            .rays()
+            .iter()
+            .zip(self.readings())
+            .any(|(ray, r)| r.is_some_and(|r| r < thresholds.get(ray.group)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn curves_cover_their_datasheet_ranges() {
+        let short = IrCurve::SHORT_RANGE;
+        assert!((short.range_from_volts(short.volts_at_range(0.10)) - 0.10).abs() < 1e-4);
+        assert!((short.range_from_volts(short.volts_at_range(0.80)) - 0.80).abs() < 1e-3);
+        assert!(short.volts_at_range(0.10) > 2.0 && short.volts_at_range(0.10) < 3.0);
+        let long = IrCurve::LONG_RANGE;
+        assert!((long.range_from_volts(long.volts_at_range(1.5)) - 1.5).abs() < 1e-3);
+        assert!(long.volts_at_range(0.2) > 2.0 && long.volts_at_range(0.2) < 3.0);
+    }
+
+    #[test]
+    fn too_close_reads_far() {
+        let long = IrCurve::LONG_RANGE;
+        let apparent = long.range_from_volts(long.volts_at_range(0.05));
+        assert!(apparent > 0.25, "a 5 cm obstacle looks like {apparent} m");
+    }
+
+    #[test]
+    fn no_reflection_is_no_reading() {
+        let long = IrCurve::LONG_RANGE;
+        assert_eq!(long.volts_at_range(f32::INFINITY), 0.0);
+        assert_eq!(long.range_from_volts(0.0), f32::INFINITY);
+        assert_eq!(long.range_from_volts(f32::NAN), f32::INFINITY);
+    }
+
+    #[test]
+    fn validity() {
+        let sensors = SensorGeometry::new(&SensorLayout::paper_robot());
+        let front = sensors.rays()[5];
+        assert_eq!(front.reading(0.5), Some(0.5));
+        assert_eq!(front.reading(0.1), None);
+        assert_eq!(front.reading(2.0), None);
+        assert_eq!(front.reading(-0.5), None);
+        assert_eq!(front.reading(f32::NAN), None);
+        assert_eq!(front.reading(f32::INFINITY), None);
+    }
+
+    #[test]
+    fn paper_layout_is_complete_and_mirrored() {
+        let layout = SensorLayout::paper_robot();
+        assert_eq!(layout.len(), 16);
+        let ir = |g| {
+            layout
+                .sensors()
+                .iter()
+                .filter(|s| matches!(s.kind, SensorKind::Infrared(_)) && s.group == g)
+                .count()
+        };
+        assert_eq!(
+            (ir(SensorGroup::Front), ir(SensorGroup::Corner), ir(SensorGroup::Side)),
+            (6, 2, 4)
+        );
+        for i in 0..6 {
+            let (a, b) = (layout.sensors()[i], layout.sensors()[11 - i]);
+            assert!(
+                (a.pose.y + b.pose.y).abs() < 1e-6
+                    && (a.pose.heading + b.pose.heading).abs() < 1e-6
+            );
+        }
+        let sensors = SensorGeometry::new(&layout);
+        assert_eq!(sensors.ultrasonic_pair(Side::Left), Some((12, 13)));
+        assert_eq!(sensors.ultrasonic_pair(Side::Right), Some((14, 15)));
+        let ray = sensors.rays()[2];
+        assert_eq!((ray.side, ray.sideways, ray.ultrasonic), (Some(Side::Left), false, false));
+    }
+
+    #[test]
+    fn scan_points_in_both_frames() {
+        let sensors = SensorGeometry::new(&SensorLayout::paper_robot());
+        let mut frame = SensorFrame::empty();
+        frame.ranges[1] = 0.3; // left side front, at (0.10, 0.18) looking +y
+        let scan = Scan::new(&sensors, &frame);
+        assert!((scan.points()[1] - Vec2::new(0.10, 0.48)).norm() < 1e-5);
+        // No reading: the point sits at max range.
+        assert!((scan.points()[0] - Vec2::new(-0.10, 0.98)).norm() < 1e-5);
+        let robot = Pose2::new(1.0, 1.0, core::f32::consts::FRAC_PI_2);
+        let w = scan.world_point(1, &robot).expect("sensor exists");
+        assert!((w - Vec2::new(1.0 - 0.48, 1.10)).norm() < 1e-5);
+    }
+
+    #[test]
+    fn set_ir_volts_converts() {
+        let layout = SensorLayout::paper_robot();
+        let mut frame = SensorFrame::empty();
+        let v = IrCurve::LONG_RANGE.volts_at_range(0.7);
+        assert!(frame.set_ir_volts(&layout, 5, v));
+        assert!((frame.ranges[5] - 0.7).abs() < 1e-4);
+        assert!(!frame.set_ir_volts(&layout, 12, v), "12 is ultrasonic");
+        assert!(!frame.set_ir_volts(&layout, 40, v));
+    }
+}

@@ -1,0 +1,410 @@
+//! The tracker (eqs. 16-18): turns a behavior's reference vector into wheel set-points the
+//! motors can follow, plus the paper's two field fixes — the set-point ramp against skid, and
+//! the crooked-drive PID and straight-move heading hold against a robot that will not drive
+//! straight.
+
+use crate::config::Config;
+use crate::geometry::{
+    Side, Vec2, angle_between, cross, heading_of, normalize_or_zero, wrap_angle,
+};
+use crate::kinematics::{Unicycle, WheelSpeeds};
+use crate::math;
+use crate::odometry::WheelTravel;
+use crate::pid::{Pid, PidOutput};
+use crate::ramp::Ramp;
+use crate::sensors::{Scan, SensorGeometry};
+
+/// What the tracker commanded and why.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TrackerOutput {
+    /// Wheel set-points, rad/s: within the motor limits.
+    pub wheels: WheelSpeeds,
+    /// The unicycle velocity asked for, before motor limits.
+    pub requested: Unicycle,
+    /// `φ_d` (eq. 17, with atan2), rad in the world frame.
+    pub desired_heading: f32,
+    /// `wrap(φ_d - φ)`, rad.
+    pub heading_error: f32,
+    /// The heading PID's update.
+    pub heading_pid: PidOutput,
+    /// The crooked-drive PID's update (zero when off or stopped).
+    pub crooked_pid: PidOutput,
+}
+
+/// Heading PID, speed rule, motor limits, ramp and crooked-drive compensation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tracker {
+    heading_pid: Pid,
+    crooked_pid: Pid,
+    ramped: WheelSpeeds,
+}
+
+impl Tracker {
+    /// A tracker at rest.
+    pub fn new(config: &Config) -> Self {
+        Self {
+            heading_pid: Pid::new(config.heading_pid),
+            crooked_pid: Pid::new(config.crooked_pid),
+            ramped: WheelSpeeds::ZERO,
+        }
+    }
+
+    /// Tracks `direction` (robot frame; zero means "hold the heading") at up to `speed` m/s.
+    ///
+    /// `φ_d = φ + atan2(u_y, u_x)`; `ω = PID(wrap(φ_d - φ))`; the forward speed is `speed`
+    /// scaled by `max(0, cos(φ_d - φ))`, so the robot turns towards a goal behind it before
+    /// driving rather than sweeping a wide arc. Then eq. 18, the motor limits (turn first),
+    /// the ramp, and the crooked-drive correction from the `measured` wheel speeds.
+    pub fn track(
+        &mut self,
+        config: &Config,
+        heading: f32,
+        direction: Vec2,
+        speed: f32,
+        measured: Option<WheelSpeeds>,
+        dt: f32,
+    ) -> TrackerOutput {
+        let heading = wrap_angle(heading);
+        let relative = heading_of(direction).unwrap_or(0.0);
+        let desired_heading = wrap_angle(heading + relative);
+        let heading_pid = self.heading_pid.update_angle(desired_heading, heading, dt);
+        let heading_error = angle_between(heading, desired_heading);
+        let speed = math::clamp(speed, 0.0, config.cruise_speed.max(0.0));
+        let v = if heading_of(direction).is_some() {
+            speed * math::cos(heading_error).max(0.0)
+        } else {
+            0.0
+        };
+        let requested = Unicycle::new(v, heading_pid.output);
+        let target = config.motors.realize(&config.drive, requested);
+        let (wheels, crooked_pid) = self.drive(config, target, measured, dt);
+        TrackerOutput {
+            wheels,
+            requested,
+            desired_heading,
+            heading_error,
+            heading_pid,
+            crooked_pid,
+        }
+    }
+
+    /// Brings the wheels to rest (through the ramp when it is on), holding nothing.
+    pub fn stop(&mut self, config: &Config, heading: f32, dt: f32) -> TrackerOutput {
+        self.heading_pid.reset();
+        let heading = wrap_angle(heading);
+        let (wheels, crooked_pid) = self.drive(config, WheelSpeeds::ZERO, None, dt);
+        TrackerOutput {
+            wheels,
+            requested: Unicycle::default(),
+            desired_heading: heading,
+            heading_error: 0.0,
+            heading_pid: PidOutput::default(),
+            crooked_pid,
+        }
+    }
+
+    /// Ramp, then crooked-drive compensation, then the final motor-limit clamp.
+    fn drive(
+        &mut self,
+        config: &Config,
+        target: WheelSpeeds,
+        measured: Option<WheelSpeeds>,
+        dt: f32,
+    ) -> (WheelSpeeds, PidOutput) {
+        let limits = config.motors;
+        self.ramped = if config.mitigations.ramp {
+            let stepped =
+                Ramp { max_rate: config.wheel_acceleration }.step_wheels(self.ramped, target, dt);
+            WheelSpeeds::new(
+                limits.enforce_towards(stepped.left, target.left),
+                limits.enforce_towards(stepped.right, target.right),
+            )
+        } else {
+            target
+        };
+        let base = self.ramped;
+        let stopped = base == WheelSpeeds::ZERO;
+        let crooked = match measured {
+            Some(m) if config.mitigations.crooked_drive && !stopped && m.is_finite() => {
+                self.crooked_pid.update(base.right - base.left, m.right - m.left, dt)
+            }
+            _ => {
+                if stopped {
+                    self.crooked_pid.reset();
+                }
+                PidOutput::default()
+            }
+        };
+        let half = crooked.output / 2.0;
+        let wheels =
+            WheelSpeeds::new(limits.enforce(base.left - half), limits.enforce(base.right + half));
+        (wheels, crooked)
+    }
+}
+
+/// A wall seen by one side's ultrasonic pair when a straight move began.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct WallReference {
+    side: Side,
+    /// The wall's angle in the robot frame then, rad.
+    wall_angle: f32,
+    /// The heading estimate then, rad.
+    heading: f32,
+    /// How far odometry says the robot has turned since, rad.
+    odometry_turn: f32,
+    /// Distance driven since, m.
+    travelled: f32,
+}
+
+/// The straight-move heading hold: on a straight move beside a wall, the side ultrasonic pair
+/// measures how far the robot has turned since the move began.
+///
+/// With the pair's front and rear echoes at `d_f` and `d_r`, the wall's angle in the robot
+/// frame is `atan((d_f - d_r) / baseline)` (mirrored on the right); the wall does not turn, so
+/// any change in that angle is the robot turning, which odometry on a crooked drive misses.
+///
+/// Only a straight wall may be held against. When the hold begins, the other sensors looking
+/// out of that side must see points on the pair's line; then, over a probation distance, the
+/// turn the wall reports may differ from the turn odometry reports only by a slow drift. A
+/// pillar or a passing person turns much faster than any crooked drive drifts, so it is
+/// dropped before it is used, and no new wall is taken for a cool-down distance.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HeadingHold {
+    reference: Option<WallReference>,
+    cooldown: f32,
+}
+
+/// Largest wall angle (rad) that counts as "parallel" when a hold begins.
+const PARALLEL: f32 = 0.25;
+/// A straight move does not turn this far (rad); a wall that says it did has changed.
+const WALL_TURN: f32 = 0.1;
+/// Largest distance (m) of a confirming point from the ultrasonic pair's line.
+const STRAIGHTNESS: f32 = 0.02;
+/// Disagreement (rad) allowed between the wall's and odometry's turn, for sensor noise...
+const DRIFT_BASE: f32 = 0.03;
+/// ...plus this much per metre driven (rad/m), for the drift being corrected.
+const DRIFT_PER_METRE: f32 = 0.1;
+/// Distance (m) a wall must stay consistent before it is used.
+const PROBATION: f32 = 0.15;
+/// Distance (m) after a dropped wall before another is taken.
+const COOLDOWN: f32 = 0.5;
+
+impl HeadingHold {
+    /// Whether a wall reference is held (possibly still on probation).
+    pub fn is_holding(&self) -> bool {
+        self.reference.is_some()
+    }
+
+    /// A heading measurement from the wall for this tick, or `None` when no wall is held (the
+    /// caller falls back to the compass).
+    ///
+    /// `travel` is this tick's raw odometry; `straight` says whether a straight move is under
+    /// way, and when it is not the reference is dropped.
+    pub fn observe(
+        &mut self,
+        config: &Config,
+        sensors: &SensorGeometry,
+        scan: &Scan,
+        heading_estimate: f32,
+        travel: Option<WheelTravel>,
+        straight: bool,
+    ) -> Option<f32> {
+        let (driven, turned) = travel.map_or((0.0, 0.0), |t| {
+            ((t.left + t.right).abs() / 2.0, (t.right - t.left) / config.drive.axle_length)
+        });
+        self.cooldown = (self.cooldown - driven).max(0.0);
+        if !straight {
+            self.reference = None;
+            return None;
+        }
+        if let Some(mut reference) = self.reference.take() {
+            reference.odometry_turn += turned;
+            reference.travelled += driven;
+            let angle = wall_angle(sensors, scan, reference.side, config.wall_hold_range);
+            if let Some(angle) = angle {
+                let wall_turn = angle_between(angle, reference.wall_angle);
+                let drift = wall_turn - reference.odometry_turn;
+                let allowed = DRIFT_BASE + DRIFT_PER_METRE * reference.travelled;
+                if wall_turn.abs() < WALL_TURN && drift.abs() <= allowed {
+                    self.reference = Some(reference);
+                    return (reference.travelled >= PROBATION)
+                        .then(|| wrap_angle(reference.heading + wall_turn));
+                }
+            }
+            self.cooldown = COOLDOWN;
+            return None;
+        }
+        if self.cooldown > 0.0 {
+            return None;
+        }
+        let parallel = [Side::Left, Side::Right].into_iter().find_map(|side| {
+            let angle = wall_angle(sensors, scan, side, config.wall_hold_range)?;
+            (angle.abs() < PARALLEL).then_some((side, angle))
+        });
+        if let Some((side, angle)) = parallel {
+            self.reference = Some(WallReference {
+                side,
+                wall_angle: angle,
+                heading: wrap_angle(heading_estimate),
+                odometry_turn: 0.0,
+                travelled: 0.0,
+            });
+        }
+        None
+    }
+}
+
+/// The angle in the robot frame of a straight wall seen by one side's ultrasonic pair, if both
+/// echoes are valid, within `max_range`, and confirmed straight by at least one other sensor
+/// looking out of that side.
+fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32) -> Option<f32> {
+    let (front, rear) = sensors.ultrasonic_pair(side)?;
+    let rays = sensors.rays();
+    let readings = scan.readings();
+    let (df, dr) = (readings[front]?, readings[rear]?);
+    if df > max_range || dr > max_range {
+        return None;
+    }
+    let (pf, pr) = (rays[front].point_at(df), rays[rear].point_at(dr));
+    let along = normalize_or_zero(pf - pr);
+    let mut confirmed = false;
+    for (i, (ray, reading)) in rays.iter().zip(readings).enumerate() {
+        if i == front || i == rear || !ray.sideways || ray.side != Some(side) {
+            continue;
+        }
+        if let Some(r) = reading {
+            if cross(along, ray.point_at(*r) - pr).abs() > STRAIGHTNESS {
+                return None;
+            }
+            confirmed = true;
+        }
+    }
+    if confirmed { heading_of(along) } else { None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensors::SensorFrame;
+
+    #[test]
+    fn drives_towards_the_direction_and_respects_limits() {
+        let config = Config::paper_robot();
+        let mut tracker = Tracker::new(&config);
+        let mut out = TrackerOutput::default();
+        for _ in 0..100 {
+            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        }
+        assert!(
+            (out.wheels.left - 7.0).abs() < 1e-4 && (out.wheels.right - 7.0).abs() < 1e-4,
+            "{out:?}"
+        );
+        assert_eq!(out.heading_error, 0.0);
+    }
+
+    #[test]
+    fn ramp_limits_the_first_step_and_skips_the_stall_band() {
+        let config = Config::paper_robot();
+        let mut tracker = Tracker::new(&config);
+        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        assert_eq!(out.wheels, WheelSpeeds::new(0.7, 0.7), "0.2 rad/s would stall: jump to 0.7");
+        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        assert!((out.wheels.left - 0.9).abs() < 1e-5);
+        let mut step = config.clone();
+        step.mitigations.ramp = false;
+        let mut tracker = Tracker::new(&step);
+        let out = tracker.track(&step, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        assert!((out.wheels.left - 7.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn goal_behind_turns_in_place() {
+        let config = Config::paper_robot();
+        let mut tracker = Tracker::new(&config);
+        let out = tracker.track(&config, 0.0, Vec2::new(-1.0, 0.01), 0.35, None, 0.01);
+        assert_eq!(out.requested.v, 0.0);
+        assert!(out.requested.omega > 0.0);
+        assert!((out.desired_heading.abs() - core::f32::consts::PI).abs() < 0.02);
+    }
+
+    #[test]
+    fn crooked_pid_opens_the_slow_wheel() {
+        let config = Config::paper_robot();
+        let mut tracker = Tracker::new(&config);
+        let mut out = TrackerOutput::default();
+        for _ in 0..200 {
+            // The right wheel runs 5% slow.
+            let m = WheelSpeeds::new(out.wheels.left, out.wheels.right * 0.95);
+            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, Some(m), 0.01);
+        }
+        assert!(out.wheels.right > out.wheels.left + 0.2, "{out:?}");
+    }
+
+    /// A frame beside a wall along y = `offset` + 0.18 on the left, turned by `angle`.
+    fn wall_frame(offset: f32, angle: f32) -> SensorFrame {
+        let config = Config::paper_robot();
+        let mut frame = SensorFrame::empty();
+        for i in [0, 1, 12, 13] {
+            let x = config.sensors.sensors()[i].pose.x;
+            frame.ranges[i] = offset - x * math::sin(angle) / math::cos(angle);
+        }
+        frame
+    }
+
+    fn forward(metres: f32) -> Option<WheelTravel> {
+        Some(WheelTravel { left: metres, right: metres })
+    }
+
+    #[test]
+    fn heading_hold_reads_a_turn_against_the_wall() {
+        let config = Config::paper_robot();
+        let sensors = SensorGeometry::new(&config.sensors);
+        let mut hold = HeadingHold::default();
+        let scan = Scan::new(&sensors, &wall_frame(0.30, 0.0));
+        assert_eq!(
+            hold.observe(&config, &sensors, &scan, 1.0, forward(0.0), true),
+            None,
+            "captured"
+        );
+        assert!(hold.is_holding());
+        // On probation for the first 0.15 m.
+        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.1), true), None);
+        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.1), true), Some(1.0));
+        // The robot turned left 0.03 rad unseen by odometry (a crooked drive): the wall says so.
+        let scan = Scan::new(&sensors, &wall_frame(0.30, 0.03));
+        let h =
+            hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), true).expect("wall held");
+        assert!((h - 1.03).abs() < 1e-4, "{h}");
+        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), false), None);
+        assert!(!hold.is_holding());
+    }
+
+    #[test]
+    fn heading_hold_ignores_a_pillar() {
+        let config = Config::paper_robot();
+        let sensors = SensorGeometry::new(&config.sensors);
+        let mut hold = HeadingHold::default();
+        // Beside a pillar the side IR sees it nearer than the ultrasonic line: not straight.
+        let mut frame = wall_frame(0.30, 0.0);
+        frame.ranges[1] = 0.22;
+        let scan = Scan::new(&sensors, &frame);
+        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.0), true), None);
+        assert!(!hold.is_holding());
+    }
+
+    #[test]
+    fn heading_hold_drops_a_surface_that_turns_while_odometry_does_not() {
+        let config = Config::paper_robot();
+        let sensors = SensorGeometry::new(&config.sensors);
+        let mut hold = HeadingHold::default();
+        let mut angle = 0.0;
+        let mut used = false;
+        // Driving past a large round column: its tangent turns 1 rad per metre driven.
+        for _ in 0..30 {
+            let scan = Scan::new(&sensors, &wall_frame(0.30, angle));
+            used |= hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), true).is_some();
+            angle += 0.01;
+        }
+        assert!(!used, "a curved surface never corrected the heading");
+    }
+}
