@@ -48,7 +48,7 @@ pub fn blended(go_to_goal: Vec2, avoid: Vec2, alpha: f32) -> Vec2 {
 /// `None` if fewer than two such sensors look that way.
 pub fn wall_points(sensors: &SensorGeometry, scan: &Scan, side: Side) -> Option<(Vec2, Vec2)> {
     let mut nearest: [Option<Vec2>; 2] = [None, None];
-    for (ray, &point) in sensors.rays().iter().zip(scan.points()) {
+    for (ray, point) in sensors.rays().iter().zip(scan.points(sensors)) {
         if ray.side != Some(side) || ray.ultrasonic {
             continue;
         }

@@ -12,6 +12,16 @@ pub type Vec2 = nalgebra::Vector2<f32>;
 
 /// Wraps an angle to (-π, π]; a non-finite angle wraps to 0 so it cannot poison a controller.
 pub fn wrap_angle(angle: f32) -> f32 {
+    // Most angles are already wrapped or one turn out: skip the division.
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
+    if angle > PI && angle <= 3.0 * PI {
+        return wrap_small(angle - TAU);
+    }
+    if angle <= -PI && angle > -3.0 * PI {
+        return wrap_small(angle + TAU);
+    }
     if !angle.is_finite() {
         return 0.0;
     }
@@ -23,6 +33,11 @@ pub fn wrap_angle(angle: f32) -> f32 {
     } else {
         wrapped
     }
+}
+
+/// Clamps a value rounded just past ±π after one turn was added or removed.
+fn wrap_small(angle: f32) -> f32 {
+    if angle <= -PI { PI } else { angle.min(PI) }
 }
 
 /// The signed smallest rotation from `from` to `to`, in (-π, π].

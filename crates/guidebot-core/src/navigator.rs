@@ -326,9 +326,10 @@ impl Navigator {
         let c = &self.config;
         let sensors = &self.sensors;
         events.set(Events::AT_GOAL, final_goal && dist <= c.goal_radius);
-        events.set(Events::AT_OBSTACLE, scan.any_within(sensors, &c.at_obstacle));
-        events.set(Events::UNSAFE, scan.any_within(sensors, &c.unsafe_range));
-        events.set(Events::DOUBLE_UNSAFE, scan.any_within(sensors, &c.double_unsafe_range));
+        let nearest = scan.nearest_by_group(sensors);
+        events.set(Events::AT_OBSTACLE, nearest.any_below(&c.at_obstacle));
+        events.set(Events::UNSAFE, nearest.any_below(&c.unsafe_range));
+        events.set(Events::DOUBLE_UNSAFE, nearest.any_below(&c.double_unsafe_range));
         events.set(Events::CLEAR_SHOT, ao == Vec2::zeros() || gtg.dot(&ao) > 0.0);
         events.set(Events::PROGRESS, self.supervisor.progress(dist, c.progress_margin));
 
@@ -397,7 +398,7 @@ fn nearer_side(sensors: &SensorGeometry, scan: &Scan) -> Option<Side> {
         sensors
             .rays()
             .iter()
-            .zip(scan.readings().iter().zip(scan.points()))
+            .zip(scan.readings().iter().zip(scan.points(sensors)))
             .filter(|(ray, (reading, _))| ray.side == Some(side) && reading.is_some())
             .map(|(_, (_, point))| point.norm_squared())
             .fold(f32::INFINITY, f32::min)

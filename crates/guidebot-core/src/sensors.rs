@@ -271,8 +271,9 @@ pub struct Ray {
 impl Ray {
     /// The valid range in a raw reading: `None` for NaN, infinite, negative or out-of-range.
     pub fn reading(&self, raw: f32) -> Option<f32> {
-        (raw.is_finite() && raw >= 0.0 && raw >= self.min_range && raw <= self.max_range)
-            .then_some(raw)
+        // `new` keeps min_range >= 0 and max_range finite, so this also rejects NaN, ±inf
+        // and negative readings.
+        (raw >= self.min_range && raw <= self.max_range).then_some(raw)
     }
 
     /// The point at `range` along the ray, in the robot frame.
@@ -297,8 +298,8 @@ impl SensorGeometry {
             let ray = Ray {
                 origin: s.pose.position(),
                 direction: unit(s.pose.heading),
-                min_range: s.min_range,
-                max_range: s.max_range,
+                min_range: if s.min_range > 0.0 { s.min_range } else { 0.0 },
+                max_range: if s.max_range.is_finite() { s.max_range } else { f32::MAX },
                 weight: s.weight,
                 group: s.group,
                 side: s.side(),
@@ -389,31 +390,24 @@ impl SensorFrame {
     }
 }
 
-/// One tick's range readings, validated and turned into obstacle points.
+/// One tick's range readings, validated against their sensors.
 ///
-/// A sensor without a valid reading contributes the point at its maximum range: it sees
-/// nothing nearer, which is what the avoid and follow-wall vectors need.
+/// A sensor without a valid reading offers the point at its maximum range: it sees nothing
+/// nearer, which is what the avoid and follow-wall vectors need.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Scan {
     len: usize,
     readings: [Option<f32>; MAX_RANGE_SENSORS],
-    points: [Vec2; MAX_RANGE_SENSORS],
 }
 
 impl Scan {
     /// Validates the frame's ranges against the sensors.
     pub fn new(sensors: &SensorGeometry, frame: &SensorFrame) -> Self {
-        let mut scan = Scan {
-            len: sensors.rays().len(),
-            readings: [None; MAX_RANGE_SENSORS],
-            points: [Vec2::zeros(); MAX_RANGE_SENSORS],
-        };
-        for (i, ray) in sensors.rays().iter().enumerate() {
-            let reading = ray.reading(frame.ranges[i]);
-            scan.readings[i] = reading;
-            scan.points[i] = ray.point_at(reading.unwrap_or(ray.max_range));
+        let mut readings = [None; MAX_RANGE_SENSORS];
+        for ((slot, ray), &raw) in readings.iter_mut().zip(sensors.rays()).zip(&frame.ranges) {
+            *slot = ray.reading(raw);
         }
-        scan
+        Scan { len: sensors.rays().len(), readings }
     }
 
     /// Number of sensors scanned.
@@ -421,33 +415,66 @@ impl Scan {
         self.len
     }
 
-    /// Whether the layout had no sensors.
+    /// Whether there were no sensors.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
-    /// The valid readings, m, in layout order.
+    /// The valid readings, m, in frame order.
     pub fn readings(&self) -> &[Option<f32>] {
         &self.readings[..self.len]
     }
 
-    /// Obstacle points in the robot frame, in layout order (max range where nothing was seen).
-    pub fn points(&self) -> &[Vec2] {
-        &self.points[..self.len]
+    /// The obstacle point of sensor `index` in the robot frame (max range if nothing seen).
+    pub fn point(&self, sensors: &SensorGeometry, index: usize) -> Option<Vec2> {
+        let ray = sensors.rays().get(index)?;
+        let range = self.readings().get(index)?.unwrap_or(ray.max_range);
+        Some(ray.point_at(range))
     }
 
-    /// The obstacle point of sensor `index` in the world frame, given the robot's pose.
-    pub fn world_point(&self, index: usize, robot: &Pose2) -> Option<Vec2> {
-        self.points().get(index).map(|p| robot.to_world(*p))
-    }
-
-    /// Whether any valid reading of a sensor is nearer than its group's threshold.
-    pub fn any_within(&self, sensors: &SensorGeometry, thresholds: &GroupRanges) -> bool {
+    /// The obstacle points in the robot frame, in frame order.
+    pub fn points<'a>(&'a self, sensors: &'a SensorGeometry) -> impl Iterator<Item = Vec2> + 'a {
         sensors
             .rays()
             .iter()
             .zip(self.readings())
-            .any(|(ray, r)| r.is_some_and(|r| r < thresholds.get(ray.group)))
+            .map(|(ray, r)| ray.point_at(r.unwrap_or(ray.max_range)))
+    }
+
+    /// The obstacle point of sensor `index` in the world frame, given the robot's pose.
+    pub fn world_point(
+        &self,
+        sensors: &SensorGeometry,
+        index: usize,
+        robot: &Pose2,
+    ) -> Option<Vec2> {
+        self.point(sensors, index).map(|p| robot.to_world(p))
+    }
+
+    /// The nearest valid reading of each sensor group, m (infinite where none reads).
+    pub fn nearest_by_group(&self, sensors: &SensorGeometry) -> GroupRanges {
+        let mut nearest =
+            GroupRanges { front: f32::INFINITY, corner: f32::INFINITY, side: f32::INFINITY };
+        for (ray, reading) in sensors.rays().iter().zip(self.readings()) {
+            if let Some(r) = *reading {
+                let slot = match ray.group {
+                    SensorGroup::Front => &mut nearest.front,
+                    SensorGroup::Corner => &mut nearest.corner,
+                    SensorGroup::Side => &mut nearest.side,
+                };
+                *slot = slot.min(r);
+            }
+        }
+        nearest
+    }
+}
+
+impl GroupRanges {
+    /// Whether any group's range is under that group's threshold in `thresholds`.
+    pub fn any_below(&self, thresholds: &GroupRanges) -> bool {
+        self.front < thresholds.front
+            || self.corner < thresholds.corner
+            || self.side < thresholds.side
     }
 }
 
@@ -528,12 +555,29 @@ mod tests {
         let mut frame = SensorFrame::empty();
         frame.ranges[1] = 0.3; // left side front, at (0.10, 0.18) looking +y
         let scan = Scan::new(&sensors, &frame);
-        assert!((scan.points()[1] - Vec2::new(0.10, 0.48)).norm() < 1e-5);
+        let points: heapless::Vec<Vec2, 16> = scan.points(&sensors).collect();
+        assert!((points[1] - Vec2::new(0.10, 0.48)).norm() < 1e-5);
         // No reading: the point sits at max range.
-        assert!((scan.points()[0] - Vec2::new(-0.10, 0.98)).norm() < 1e-5);
+        assert!((points[0] - Vec2::new(-0.10, 0.98)).norm() < 1e-5);
         let robot = Pose2::new(1.0, 1.0, core::f32::consts::FRAC_PI_2);
-        let w = scan.world_point(1, &robot).expect("sensor exists");
+        let w = scan.world_point(&sensors, 1, &robot).expect("sensor exists");
         assert!((w - Vec2::new(1.0 - 0.48, 1.10)).norm() < 1e-5);
+    }
+
+    #[test]
+    fn nearest_by_group_and_thresholds() {
+        let sensors = SensorGeometry::new(&SensorLayout::paper_robot());
+        let mut frame = SensorFrame::empty();
+        frame.ranges[5] = 0.9;
+        frame.ranges[6] = 0.5;
+        frame.ranges[0] = 0.2;
+        frame.ranges[7] = 0.1; // below the front sensors' minimum: no reading
+        let nearest = Scan::new(&sensors, &frame).nearest_by_group(&sensors);
+        assert_eq!((nearest.front, nearest.corner, nearest.side), (0.5, f32::INFINITY, 0.2));
+        let t = GroupRanges { front: 0.6, corner: 0.45, side: 0.25 };
+        assert!(nearest.any_below(&t));
+        let t = GroupRanges { front: 0.4, corner: 0.45, side: 0.15 };
+        assert!(!nearest.any_below(&t));
     }
 
     #[test]
