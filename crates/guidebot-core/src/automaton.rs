@@ -24,11 +24,19 @@ bitflags! {
         const UNSAFE = 1 << 5;
         /// DUE: some sensor reads nearer than its group's double-unsafe range.
         const DOUBLE_UNSAFE = 1 << 6;
-        /// Guard, not one of the paper's six: go-to-goal points away from the obstacle
-        /// (`u_GTG · u_AO > 0`), so leaving the wall will not drive back into it.
+        /// Guard, not one of the paper's six: nothing is seen in the lane towards the goal
+        /// for `clear_distance`, so leaving the wall will not drive back into it.
         const CLEAR_SHOT = 1 << 7;
         /// An intermediary waypoint was passed this tick.
         const WAYPOINT = 1 << 8;
+        /// Guard: an obstacle is seen in the lane towards the goal within `blocked_distance`,
+        /// so going on means going round it. Nearer than the clear-shot distance, so entering
+        /// and leaving follow-wall have a margin between them.
+        const BLOCKED = 1 << 9;
+        /// While following a wall: no sensor on the followed side reads anything this tick.
+        const WALL_UNSEEN = 1 << 10;
+        /// While following a wall: it has gone unseen for `wall_lost_ticks` ticks running.
+        const WALL_LOST = 1 << 11;
     }
 }
 
@@ -49,6 +57,15 @@ pub struct WallState {
     pub side: Side,
     /// `d_p` of eq. 14: the best distance to goal when following began, m.
     pub progress_dist: f32,
+    /// Ticks in a row the followed side has seen nothing.
+    pub unseen_ticks: u32,
+}
+
+impl WallState {
+    /// A wall just entered on `side` with progress measured from `progress_dist`.
+    pub const fn new(side: Side, progress_dist: f32) -> Self {
+        Self { side, progress_dist, unseen_ticks: 0 }
+    }
 }
 
 /// The automaton's state; variants carry what that state needs to remember.
@@ -62,10 +79,11 @@ pub enum Mode {
     AvoidObstacles,
     /// Around an obstacle, keeping it on one side (eqs. 8-12).
     FollowWall(WallState),
-    /// Too close: crawl away from the obstacle.
-    Unsafe,
-    /// Far too close: stop and turn in place away from it.
-    DoubleUnsafe,
+    /// Too close: crawl away from the obstacle. Remembers the wall being followed, if any,
+    /// so the robot goes on round the same side once it is safe again.
+    Unsafe(Option<WallState>),
+    /// Far too close: stop and turn in place away from it (remembering the wall, as above).
+    DoubleUnsafe(Option<WallState>),
     /// The final goal is reached: wheels stopped.
     AtGoal,
 }
@@ -133,6 +151,23 @@ impl core::fmt::Display for Behavior {
 }
 
 impl Mode {
+    /// The wall being followed, or interrupted by an unsafe behavior, if any.
+    pub const fn wall(&self) -> Option<WallState> {
+        match self {
+            Mode::FollowWall(wall) => Some(*wall),
+            Mode::Unsafe(wall) | Mode::DoubleUnsafe(wall) => *wall,
+            _ => None,
+        }
+    }
+
+    fn wall_mut(&mut self) -> Option<&mut WallState> {
+        match self {
+            Mode::FollowWall(wall) => Some(wall),
+            Mode::Unsafe(wall) | Mode::DoubleUnsafe(wall) => wall.as_mut(),
+            _ => None,
+        }
+    }
+
     /// The behavior this mode runs.
     pub const fn behavior(&self) -> Behavior {
         match self {
@@ -141,8 +176,8 @@ impl Mode {
             Mode::AvoidObstacles => Behavior::AvoidObstacles,
             Mode::FollowWall(WallState { side: Side::Left, .. }) => Behavior::FollowWallLeft,
             Mode::FollowWall(WallState { side: Side::Right, .. }) => Behavior::FollowWallRight,
-            Mode::Unsafe => Behavior::Unsafe,
-            Mode::DoubleUnsafe => Behavior::DoubleUnsafe,
+            Mode::Unsafe(_) => Behavior::Unsafe,
+            Mode::DoubleUnsafe(_) => Behavior::DoubleUnsafe,
             Mode::AtGoal => Behavior::AtGoal,
         }
     }
@@ -160,32 +195,34 @@ pub struct Transition {
 /// The transition table: the mode that follows `mode` given this tick's events.
 ///
 /// `entry_progress` is the `d_p` recorded if a wall is entered. In priority order:
-/// at-goal; double-unsafe; unsafe; then, when following a wall, leave it only on progress with
-/// a clear shot; otherwise an obstacle with the goal behind it is followed on the sliding side
-/// (or avoided when neither side slides), an obstacle beside a clear goal is blended past, and
-/// free space is go-to-goal.
+/// at-goal; double-unsafe; unsafe (both remember a wall being followed); then, when following
+/// a wall (or safe again after one), leave it on progress with a clear shot, or when the wall
+/// has been lost; otherwise an obstacle that blocks the goal is followed on the sliding side
+/// (or avoided when neither side slides), an obstacle that does not is blended past, and free
+/// space is go-to-goal.
 pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
     if events.contains(Events::AT_GOAL) || *mode == Mode::AtGoal {
         return Mode::AtGoal;
     }
     if events.contains(Events::DOUBLE_UNSAFE) {
-        return Mode::DoubleUnsafe;
+        return Mode::DoubleUnsafe(mode.wall());
     }
     if events.contains(Events::UNSAFE) {
-        return Mode::Unsafe;
+        return Mode::Unsafe(mode.wall());
     }
     let obstacle = events.contains(Events::AT_OBSTACLE);
-    let clear = events.contains(Events::CLEAR_SHOT);
-    match mode {
-        Mode::FollowWall(wall) => {
-            if events.contains(Events::PROGRESS) && clear {
+    let leave_wall = (events.contains(Events::PROGRESS) && events.contains(Events::CLEAR_SHOT))
+        || events.contains(Events::WALL_LOST);
+    match mode.wall() {
+        Some(wall) => {
+            if leave_wall {
                 if obstacle { Mode::Blended } else { Mode::GoToGoal }
             } else {
-                Mode::FollowWall(*wall)
+                Mode::FollowWall(wall)
             }
         }
         _ if !obstacle => Mode::GoToGoal,
-        _ if clear => Mode::Blended,
+        _ if !events.contains(Events::BLOCKED) => Mode::Blended,
         _ => {
             let side = if events.contains(Events::SLIDING_LEFT) {
                 Some(Side::Left)
@@ -195,7 +232,7 @@ pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
                 None
             };
             match side {
-                Some(side) => Mode::FollowWall(WallState { side, progress_dist: entry_progress }),
+                Some(side) => Mode::FollowWall(WallState::new(side, entry_progress)),
                 None => Mode::AvoidObstacles,
             }
         }
@@ -205,12 +242,14 @@ pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
 /// Runs the transition table with the Zeno guard and keeps the tallies.
 ///
 /// A mode is held for at least `min_dwell` ticks before a transition, except into unsafe,
-/// double-unsafe or at-goal, which are never delayed.
+/// double-unsafe or at-goal, which are never delayed. A followed wall unseen for
+/// `wall_lost_ticks` ticks in a row raises [`Events::WALL_LOST`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Supervisor {
     mode: Mode,
     ticks_in_mode: u32,
     min_dwell: u32,
+    wall_lost_ticks: u32,
     switches: u32,
     /// The best distance to the current goal seen so far, m.
     best_dist: f32,
@@ -218,11 +257,12 @@ pub struct Supervisor {
 
 impl Supervisor {
     /// A supervisor starting in go-to-goal.
-    pub const fn new(min_dwell: u32) -> Self {
+    pub const fn new(min_dwell: u32, wall_lost_ticks: u32) -> Self {
         Self {
             mode: Mode::GoToGoal,
             ticks_in_mode: 0,
             min_dwell,
+            wall_lost_ticks,
             switches: 0,
             best_dist: f32::INFINITY,
         }
@@ -245,33 +285,41 @@ impl Supervisor {
     /// can only leave a wall nearer the goal than it has ever been: it cannot circle an
     /// obstacle forever between two leave points (the Bug algorithms' argument).
     pub fn progress(&self, dist_to_goal: f32, epsilon: f32) -> bool {
-        match self.mode {
-            Mode::FollowWall(wall) => dist_to_goal <= wall.progress_dist - epsilon,
-            _ => false,
-        }
+        self.mode.wall().is_some_and(|wall| dist_to_goal <= wall.progress_dist - epsilon)
     }
 
     /// Forgets the progress record of the old goal when the target changes to a new one
     /// `dist_to_goal` m away; a wall being followed measures progress from here on.
     pub fn retarget(&mut self, dist_to_goal: f32) {
         self.best_dist = dist_to_goal;
-        if let Mode::FollowWall(wall) = &mut self.mode {
+        if let Some(wall) = self.mode.wall_mut() {
             wall.progress_dist = dist_to_goal;
         }
     }
 
-    /// Advances one tick with this tick's events; returns the transition taken, if any.
-    pub fn update(&mut self, events: Events, dist_to_goal: f32) -> Option<Transition> {
+    /// Advances one tick with this tick's events (adding [`Events::WALL_LOST`] when due);
+    /// returns the transition taken, if any.
+    pub fn update(&mut self, events: &mut Events, dist_to_goal: f32) -> Option<Transition> {
         self.ticks_in_mode = self.ticks_in_mode.saturating_add(1);
         if dist_to_goal < self.best_dist {
             self.best_dist = dist_to_goal;
         }
-        let next = transition(&self.mode, events, self.best_dist);
+        if let Mode::FollowWall(wall) = &mut self.mode {
+            wall.unseen_ticks = if events.contains(Events::WALL_UNSEEN) {
+                wall.unseen_ticks.saturating_add(1)
+            } else {
+                0
+            };
+            if wall.unseen_ticks >= self.wall_lost_ticks {
+                events.insert(Events::WALL_LOST);
+            }
+        }
+        let next = transition(&self.mode, *events, self.best_dist);
         let (from, to) = (self.mode.behavior(), next.behavior());
         if from == to {
             return None;
         }
-        let urgent = matches!(next, Mode::Unsafe | Mode::DoubleUnsafe | Mode::AtGoal);
+        let urgent = matches!(next, Mode::Unsafe(_) | Mode::DoubleUnsafe(_) | Mode::AtGoal);
         if !urgent && self.ticks_in_mode < self.min_dwell {
             return None;
         }
@@ -286,20 +334,28 @@ impl Supervisor {
 mod tests {
     use super::*;
 
-    const WALL_AHEAD: Events = Events::AT_OBSTACLE.union(Events::SLIDING_RIGHT);
+    const WALL_AHEAD: Events =
+        Events::AT_OBSTACLE.union(Events::SLIDING_RIGHT).union(Events::BLOCKED);
 
     #[test]
     fn table() {
         use Mode::*;
-        let fw = |side| FollowWall(WallState { side, progress_dist: 5.0 });
-        let cases: [(Mode, Events, Mode); 12] = [
+        let fw = |side| FollowWall(WallState::new(side, 5.0));
+        let blocked = Events::AT_OBSTACLE | Events::BLOCKED;
+        let cases: [(Mode, Events, Mode); 18] = [
             (GoToGoal, Events::empty(), GoToGoal),
             (GoToGoal, Events::AT_GOAL | Events::UNSAFE, AtGoal),
             (GoToGoal, Events::AT_OBSTACLE | Events::CLEAR_SHOT, Blended),
+            (GoToGoal, Events::AT_OBSTACLE | Events::SLIDING_RIGHT, Blended),
             (GoToGoal, WALL_AHEAD, fw(Side::Right)),
-            (GoToGoal, Events::AT_OBSTACLE | Events::SLIDING_LEFT, fw(Side::Left)),
-            (GoToGoal, Events::AT_OBSTACLE, AvoidObstacles),
-            (Blended, Events::UNSAFE | Events::DOUBLE_UNSAFE, DoubleUnsafe),
+            (GoToGoal, blocked | Events::SLIDING_LEFT, fw(Side::Left)),
+            (GoToGoal, blocked, AvoidObstacles),
+            (fw(Side::Right), Events::WALL_LOST | Events::AT_OBSTACLE, Blended),
+            (fw(Side::Right), Events::WALL_LOST, GoToGoal),
+            (Blended, Events::UNSAFE | Events::DOUBLE_UNSAFE, DoubleUnsafe(None)),
+            (fw(Side::Left), Events::UNSAFE, Unsafe(Some(WallState::new(Side::Left, 5.0)))),
+            (Unsafe(Some(WallState::new(Side::Left, 5.0))), Events::AT_OBSTACLE, fw(Side::Left)),
+            (Unsafe(None), Events::AT_OBSTACLE | Events::CLEAR_SHOT, Blended),
             (fw(Side::Left), Events::AT_OBSTACLE | Events::SLIDING_RIGHT, fw(Side::Left)),
             (fw(Side::Left), Events::PROGRESS, fw(Side::Left)),
             (fw(Side::Left), Events::PROGRESS | Events::CLEAR_SHOT, GoToGoal),
@@ -313,34 +369,34 @@ mod tests {
 
     #[test]
     fn dwell_holds_ordinary_switches_but_not_unsafe() {
-        let mut s = Supervisor::new(3);
-        assert!(s.update(WALL_AHEAD, 4.0).is_none(), "held for dwell");
-        assert!(s.update(WALL_AHEAD, 4.0).is_none());
-        let t = s.update(WALL_AHEAD, 4.0).expect("dwell elapsed");
+        let mut s = Supervisor::new(3, 100);
+        assert!(s.update(&mut WALL_AHEAD.clone(), 4.0).is_none(), "held for dwell");
+        assert!(s.update(&mut WALL_AHEAD.clone(), 4.0).is_none());
+        let t = s.update(&mut WALL_AHEAD.clone(), 4.0).expect("dwell elapsed");
         assert_eq!(t, Transition { from: Behavior::GoToGoal, to: Behavior::FollowWallRight });
-        let t = s.update(Events::UNSAFE, 4.0).expect("unsafe is never delayed");
+        let t = s.update(&mut Events::UNSAFE.clone(), 4.0).expect("unsafe is never delayed");
         assert_eq!(t.to, Behavior::Unsafe);
         assert_eq!(s.switches(), 2);
     }
 
     #[test]
     fn progress_is_measured_from_the_best_distance() {
-        let mut s = Supervisor::new(0);
-        s.update(WALL_AHEAD, 4.0);
+        let mut s = Supervisor::new(0, 100);
+        s.update(&mut WALL_AHEAD.clone(), 4.0);
         assert!(!s.progress(3.95, 0.1));
         assert!(s.progress(3.9, 0.1));
         // Leave the wall at 3.5 m, come back to it at 3.8 m: progress is still counted from 3.5.
-        s.update(Events::PROGRESS | Events::CLEAR_SHOT, 3.5);
+        s.update(&mut (Events::PROGRESS | Events::CLEAR_SHOT), 3.5);
         assert_eq!(s.mode().behavior(), Behavior::GoToGoal);
-        s.update(WALL_AHEAD, 3.8);
+        s.update(&mut WALL_AHEAD.clone(), 3.8);
         assert!(!s.progress(3.5, 0.1));
         assert!(s.progress(3.4, 0.1));
     }
 
     #[test]
     fn retarget_resets_progress() {
-        let mut s = Supervisor::new(0);
-        s.update(WALL_AHEAD, 4.0);
+        let mut s = Supervisor::new(0, 100);
+        s.update(&mut WALL_AHEAD.clone(), 4.0);
         s.retarget(7.0);
         assert!(!s.progress(6.95, 0.1));
         assert!(s.progress(6.9, 0.1));
@@ -348,9 +404,29 @@ mod tests {
 
     #[test]
     fn at_goal_is_absorbing() {
-        let mut s = Supervisor::new(3);
-        s.update(Events::AT_GOAL, 0.0);
-        assert!(s.update(Events::UNSAFE, 0.0).is_none());
+        let mut s = Supervisor::new(3, 100);
+        s.update(&mut Events::AT_GOAL.clone(), 0.0);
+        assert!(s.update(&mut Events::UNSAFE.clone(), 0.0).is_none());
         assert_eq!(s.mode().behavior(), Behavior::AtGoal);
+    }
+
+    #[test]
+    fn a_wall_unseen_long_enough_is_lost() {
+        let mut s = Supervisor::new(0, 3);
+        s.update(&mut WALL_AHEAD.clone(), 4.0);
+        for _ in 0..2 {
+            let mut e = Events::WALL_UNSEEN;
+            assert!(s.update(&mut e, 4.0).is_none());
+            assert!(!e.contains(Events::WALL_LOST));
+        }
+        // Seen again: the count starts over.
+        s.update(&mut Events::empty(), 4.0);
+        for _ in 0..2 {
+            s.update(&mut Events::WALL_UNSEEN.clone(), 4.0);
+        }
+        let mut e = Events::WALL_UNSEEN;
+        let t = s.update(&mut e, 4.0).expect("lost");
+        assert!(e.contains(Events::WALL_LOST));
+        assert_eq!(t.to, Behavior::GoToGoal);
     }
 }

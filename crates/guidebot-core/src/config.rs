@@ -58,6 +58,17 @@ pub struct Config {
     pub progress_margin: f32,
     /// Zeno guard: ticks a behavior is held before an ordinary switch, ticks.
     pub min_dwell: u32,
+    /// Width of the lane from the robot towards the goal that the clear-shot and blocked
+    /// guards look along, m (the robot's width and a margin).
+    pub lane_width: f32,
+    /// The goal is a clear shot when no obstacle is seen in the lane nearer than this (or
+    /// than the goal), m from the robot centre.
+    pub clear_distance: f32,
+    /// The goal is blocked (the obstacle is followed, not blended past) when an obstacle is
+    /// seen in the lane nearer than this (and than the goal), m from the robot centre.
+    pub blocked_distance: f32,
+    /// A followed wall no sensor has seen for this many ticks in a row is given up, ticks.
+    pub wall_lost_ticks: u32,
     /// Ramp limit of the wheel set-points, rad/s².
     pub wheel_acceleration: f32,
     /// Heading PID (eq. 17): turn rate in rad/s from heading error in rad.
@@ -102,12 +113,16 @@ impl Config {
             alpha: 0.3,
             progress_margin: 0.10,
             min_dwell: 3,
+            lane_width: 0.56,
+            clear_distance: 1.0,
+            blocked_distance: 0.8,
+            wall_lost_ticks: 150,
             wheel_acceleration: 20.0,
             heading_pid: PidGains {
-                kp: 4.0,
+                kp: 3.0,
                 ki: 0.3,
                 kd: 0.15,
-                output_limit: 3.0,
+                output_limit: 1.5,
                 integral_limit: 0.5,
                 derivative_filter: 0.03,
             },
@@ -200,6 +215,15 @@ impl Config {
         positive("wall_distance", self.wall_distance)?;
         check("alpha", (0.0..=1.0).contains(&self.alpha), "must be between 0 and 1")?;
         non_negative("progress_margin", self.progress_margin)?;
+        positive("lane_width", self.lane_width)?;
+        positive("clear_distance", self.clear_distance)?;
+        positive("blocked_distance", self.blocked_distance)?;
+        check(
+            "blocked_distance",
+            self.blocked_distance <= self.clear_distance,
+            "must not exceed clear_distance",
+        )?;
+        check("wall_lost_ticks", self.wall_lost_ticks >= 1, "must be at least 1")?;
         positive("wheel_acceleration", self.wheel_acceleration)?;
         check_gains("heading_pid", &self.heading_pid)?;
         check_gains("crooked_pid", &self.crooked_pid)?;

@@ -7,7 +7,7 @@
 use crate::automaton::{Behavior, Events, Mode, Supervisor, Transition};
 use crate::behaviors::{avoid_obstacles, blended, follow_wall, go_to_goal, sliding, wall_points};
 use crate::config::{Config, ConfigError};
-use crate::geometry::{Pose2, Side, Vec2, angle_between, length};
+use crate::geometry::{Pose2, Side, Vec2, angle_between, length, normalize_or_zero};
 use crate::heading::HeadingFusion;
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::odometry::{Odometry, WheelTravel};
@@ -20,6 +20,9 @@ pub const MAX_WAYPOINTS: usize = 16;
 
 /// Longest control period the navigator integrates over, s; a longer `dt` is clamped.
 pub const MAX_DT: f32 = 1.0;
+
+/// In double-unsafe, the robot crawls away only once it faces within this of away, rad.
+const DOUBLE_UNSAFE_ALIGNED: f32 = 0.3;
 
 /// The points to visit, in order: intermediary waypoints, then the final goal (world frame, m).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -139,7 +142,7 @@ impl Navigator {
         let odometry = Odometry::new(start, &config.drive, config.ticks_per_rev);
         Ok(Self {
             sensors: SensorGeometry::new(&config.sensors),
-            supervisor: Supervisor::new(config.min_dwell),
+            supervisor: Supervisor::new(config.min_dwell, config.wall_lost_ticks),
             tracker: Tracker::new(&config),
             config,
             route,
@@ -196,7 +199,7 @@ impl Navigator {
         check_route(&route)?;
         self.route = route;
         self.target = 0;
-        self.supervisor = Supervisor::new(self.config.min_dwell);
+        self.supervisor = Supervisor::new(self.config.min_dwell, self.config.wall_lost_ticks);
         self.hold = HeadingHold::default();
         Ok(())
     }
@@ -234,24 +237,36 @@ impl Navigator {
         let gtg = go_to_goal(&pose, goal);
         let ao = avoid_obstacles(&self.sensors, &scan);
         let walls = self.observe(&scan, gtg, ao, dist, final_goal, &mut events);
-        let transition = self.supervisor.update(events, dist);
+        let transition = self.supervisor.update(&mut events, dist);
 
         let cruise = self.config.cruise_speed;
-        let away = if ao == Vec2::zeros() { gtg } else { ao };
+        // The avoid vector weighs only some sensors; when none of those sees anything (an
+        // ultrasonic sensor alone does, say), back away from the nearest point seen at all.
+        let away = if ao != Vec2::zeros() {
+            ao
+        } else {
+            nearest_point(&self.sensors, &scan).map_or(gtg, |p| -p)
+        };
         let plan = match *self.supervisor.mode() {
-            Mode::GoToGoal => Some((gtg, cruise)),
-            Mode::Blended => Some((blended(gtg, ao, self.config.alpha), cruise)),
-            Mode::AvoidObstacles => Some((away, cruise)),
-            Mode::FollowWall(wall) => Some((walls.for_side(wall.side), cruise)),
-            Mode::Unsafe => Some((away, self.config.unsafe_speed)),
-            Mode::DoubleUnsafe => Some((away, 0.0)),
+            Mode::GoToGoal => Some((gtg, cruise, false)),
+            Mode::Blended => Some((blended(gtg, ao, self.config.alpha), cruise, false)),
+            Mode::AvoidObstacles => Some((away, cruise, false)),
+            Mode::FollowWall(wall) => Some((walls.for_side(wall.side), cruise, false)),
+            // Too close: back out if the way out is behind.
+            Mode::Unsafe(_) => Some((away, self.config.unsafe_speed, false)),
+            // Far too close: turn in place to face away, and only then crawl away.
+            Mode::DoubleUnsafe(_) => {
+                let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
+                Some((away, if facing_away { self.config.unsafe_speed } else { 0.0 }, false))
+            }
             Mode::AtGoal => None,
         };
         let out = match plan {
-            Some((direction, speed)) => {
+            Some((direction, speed, reverse)) => {
                 let speed =
                     if final_goal { speed.min(self.config.approach_gain * dist) } else { speed };
-                self.tracker.track(&self.config, pose.heading, direction, speed, measured, dt)
+                let heading = pose.heading;
+                self.tracker.track(&self.config, heading, direction, speed, reverse, measured, dt)
             }
             None => self.tracker.stop(&self.config, pose.heading, dt),
         };
@@ -330,12 +345,20 @@ impl Navigator {
         events.set(Events::AT_OBSTACLE, nearest.any_below(&c.at_obstacle));
         events.set(Events::UNSAFE, nearest.any_below(&c.unsafe_range));
         events.set(Events::DOUBLE_UNSAFE, nearest.any_below(&c.double_unsafe_range));
-        events.set(Events::CLEAR_SHOT, ao == Vec2::zeros() || gtg.dot(&ao) > 0.0);
+        let (clear, blocked) = lane_towards(sensors, scan, gtg, c);
+        events.set(Events::CLEAR_SHOT, clear);
+        events.set(Events::BLOCKED, blocked);
         events.set(Events::PROGRESS, self.supervisor.progress(dist, c.progress_margin));
 
         let mut walls = WallVectors::default();
-        let following = matches!(self.supervisor.mode(), Mode::FollowWall(_));
-        if !(events.contains(Events::AT_OBSTACLE) || following) {
+        let following = match self.supervisor.mode() {
+            Mode::FollowWall(wall) => Some(wall.side),
+            _ => None,
+        };
+        if let Some(side) = following {
+            events.set(Events::WALL_UNSEEN, nearest_on(sensors, scan, side).is_none());
+        }
+        if !(events.contains(Events::AT_OBSTACLE) || following.is_some()) {
             return walls;
         }
         for side in [Side::Left, Side::Right] {
@@ -343,23 +366,32 @@ impl Navigator {
                 walls.set(side, follow_wall(p1, p2, side, c.wall_distance));
             }
         }
-        if following || events.contains(Events::CLEAR_SHOT) {
+        if following.is_some() || !events.contains(Events::BLOCKED) {
             return walls;
         }
-        let slides = |side: Side| {
-            let fw = walls.for_side(side);
-            matches!(sliding(gtg, ao, fw), Some((a, b)) if a > 0.0 && b > 0.0)
+        // A side that sees nothing has no wall to follow, only max-range placeholders.
+        let (near_left, near_right) =
+            (nearest_on(sensors, scan, Side::Left), nearest_on(sensors, scan, Side::Right));
+        let slides = |side: Side, seen: Option<f32>| {
+            seen.is_some()
+                && matches!(sliding(gtg, ao, walls.for_side(side)), Some((a, b)) if a > 0.0 && b > 0.0)
         };
-        let (left, right) = (slides(Side::Left), slides(Side::Right));
+        let (left, right) = (slides(Side::Left, near_left), slides(Side::Right, near_right));
         let singular =
             sliding(gtg, ao, walls.left).is_none() && sliding(gtg, ao, walls.right).is_none();
+        let nearer = match (near_left, near_right) {
+            (Some(l), Some(r)) => Some(if l <= r { Side::Left } else { Side::Right }),
+            (Some(_), None) => Some(Side::Left),
+            (None, Some(_)) => Some(Side::Right),
+            (None, None) => None,
+        };
         let chosen = match (left, right) {
             (true, false) => Some(Side::Left),
             (false, true) => Some(Side::Right),
             // Both, or a near-singular [u_GTG u_AO] (obstacle dead ahead on the goal line):
             // follow the side whose sensors see the obstacle nearer, as Sim.I.am does.
-            (true, true) => nearer_side(sensors, scan),
-            (false, false) if singular => nearer_side(sensors, scan),
+            (true, true) => nearer,
+            (false, false) if singular => nearer,
             (false, false) => None,
         };
         if let Some(side) = chosen {
@@ -392,25 +424,51 @@ impl WallVectors {
     }
 }
 
-/// The side whose sensors hold the nearest valid reading (left on a tie), if any side sees.
-fn nearer_side(sensors: &SensorGeometry, scan: &Scan) -> Option<Side> {
-    let nearest = |side: Side| {
-        sensors
-            .rays()
-            .iter()
-            .zip(scan.readings().iter().zip(scan.points(sensors)))
-            .filter(|(ray, (reading, _))| ray.side == Some(side) && reading.is_some())
-            .map(|(_, (_, point))| point.norm_squared())
-            .fold(f32::INFINITY, f32::min)
-    };
-    let (left, right) = (nearest(Side::Left), nearest(Side::Right));
-    if left.is_infinite() && right.is_infinite() {
-        None
-    } else if left <= right {
-        Some(Side::Left)
-    } else {
-        Some(Side::Right)
+/// Whether the lane towards the goal is clear, and whether it is blocked.
+///
+/// The lane is `lane_width` wide and runs from the robot centre towards the goal; a seen point
+/// in it nearer than `clear_distance` spoils the clear shot, one nearer than `blocked_distance`
+/// blocks the goal (both capped at the goal's distance). DESIGN.md states the clear shot as
+/// `u_GTG · u_AO > 0`; with sensors that look ahead, a wall running alongside the lane pulls
+/// `u_AO` backwards and that test calls a free lane blocked, so the lane itself is tested.
+fn lane_towards(sensors: &SensorGeometry, scan: &Scan, gtg: Vec2, c: &Config) -> (bool, bool) {
+    let dist = length(gtg);
+    let along_goal = normalize_or_zero(gtg);
+    let half = c.lane_width / 2.0;
+    let (clear_to, blocked_to) = (c.clear_distance.min(dist), c.blocked_distance.min(dist));
+    let mut nearest = f32::INFINITY;
+    for (ray, reading) in sensors.rays().iter().zip(scan.readings()) {
+        if let Some(r) = reading {
+            let p = ray.point_at(*r);
+            let ahead = p.dot(&along_goal);
+            if ahead > 0.0 && crate::geometry::cross(along_goal, p).abs() < half {
+                nearest = nearest.min(ahead);
+            }
+        }
     }
+    (nearest >= clear_to, nearest < blocked_to)
+}
+
+/// The nearest point any sensor sees, robot frame.
+fn nearest_point(sensors: &SensorGeometry, scan: &Scan) -> Option<Vec2> {
+    sensors
+        .rays()
+        .iter()
+        .zip(scan.readings())
+        .filter_map(|(ray, reading)| reading.map(|r| ray.point_at(r)))
+        .min_by(|a, b| a.norm_squared().total_cmp(&b.norm_squared()))
+}
+
+/// The distance from the robot centre (squared) of the nearest point seen by the wall-following
+/// sensors (infrared, laser) looking out of `side`, if any sees one.
+fn nearest_on(sensors: &SensorGeometry, scan: &Scan, side: Side) -> Option<f32> {
+    sensors
+        .rays()
+        .iter()
+        .zip(scan.readings())
+        .filter(|(ray, _)| ray.side == Some(side) && !ray.ultrasonic)
+        .filter_map(|(ray, reading)| reading.map(|r| ray.point_at(r).norm_squared()))
+        .reduce(f32::min)
 }
 
 fn check_start(pose: &Pose2) -> Result<(), ConfigError> {

@@ -53,27 +53,34 @@ impl Tracker {
     ///
     /// `φ_d = φ + atan2(u_y, u_x)`; `ω = PID(wrap(φ_d - φ))`; the forward speed is `speed`
     /// scaled by `max(0, cos(φ_d - φ))`, so the robot turns towards a goal behind it before
-    /// driving rather than sweeping a wide arc. Then eq. 18, the motor limits (turn first),
-    /// the ramp, and the crooked-drive correction from the `measured` wheel speeds.
+    /// driving rather than sweeping a wide arc. With `reverse`, a direction behind the robot
+    /// is backed along instead (its rear turned to face it), the way out of a pocket. Then
+    /// eq. 18, the motor limits (turn first), the ramp, and the crooked-drive correction from
+    /// the `measured` wheel speeds.
+    #[allow(clippy::too_many_arguments)]
     pub fn track(
         &mut self,
         config: &Config,
         heading: f32,
         direction: Vec2,
         speed: f32,
+        reverse: bool,
         measured: Option<WheelSpeeds>,
         dt: f32,
     ) -> TrackerOutput {
         let heading = wrap_angle(heading);
         let relative = heading_of(direction).unwrap_or(0.0);
-        let desired_heading = wrap_angle(heading + relative);
+        let backwards = reverse && math::cos(relative) < 0.0;
+        let aim = if backwards { relative + core::f32::consts::PI } else { relative };
+        let desired_heading = wrap_angle(heading + aim);
         let heading_pid = self.heading_pid.update_angle(desired_heading, heading, dt);
         let heading_error = angle_between(heading, desired_heading);
         let speed = math::clamp(speed, 0.0, config.cruise_speed.max(0.0));
-        let v = if heading_of(direction).is_some() {
-            speed * math::cos(heading_error).max(0.0)
-        } else {
-            0.0
+        let along = speed * math::cos(heading_error).max(0.0);
+        let v = match heading_of(direction) {
+            None => 0.0,
+            Some(_) if backwards => -along,
+            Some(_) => along,
         };
         let requested = Unicycle::new(v, heading_pid.output);
         let target = config.motors.realize(&config.drive, requested);
@@ -293,7 +300,7 @@ mod tests {
         let mut tracker = Tracker::new(&config);
         let mut out = TrackerOutput::default();
         for _ in 0..100 {
-            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
         }
         assert!(
             (out.wheels.left - 7.0).abs() < 1e-4 && (out.wheels.right - 7.0).abs() < 1e-4,
@@ -306,14 +313,14 @@ mod tests {
     fn ramp_limits_the_first_step_and_skips_the_stall_band() {
         let config = Config::paper_robot();
         let mut tracker = Tracker::new(&config);
-        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
         assert_eq!(out.wheels, WheelSpeeds::new(0.7, 0.7), "0.2 rad/s would stall: jump to 0.7");
-        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
         assert!((out.wheels.left - 0.9).abs() < 1e-5);
         let mut step = config.clone();
         step.mitigations.ramp = false;
         let mut tracker = Tracker::new(&step);
-        let out = tracker.track(&step, 0.0, Vec2::new(1.0, 0.0), 0.35, None, 0.01);
+        let out = tracker.track(&step, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
         assert!((out.wheels.left - 7.0).abs() < 1e-4);
     }
 
@@ -321,10 +328,20 @@ mod tests {
     fn goal_behind_turns_in_place() {
         let config = Config::paper_robot();
         let mut tracker = Tracker::new(&config);
-        let out = tracker.track(&config, 0.0, Vec2::new(-1.0, 0.01), 0.35, None, 0.01);
+        let out = tracker.track(&config, 0.0, Vec2::new(-1.0, 0.01), 0.35, false, None, 0.01);
         assert_eq!(out.requested.v, 0.0);
         assert!(out.requested.omega > 0.0);
         assert!((out.desired_heading.abs() - core::f32::consts::PI).abs() < 0.02);
+    }
+
+    #[test]
+    fn reverse_backs_along_a_direction_behind() {
+        let config = Config::paper_robot();
+        let mut tracker = Tracker::new(&config);
+        let out = tracker.track(&config, 0.0, Vec2::new(-1.0, 0.0), 0.08, true, None, 0.01);
+        assert!((out.requested.v + 0.08).abs() < 1e-6, "{out:?}");
+        assert!(out.heading_error.abs() < 1e-6, "the rear already faces the way out");
+        assert!(out.wheels.left < 0.0 && out.wheels.right < 0.0);
     }
 
     #[test]
@@ -335,7 +352,7 @@ mod tests {
         for _ in 0..200 {
             // The right wheel runs 5% slow.
             let m = WheelSpeeds::new(out.wheels.left, out.wheels.right * 0.95);
-            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, Some(m), 0.01);
+            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, Some(m), 0.01);
         }
         assert!(out.wheels.right > out.wheels.left + 0.2, "{out:?}");
     }

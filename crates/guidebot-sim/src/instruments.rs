@@ -1,0 +1,185 @@
+//! The robot's instruments as the simulator produces their readings, all from the world's
+//! geometry: infrared and ultrasonic range sensors from ray casts, the compass from the true
+//! heading, the encoders from the true wheel rotation.
+//!
+//! Each reading is produced by a clean model, then corrupted once by the scenario's faults.
+
+use guidebot_core::sensors::IrCurve;
+use guidebot_core::{EncoderCounts, SensorFrame, SensorKind, SensorLayout, wrap_angle};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rapier2d::prelude::{ColliderHandle, PhysicsWorld, Pose, QueryFilter, Ray, Vector};
+
+use crate::faults::{CompassFaults, Faults, SensorFaults};
+
+/// Full-scale voltage of the 10-bit ADC the infrared sensors are read through, V.
+const ADC_FULL_SCALE: f32 = 5.0;
+/// Steps of the 10-bit ADC.
+const ADC_STEPS: f32 = 1023.0;
+/// How far past its max range a ray is cast: a reading may be noisy past the edge.
+const CAST_MARGIN: f32 = 1.25;
+
+/// One range sensor as the simulator sees it.
+#[derive(Debug, Clone)]
+struct RangeSensor {
+    origin: Vector,
+    /// Ray directions in the robot frame (one for infrared and laser, several across an
+    /// ultrasonic cone).
+    rays: Vec<Vector>,
+    max_range: f32,
+    physics: Physics,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Physics {
+    Infrared(IrCurve),
+    Echo,
+}
+
+/// Produces a [`SensorFrame`] from the world, tick by tick.
+#[derive(Debug, Clone)]
+pub(crate) struct Instruments {
+    sensors: Vec<RangeSensor>,
+    noise: SensorFaults,
+    compass: CompassFaults,
+    compass_zero: f32,
+    ticks_per_rev: f64,
+    quantum: i64,
+    rng: ChaCha8Rng,
+}
+
+/// What the instruments read in one tick, and the truth behind the ranges.
+#[derive(Debug, Clone)]
+pub(crate) struct Readings {
+    pub frame: SensorFrame,
+    /// True distance along each sensor's axis (nearest over its cone), m; infinite if none.
+    pub true_ranges: Vec<f32>,
+}
+
+impl Instruments {
+    pub(crate) fn new(
+        layout: &SensorLayout,
+        ultrasonic_rays: u32,
+        compass_zero: f32,
+        ticks_per_rev: f32,
+        faults: &Faults,
+        seed: u64,
+    ) -> Self {
+        let sensors = layout
+            .sensors()
+            .iter()
+            .map(|s| {
+                let (physics, rays) = match s.kind {
+                    SensorKind::Infrared(curve) => (Physics::Infrared(curve), vec![s.pose.heading]),
+                    SensorKind::Laser => (Physics::Echo, vec![s.pose.heading]),
+                    SensorKind::Ultrasonic => {
+                        let n = ultrasonic_rays.max(1);
+                        let spread = |i: u32| {
+                            if n == 1 { 0.0 } else { s.cone * (i as f32 / (n - 1) as f32 - 0.5) }
+                        };
+                        (Physics::Echo, (0..n).map(|i| s.pose.heading + spread(i)).collect())
+                    }
+                };
+                RangeSensor {
+                    origin: Vector::new(s.pose.x, s.pose.y),
+                    rays: rays.into_iter().map(|a| Vector::new(a.cos(), a.sin())).collect(),
+                    max_range: s.max_range,
+                    physics,
+                }
+            })
+            .collect();
+        Self {
+            sensors,
+            noise: faults.sensors.unwrap_or_default(),
+            compass: faults.compass.clone().unwrap_or_default(),
+            compass_zero,
+            ticks_per_rev: f64::from(ticks_per_rev),
+            quantum: i64::from(faults.encoders.map_or(1, |e| e.quantum.max(1))),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// Reads every instrument with the robot at `pose` and its wheels turned `wheel_angles`
+    /// (rad, left and right) since the start.
+    pub(crate) fn read(
+        &mut self,
+        world: &PhysicsWorld,
+        robot: ColliderHandle,
+        pose: &Pose,
+        wheel_angles: [f64; 2],
+    ) -> Readings {
+        let mut frame = SensorFrame::empty();
+        let mut true_ranges = Vec::with_capacity(self.sensors.len());
+        let query =
+            world.query_pipeline_with_filter(QueryFilter::default().exclude_collider(robot));
+        for (i, sensor) in self.sensors.iter().enumerate() {
+            let origin = pose.transform_point(sensor.origin);
+            let cast = sensor.max_range * CAST_MARGIN;
+            let truth = sensor
+                .rays
+                .iter()
+                .filter_map(|dir| {
+                    query.cast_ray(&Ray::new(origin, pose.rotation * *dir), cast, true)
+                })
+                .map(|(_, toi)| toi)
+                .fold(f32::INFINITY, f32::min);
+            true_ranges.push(truth);
+            if i < frame.ranges.len() {
+                frame.ranges[i] = measure(&mut self.rng, &self.noise, sensor.physics, truth);
+            }
+        }
+        frame.compass = Some(self.compass_reading(pose));
+        frame.encoders = Some(self.encoder_counts(wheel_angles));
+        Readings { frame, true_ranges }
+    }
+
+    fn compass_reading(&mut self, pose: &Pose) -> f32 {
+        let heading = pose.rotation.angle();
+        let c = &self.compass;
+        let position = pose.translation;
+        let disturbance: f32 = c
+            .disturbances
+            .iter()
+            .map(|d| {
+                let r = (position - Vector::new(d.centre[0], d.centre[1])).length() / d.radius;
+                d.deflection * (-r * r).exp()
+            })
+            .sum();
+        let error = c.bias + c.hard_iron * heading.sin() + disturbance;
+        let noise = if c.noise > 0.0 { c.noise * gaussian(&mut self.rng) } else { 0.0 };
+        wrap_angle(heading - self.compass_zero + error + noise)
+    }
+
+    fn encoder_counts(&self, wheel_angles: [f64; 2]) -> EncoderCounts {
+        let per_rad = self.ticks_per_rev / std::f64::consts::TAU;
+        let count = |angle: f64| {
+            let ticks = (angle * per_rad).floor() as i64;
+            // A hardware counter wraps; `as i32` keeps the low 32 bits as it does.
+            (ticks.div_euclid(self.quantum) * self.quantum) as i32
+        };
+        EncoderCounts::new(count(wheel_angles[0]), count(wheel_angles[1]))
+    }
+}
+
+/// A range sensor's output for a true range, with the sensor faults applied.
+fn measure(rng: &mut ChaCha8Rng, noise: &SensorFaults, physics: Physics, truth: f32) -> f32 {
+    let clean = match physics {
+        Physics::Infrared(curve) => {
+            let volts = curve.volts_at_range(truth) + noise.ir_noise * gaussian(rng);
+            let code = (volts.clamp(0.0, ADC_FULL_SCALE) / ADC_FULL_SCALE * ADC_STEPS).round();
+            curve.range_from_volts(code * ADC_FULL_SCALE / ADC_STEPS)
+        }
+        Physics::Echo if truth.is_finite() => truth + noise.ultrasonic_noise * gaussian(rng),
+        // No echo comes back: the sensor times out.
+        Physics::Echo => f32::NAN,
+    };
+    if noise.dropout > 0.0 && rng.random::<f32>() < noise.dropout {
+        return f32::NAN;
+    }
+    clean + noise.bias
+}
+
+fn gaussian(rng: &mut ChaCha8Rng) -> f32 {
+    rng.sample(StandardNormal)
+}

@@ -1,0 +1,39 @@
+//! The world around a guidebot robot: a rapier2d physics world with the robot's body, wheel
+//! traction and motors, its infrared and ultrasonic range sensors, compass and encoders, the
+//! faults the paper's field tests met (wheel skid, crooked drive, noisy sensors), fixed and
+//! moving obstacles, scenario files, deterministic runs and metrics.
+//!
+//! The simulator talks to the navigator only through the core's [`SensorFrame`] and
+//! [`Command`], exactly as a robot's firmware would.
+//!
+//! ```
+//! use guidebot_sim::{Scenario, Simulation};
+//!
+//! let scenario = Scenario::builtin("paper-sim")?;
+//! let outcome = Simulation::new(&scenario)?.run();
+//! assert!(outcome.metrics.reached && outcome.metrics.collisions == 0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! [`SensorFrame`]: guidebot_core::SensorFrame
+//! [`Command`]: guidebot_core::Command
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod body;
+pub mod faults;
+mod instruments;
+pub mod metrics;
+pub mod motor;
+pub mod scenario;
+pub mod simulation;
+pub mod trace;
+pub mod world;
+
+pub use body::{Body, MotorModel};
+pub use faults::Faults;
+pub use metrics::Metrics;
+pub use scenario::{Override, Problem, Scenario, ScenarioError};
+pub use simulation::{Outcome, Simulation};
+pub use trace::Trace;
+pub use world::{Hall, Obstacle, PathMode, Person};

@@ -1,0 +1,374 @@
+//! Scenario files: the world, the robot and what it must do, read from TOML with errors that
+//! name the file, line, field and problem.
+//!
+//! Every field and its unit is documented in the workspace's `scenarios/README.md`. A file is
+//! read in four steps: TOML syntax; `key=value` overrides applied to the document; typed
+//! fields (unknown or mistyped fields are errors), with the `[robot]` and `[config]` tables
+//! merged over the chosen preset; then the values checked (negative radii, a goal inside an
+//! obstacle, a start pose in collision, ...). All problems found are reported together.
+
+mod builtin;
+mod document;
+mod error;
+mod validate;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use guidebot_core::{Config, Pose2, Route, Vec2};
+use serde::{Deserialize, de::DeserializeOwned};
+use toml::{Table, Value};
+
+pub use document::Override;
+pub use error::{Problem, ScenarioError};
+
+use crate::body::Body;
+use crate::faults::Faults;
+use crate::world::{Hall, Obstacle, Person, Point};
+
+/// The robot presets a scenario may start from (`[robot] preset = "..."`).
+pub const PRESETS: &[&str] = &["paper"];
+
+/// A scenario, resolved and checked: everything a simulation needs.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// What the scenario shows.
+    pub description: String,
+    /// Longest simulated time, s.
+    pub duration: f32,
+    /// The navigator's control period, s.
+    pub control_period: f32,
+    /// Physics steps per control period.
+    pub physics_substeps: u32,
+    /// Seed of every random draw (sensor noise, dropout).
+    pub seed: u64,
+    /// The robot's start pose, world frame.
+    pub start: Pose2,
+    /// Intermediary waypoints, in order, m.
+    pub waypoints: Vec<Point>,
+    /// The final goal, m.
+    pub goal: Point,
+    /// Walls all round, if any.
+    pub hall: Option<Hall>,
+    /// Fixed obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// Moving obstacles.
+    pub people: Vec<Person>,
+    /// The robot preset's name.
+    pub preset: String,
+    /// The navigator's configuration: the preset with the file's `[config]` over it.
+    pub config: Config,
+    /// The robot's physical body: the preset with the file's `[robot]` over it.
+    pub body: Body,
+    /// Faults switched on.
+    pub faults: Faults,
+    source: Source,
+}
+
+#[derive(Debug, Clone)]
+struct Source {
+    origin: String,
+    text: Arc<str>,
+    overrides: Vec<Override>,
+}
+
+/// The file's layout, before presets are applied.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: Option<String>,
+    #[serde(default)]
+    description: String,
+    #[serde(default = "default_duration")]
+    duration: f32,
+    #[serde(default = "default_control_period")]
+    control_period: f32,
+    #[serde(default = "default_substeps")]
+    physics_substeps: u32,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    start: StartFile,
+    route: RouteFile,
+    #[serde(default)]
+    world: WorldFile,
+    #[serde(default)]
+    robot: Table,
+    #[serde(default)]
+    config: Table,
+    #[serde(default)]
+    obstacles: Vec<Obstacle>,
+    #[serde(default)]
+    people: Vec<Person>,
+    #[serde(default)]
+    faults: Faults,
+}
+
+fn default_duration() -> f32 {
+    120.0
+}
+
+fn default_control_period() -> f32 {
+    0.01
+}
+
+fn default_substeps() -> u32 {
+    2
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct StartFile {
+    x: f32,
+    y: f32,
+    heading: f32,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RouteFile {
+    #[serde(default)]
+    waypoints: Vec<Point>,
+    goal: Point,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct WorldFile {
+    hall: Option<Hall>,
+}
+
+impl Scenario {
+    /// Reads a scenario from TOML text; `origin` names it in errors (a path, say).
+    pub fn from_toml(text: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
+        resolve(Source { origin: origin.into(), text: text.into(), overrides: Vec::new() })
+    }
+
+    /// Reads a scenario file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ScenarioError::single(
+                origin.clone(),
+                Problem::new("", format!("cannot read the file: {e}")),
+            )
+        })?;
+        Self::from_toml(&text, origin)
+    }
+
+    /// A built-in scenario by name (see [`Scenario::names`]).
+    pub fn builtin(name: &str) -> Result<Self, ScenarioError> {
+        let (_, text) = builtin::BUILTINS.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+            let names = Self::names().collect::<Vec<_>>().join(", ");
+            let problem = Problem::new(
+                "",
+                format!("no built-in scenario `{name}`; the built-ins are: {names}"),
+            );
+            ScenarioError::single(name.to_owned(), problem)
+        })?;
+        Self::from_toml(text, format!("builtin:{name}"))
+    }
+
+    /// A file path if one exists there (or the argument ends in `.toml`), else a built-in name.
+    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
+        let path = Path::new(name_or_path);
+        if path.exists() || name_or_path.ends_with(".toml") {
+            Self::from_file(path)
+        } else {
+            Self::builtin(name_or_path)
+        }
+    }
+
+    /// Names of the built-in scenarios.
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        builtin::BUILTINS.iter().map(|(name, _)| *name)
+    }
+
+    /// The same source re-read with more `key=value` overrides applied (later ones win).
+    pub fn with_overrides(
+        &self,
+        overrides: impl IntoIterator<Item = Override>,
+    ) -> Result<Self, ScenarioError> {
+        let mut source = self.source.clone();
+        source.overrides.extend(overrides);
+        resolve(source)
+    }
+
+    /// Where the scenario came from: a file path, `builtin:<name>` or the origin given.
+    pub fn origin(&self) -> &str {
+        &self.source.origin
+    }
+
+    /// The TOML text it was read from (before overrides).
+    pub fn source_text(&self) -> &str {
+        &self.source.text
+    }
+
+    /// The overrides applied to the source, in order.
+    pub fn overrides(&self) -> &[Override] {
+        &self.source.overrides
+    }
+
+    /// The navigator's route: waypoints, then the goal.
+    pub fn route(&self) -> Route {
+        let points: Vec<Vec2> =
+            self.waypoints.iter().chain([&self.goal]).map(|p| Vec2::new(p[0], p[1])).collect();
+        // `validate` keeps the waypoints within MAX_WAYPOINTS - 1.
+        Route::from_points(&points).unwrap_or_default()
+    }
+
+    /// Every fixed obstacle, the hall's walls first, with the field each came from.
+    pub fn all_obstacles(&self) -> Vec<(String, Obstacle)> {
+        let hall =
+            self.hall.iter().flat_map(|h| h.walls()).map(|w| ("the hall's walls".to_owned(), w));
+        let rest = self
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (format!("obstacles[{i}] ({})", o.kind()), o.clone()));
+        hall.chain(rest).collect()
+    }
+}
+
+/// Reads, overrides, types and checks a source; every problem is located in the text.
+fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
+    let fail = |problems: Vec<Problem>| Err(locate_all(&source, problems));
+    let mut doc: Table = match toml::from_str(&source.text) {
+        Ok(doc) => doc,
+        Err(e) => {
+            let mut p = Problem::new("", format!("invalid TOML: {}", e.message()));
+            p.location = e.span().map(|s| error::line_column(&source.text, s.start));
+            return Err(ScenarioError::single(source.origin.clone(), p));
+        }
+    };
+    for o in &source.overrides {
+        if let Err(p) = document::apply(&mut doc, o) {
+            return fail(vec![p]);
+        }
+    }
+    let file: ScenarioFile = match typed(Value::Table(doc), "") {
+        Ok(file) => file,
+        Err(p) => return fail(vec![p]),
+    };
+    let mut problems = Vec::new();
+    let mut robot = file.robot;
+    let preset = match robot.remove("preset") {
+        None => "paper".to_owned(),
+        Some(Value::String(name)) => name,
+        Some(other) => {
+            problems
+                .push(Problem::new("robot.preset", format!("must be a preset name, not {other}")));
+            "paper".to_owned()
+        }
+    };
+    if !PRESETS.contains(&preset.as_str()) {
+        problems.push(Problem::new(
+            "robot.preset",
+            format!("unknown preset `{preset}`; presets: {}", PRESETS.join(", ")),
+        ));
+    }
+    let config = over_preset(&Config::paper_robot(), &file.config, "config", &mut problems);
+    let body = config
+        .as_ref()
+        .and_then(|c| over_preset(&Body::matching(c), &robot, "robot", &mut problems));
+    let (Some(config), Some(body), true) = (config, body, problems.is_empty()) else {
+        return fail(problems);
+    };
+    let scenario = Scenario {
+        name: file.name.unwrap_or_else(|| default_name(&source.origin)),
+        description: file.description,
+        duration: file.duration,
+        control_period: file.control_period,
+        physics_substeps: file.physics_substeps,
+        seed: file.seed,
+        start: Pose2 { x: file.start.x, y: file.start.y, heading: file.start.heading },
+        waypoints: file.route.waypoints,
+        goal: file.route.goal,
+        hall: file.world.hall,
+        obstacles: file.obstacles,
+        people: file.people,
+        preset,
+        config,
+        body,
+        faults: file.faults,
+        source: source.clone(),
+    };
+    let problems = validate::check(&scenario);
+    if problems.is_empty() { Ok(scenario) } else { fail(problems) }
+}
+
+/// `preset` with the file's partial table merged over it, typed; problems are collected.
+fn over_preset<T>(preset: &T, over: &Table, field: &str, problems: &mut Vec<Problem>) -> Option<T>
+where
+    T: serde::Serialize + DeserializeOwned,
+{
+    let mut base = match Table::try_from(preset) {
+        Ok(base) => base,
+        Err(e) => {
+            problems.push(Problem::new(field, format!("internal: cannot encode the preset: {e}")));
+            return None;
+        }
+    };
+    let unknown = document::merge(&mut base, over, field);
+    if !unknown.is_empty() {
+        problems.extend(unknown);
+        return None;
+    }
+    typed(Value::Table(base), field).map_err(|p| problems.push(p)).ok()
+}
+
+/// Deserializes with the failing field's path; `prefix` is the path of `value` itself.
+fn typed<T: DeserializeOwned>(value: Value, prefix: &str) -> Result<T, Problem> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let mut path = e.path().to_string();
+        if path == "." {
+            path.clear();
+        }
+        let message = e.inner().message().to_owned();
+        // An unknown field is reported at its parent: point at the field itself.
+        if let Some(name) =
+            message.strip_prefix("unknown field `").and_then(|m| m.split('`').next())
+        {
+            path = if path.is_empty() { name.to_owned() } else { format!("{path}.{name}") };
+        }
+        let field = match (prefix.is_empty(), path.is_empty()) {
+            (true, _) => path,
+            (false, true) => prefix.to_owned(),
+            (false, false) => format!("{prefix}.{path}"),
+        };
+        Problem::new(field, message)
+    })
+}
+
+/// Adds file locations and the overrides responsible to every problem.
+fn locate_all(source: &Source, mut problems: Vec<Problem>) -> ScenarioError {
+    for p in &mut problems {
+        if p.set_by.is_none() {
+            p.set_by = source
+                .overrides
+                .iter()
+                .rev()
+                .find(|o| {
+                    p.field == o.key
+                        || p.field.starts_with(&format!("{}.", o.key))
+                        || p.field.starts_with(&format!("{}[", o.key))
+                })
+                .map(|o| o.to_string());
+        }
+        if p.location.is_none() && !p.field.is_empty() {
+            p.location = error::locate_nearest(&source.text, &p.field);
+        }
+    }
+    problems.sort_by_key(|p| p.location.map_or(usize::MAX, |l| l.0));
+    ScenarioError { origin: source.origin.clone(), problems }
+}
+
+fn default_name(origin: &str) -> String {
+    let stem = origin.strip_prefix("builtin:").unwrap_or(origin);
+    Path::new(stem)
+        .file_stem()
+        .map_or_else(|| stem.to_owned(), |s| s.to_string_lossy().into_owned())
+}

@@ -1,0 +1,282 @@
+//! Checks on a scenario's values that its types alone cannot express: signs and ranges, shapes
+//! that are not degenerate, goals that are not inside obstacles, a start pose that is clear.
+
+use guidebot_core::MAX_WAYPOINTS;
+use rapier2d::parry::shape::SharedShape;
+use rapier2d::prelude::{Pose, Vector};
+
+use super::Scenario;
+use super::error::Problem;
+use crate::body::MotorModel;
+use crate::motor::IDENTIFIED_PERIOD;
+use crate::world::{Obstacle, separation, vector};
+
+struct Checks(Vec<Problem>);
+
+impl Checks {
+    fn require(&mut self, ok: bool, field: impl Into<String>, message: impl Into<String>) {
+        if !ok {
+            self.0.push(Problem::new(field, message));
+        }
+    }
+
+    fn positive(&mut self, field: impl Into<String>, x: f32) {
+        self.require(
+            x.is_finite() && x > 0.0,
+            field,
+            format!("must be a positive number, not {x}"),
+        );
+    }
+
+    fn non_negative(&mut self, field: impl Into<String>, x: f32) {
+        self.require(x.is_finite() && x >= 0.0, field, format!("must be zero or more, not {x}"));
+    }
+
+    fn finite(&mut self, field: impl Into<String>, xs: &[f32]) {
+        let ok = xs.iter().all(|x| x.is_finite());
+        self.require(ok, field, "must be finite numbers");
+    }
+
+    fn within(&mut self, field: impl Into<String>, x: f32, lo: f32, hi: f32) {
+        let ok = x.is_finite() && x >= lo && x <= hi;
+        self.require(ok, field, format!("must be between {lo} and {hi}, not {x}"));
+    }
+}
+
+/// Every problem with a resolved scenario's values.
+pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
+    let mut c = Checks(Vec::new());
+    c.within("duration", s.duration, 0.01, 86_400.0);
+    c.within("control_period", s.control_period, 0.001, 0.1);
+    c.require(
+        (1..=50).contains(&s.physics_substeps),
+        "physics_substeps",
+        format!("must be between 1 and 50, not {}", s.physics_substeps),
+    );
+    c.finite("start", &[s.start.x, s.start.y, s.start.heading]);
+    c.finite("route.goal", &s.goal);
+    for (i, w) in s.waypoints.iter().enumerate() {
+        c.finite(format!("route.waypoints[{i}]"), w);
+    }
+    c.require(
+        s.waypoints.len() < MAX_WAYPOINTS,
+        "route.waypoints",
+        format!("at most {} waypoints fit a route with its goal", MAX_WAYPOINTS - 1),
+    );
+    if let Some(hall) = &s.hall {
+        c.finite("world.hall", &[hall.min[0], hall.min[1], hall.max[0], hall.max[1]]);
+        c.require(
+            hall.min[0] < hall.max[0] && hall.min[1] < hall.max[1],
+            "world.hall",
+            "`min` must be below and left of `max`",
+        );
+        c.positive("world.hall.wall_thickness", hall.wall_thickness);
+    }
+    for (i, o) in s.obstacles.iter().enumerate() {
+        check_obstacle(&mut c, &format!("obstacles[{i}]"), o);
+    }
+    for (i, p) in s.people.iter().enumerate() {
+        let at = format!("people[{i}]");
+        c.positive(format!("{at}.radius"), p.radius);
+        c.positive(format!("{at}.speed"), p.speed);
+        c.non_negative(format!("{at}.start_delay"), p.start_delay);
+        c.require(p.path.len() >= 2, format!("{at}.path"), "needs at least two points");
+        for (j, q) in p.path.iter().enumerate() {
+            c.finite(format!("{at}.path[{j}]"), q);
+        }
+        c.require(
+            p.path.len() < 2 || p.path_length() > 0.0,
+            format!("{at}.path"),
+            "has zero length",
+        );
+    }
+    if let Err(e) = s.config.validate() {
+        c.0.push(Problem::new(format!("config.{}", e.field), e.problem));
+    }
+    check_body(&mut c, s);
+    check_faults(&mut c, s);
+    if c.0.is_empty() {
+        check_placement(&mut c, s);
+    }
+    c.0
+}
+
+fn check_obstacle(c: &mut Checks, at: &str, o: &Obstacle) {
+    match o {
+        Obstacle::Wall { from, to, thickness } => {
+            c.finite(format!("{at}.from"), from);
+            c.finite(format!("{at}.to"), to);
+            c.positive(format!("{at}.thickness"), *thickness);
+            c.require(from != to, format!("{at}.to"), "a wall needs two different ends");
+        }
+        Obstacle::Box { centre, size, heading } => {
+            c.finite(format!("{at}.centre"), centre);
+            c.positive(format!("{at}.size[0]"), size[0]);
+            c.positive(format!("{at}.size[1]"), size[1]);
+            c.finite(format!("{at}.heading"), &[*heading]);
+        }
+        Obstacle::Circle { centre, radius } => {
+            c.finite(format!("{at}.centre"), centre);
+            c.positive(format!("{at}.radius"), *radius);
+        }
+        Obstacle::Polygon { points } => {
+            c.require(
+                points.len() >= 3,
+                format!("{at}.points"),
+                "a polygon needs at least 3 points",
+            );
+            for (j, p) in points.iter().enumerate() {
+                c.finite(format!("{at}.points[{j}]"), p);
+            }
+            if points.len() >= 3 && points.iter().flatten().all(|x| x.is_finite()) {
+                c.require(
+                    is_convex(points),
+                    format!("{at}.points"),
+                    "must be a convex polygon with non-zero area",
+                );
+            }
+        }
+    }
+}
+
+/// Whether the vertices, in either order, form a strictly convex polygon with non-zero area.
+fn is_convex(points: &[[f32; 2]]) -> bool {
+    let n = points.len();
+    let mut sign = 0.0f32;
+    for i in 0..n {
+        let (a, b, c) =
+            (vector(points[i]), vector(points[(i + 1) % n]), vector(points[(i + 2) % n]));
+        let turn = (b - a).perp_dot(c - b);
+        if turn.abs() < 1e-9 {
+            return false;
+        }
+        if sign == 0.0 {
+            sign = turn.signum();
+        } else if turn.signum() != sign {
+            return false;
+        }
+    }
+    true
+}
+
+fn check_body(c: &mut Checks, s: &Scenario) {
+    let b = &s.body;
+    c.positive("robot.mass", b.mass);
+    c.positive("robot.length", b.length);
+    c.positive("robot.width", b.width);
+    c.positive("robot.wheel_radius", b.wheel_radius);
+    c.positive("robot.axle_length", b.axle_length);
+    c.require(
+        b.ticks_per_rev.is_finite() && b.ticks_per_rev >= 1.0,
+        "robot.ticks_per_rev",
+        "must be at least 1",
+    );
+    c.within("robot.drive_load", b.drive_load, 0.05, 1.0);
+    c.positive("robot.friction", b.friction);
+    c.non_negative("robot.caster_rolling_resistance", b.caster_rolling_resistance);
+    c.positive("robot.motor_time_constant", b.motor_time_constant);
+    c.positive("robot.motor_max_speed", b.motor_max_speed);
+    c.non_negative("robot.motor_stall_speed", b.motor_stall_speed);
+    c.finite("robot.compass_zero", &[b.compass_zero]);
+    c.require(
+        (1..=32).contains(&b.ultrasonic_rays),
+        "robot.ultrasonic_rays",
+        "must be between 1 and 32",
+    );
+    if b.motor_model == MotorModel::Identified {
+        c.require(
+            (s.control_period - IDENTIFIED_PERIOD).abs() < 1e-6,
+            "robot.motor_model",
+            "the identified model runs at its 10 ms sample time: set control_period = 0.01",
+        );
+    }
+}
+
+fn check_faults(c: &mut Checks, s: &Scenario) {
+    let f = &s.faults;
+    if let Some(skid) = &f.skid {
+        c.positive("faults.skid.friction", skid.friction);
+        c.positive("faults.skid.motor_time_constant", skid.motor_time_constant);
+    }
+    if let Some(k) = &f.crooked {
+        c.within("faults.crooked.wheel_radius_mismatch", k.wheel_radius_mismatch, -0.5, 0.5);
+        c.within("faults.crooked.motor_gain_mismatch", k.motor_gain_mismatch, -0.5, 0.5);
+        c.within("faults.crooked.axle_yaw", k.axle_yaw, -0.5, 0.5);
+        c.finite("faults.crooked.com_offset", &k.com_offset);
+        let half = [s.body.length / 2.0, s.body.width / 2.0];
+        c.require(
+            k.com_offset[0].abs() < half[0] && k.com_offset[1].abs() < half[1] * 0.9,
+            "faults.crooked.com_offset",
+            "must lie inside the footprint, clear of the wheels",
+        );
+    }
+    if let Some(n) = &f.sensors {
+        c.non_negative("faults.sensors.ir_noise", n.ir_noise);
+        c.non_negative("faults.sensors.ultrasonic_noise", n.ultrasonic_noise);
+        c.finite("faults.sensors.bias", &[n.bias]);
+        c.within("faults.sensors.dropout", n.dropout, 0.0, 1.0);
+    }
+    if let Some(e) = &f.encoders {
+        c.require(e.quantum >= 1, "faults.encoders.quantum", "must be at least 1");
+    }
+    if let Some(k) = &f.compass {
+        c.non_negative("faults.compass.noise", k.noise);
+        c.finite("faults.compass.bias", &[k.bias, k.hard_iron]);
+        for (i, d) in k.disturbances.iter().enumerate() {
+            let at = format!("faults.compass.disturbances[{i}]");
+            c.finite(format!("{at}.centre"), &d.centre);
+            c.positive(format!("{at}.radius"), d.radius);
+            c.finite(format!("{at}.deflection"), &[d.deflection]);
+        }
+    }
+}
+
+/// Goals clear of obstacles and a start pose that is not already in collision.
+fn check_placement(c: &mut Checks, s: &Scenario) {
+    let shapes: Vec<(String, Pose, SharedShape)> = s
+        .all_obstacles()
+        .into_iter()
+        .filter_map(|(field, o)| o.shape().map(|(pose, shape)| (field, pose, shape)))
+        .collect();
+    let clearance = s.body.width / 2.0;
+    let mut targets: Vec<(String, [f32; 2])> = s
+        .waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, w)| (format!("route.waypoints[{i}]"), *w))
+        .collect();
+    targets.push(("route.goal".into(), s.goal));
+    for (field, point) in &targets {
+        if let Some(hall) = &s.hall {
+            c.require(hall.contains(*point), field.clone(), "lies outside the hall");
+        }
+        for (obstacle, pose, shape) in &shapes {
+            let d = shape.distance_to_point(pose, vector(*point), true);
+            c.require(
+                d > clearance,
+                field.clone(),
+                format!("is inside or within {clearance} m of {obstacle}: the robot's centre cannot get there"),
+            );
+        }
+    }
+    let footprint = SharedShape::cuboid(s.body.length / 2.0, s.body.width / 2.0);
+    let start = Pose::new(Vector::new(s.start.x, s.start.y), s.start.heading);
+    for (obstacle, pose, shape) in &shapes {
+        c.require(
+            separation((&start, &footprint), (pose, shape)) > 0.0,
+            "start",
+            format!("the robot's footprint at the start overlaps {obstacle}"),
+        );
+    }
+    for (i, p) in s.people.iter().enumerate() {
+        let at = Pose::new(vector(p.position_after(0.0)), 0.0);
+        c.require(
+            separation((&start, &footprint), (&at, &SharedShape::ball(p.radius))) > 0.0,
+            "start",
+            format!("the robot's footprint at the start overlaps people[{i}]"),
+        );
+    }
+    if let Some(hall) = &s.hall {
+        c.require(hall.contains([s.start.x, s.start.y]), "start", "lies outside the hall");
+    }
+}
