@@ -170,7 +170,7 @@ mod tests {
         m.command(4.0);
         let mut sum = 0.0f64;
         for _ in 0..2000 {
-            sum += f64::from(m.advance(0.001)) * 0.001;
+            sum += f64::from(m.advance(0.001)) * f64::from(0.001f32);
         }
         assert!((m.angle() - sum).abs() < 1e-9);
         // 2 s at 4 rad/s less the lag's 4 · 0.05 rad.
