@@ -8,7 +8,8 @@ use guidebot::{Config, Navigator, Pose2, Route, Vec2};
 
 #[test]
 fn error_across_pi_is_small_and_turns_the_short_way() {
-    let config = Config::paper_robot();
+    // Skip the start-up compass calibration: the first tick is the one under test.
+    let config = Config { compass_calibration_ticks: 0, ..Config::paper_robot() };
     let start = Pose2::new(0.0, 0.0, 179f32.to_radians());
     let bearing = (-179f32).to_radians();
     let goal = Vec2::new(bearing.cos(), bearing.sin()) * 2.0;

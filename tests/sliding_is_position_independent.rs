@@ -18,7 +18,7 @@ fn scene() -> SensorFrame {
 fn events_at(start: Pose2) -> Vec<(Events, guidebot::Behavior)> {
     let goal = start.to_world(Vec2::new(3.0, 0.0));
     let route = Route::from_points(&[goal]).expect("one point");
-    let mut nav = Navigator::new(guidebot::Config::paper_robot(), start, route).expect("valid");
+    let mut nav = Navigator::new(config(), start, route).expect("valid");
     (0..6)
         .map(|_| {
             let c = nav.step(&scene(), 0.01);
@@ -54,4 +54,9 @@ fn sliding_depends_on_directions_only() {
             assert!((s1 - reference.0).abs() < 1e-4 && (s2 - reference.1).abs() < 1e-4);
         }
     }
+}
+
+/// The paper robot without the start-up compass calibration, so every tick decides.
+fn config() -> guidebot::Config {
+    guidebot::Config { compass_calibration_ticks: 0, ..guidebot::Config::paper_robot() }
 }

@@ -2,11 +2,11 @@
 //! singular. Inverting it anyway gives huge σ whose signs are noise, and the follow-wall side
 //! flips tick to tick. The navigator must pick the side that sees the obstacle nearer and keep it.
 
-use guidebot::{Behavior, Config, Events, Navigator, Pose2, Route, SensorFrame, Vec2};
+use guidebot::{Behavior, Events, Navigator, Pose2, Route, SensorFrame, Vec2};
 
 fn navigator() -> Navigator {
     let route = Route::from_points(&[Vec2::new(4.0, 0.0)]).expect("one point");
-    Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid")
+    Navigator::new(config(), Pose2::default(), route).expect("valid")
 }
 
 /// A wall squarely across the goal line, `skew` m nearer on the right.
@@ -49,4 +49,9 @@ fn nearer_side_is_chosen_and_kept_as_noise_flips() {
         let c = nav.step(&wall_ahead(skew), 0.01);
         assert_eq!(c.behavior, Behavior::FollowWallRight, "tick {i}");
     }
+}
+
+/// The paper robot without the start-up compass calibration, so every tick decides.
+fn config() -> guidebot::Config {
+    guidebot::Config { compass_calibration_ticks: 0, ..guidebot::Config::paper_robot() }
 }

@@ -23,7 +23,8 @@ fn setup(behavior: Behavior) -> (Navigator, SensorFrame) {
         }
         frame.ranges[8] = 0.45;
     }
-    for _ in 0..20 {
+    // Past the start-up compass calibration and the dwell of any transition.
+    for _ in 0..80 {
         nav.step(&frame, 0.01);
     }
     assert_eq!(nav.mode().behavior(), behavior, "bench setup reaches {behavior}");

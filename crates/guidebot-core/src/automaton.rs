@@ -37,6 +37,8 @@ bitflags! {
         const WALL_UNSEEN = 1 << 10;
         /// While following a wall: it has gone unseen for `wall_lost_ticks` ticks running.
         const WALL_LOST = 1 << 11;
+        /// Held at rest at the start while the compass offset is averaged.
+        const CALIBRATING = 1 << 12;
     }
 }
 

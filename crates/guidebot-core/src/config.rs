@@ -77,6 +77,9 @@ pub struct Config {
     pub crooked_pid: PidGains,
     /// Time constant of the compass's heading fusion, s.
     pub compass_time_constant: f32,
+    /// Ticks held at rest at the start to average the compass's offset (0: use the first
+    /// reading), ticks.
+    pub compass_calibration_ticks: u32,
     /// Time constant of the side-wall heading fusion on straight moves, s.
     pub wall_time_constant: f32,
     /// A go-to-goal move is straight while its heading error is under this, rad.
@@ -134,7 +137,8 @@ impl Config {
                 integral_limit: 1.0,
                 derivative_filter: 0.0,
             },
-            compass_time_constant: 1.0,
+            compass_time_constant: 0.3,
+            compass_calibration_ticks: 50,
             wall_time_constant: 0.2,
             straight_tolerance: 0.1,
             wall_hold_range: 1.5,

@@ -36,10 +36,75 @@ impl HeadingFusion {
     }
 }
 
+/// The offset from a compass's zero to the world's +x, found by averaging at rest.
+///
+/// A single reading would bake its noise into every heading after it; the circular mean of
+/// `heading - compass` over the readings of a calibration window does not.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CompassOffset {
+    /// Summing unit vectors of `heading - compass` so far.
+    Collecting {
+        /// Sum of the sines.
+        sin: f32,
+        /// Sum of the cosines.
+        cos: f32,
+        /// Readings summed.
+        count: u32,
+    },
+    /// The offset, rad: world heading = compass + offset.
+    Fixed(f32),
+}
+
+impl Default for CompassOffset {
+    fn default() -> Self {
+        Self::Collecting { sin: 0.0, cos: 0.0, count: 0 }
+    }
+}
+
+impl CompassOffset {
+    /// Adds a reading taken while the heading is known to be `heading` (rad).
+    pub fn collect(&mut self, compass: f32, heading: f32) {
+        if let Self::Collecting { sin, cos, count } = self {
+            if compass.is_finite() && heading.is_finite() {
+                let d = angle_between(compass, heading);
+                *sin += crate::math::sin(d);
+                *cos += crate::math::cos(d);
+                *count += 1;
+            }
+        }
+    }
+
+    /// Ends collecting: the mean of what was collected, or, if nothing was, the offset that
+    /// maps `compass` to `heading` now.
+    pub fn fix(&mut self, compass: f32, heading: f32) -> f32 {
+        let offset = match *self {
+            Self::Fixed(offset) => offset,
+            Self::Collecting { sin, cos, count } if count > 0 => crate::math::atan2(sin, cos),
+            Self::Collecting { .. } => angle_between(compass, heading),
+        };
+        let offset = wrap_angle(offset);
+        *self = Self::Fixed(offset);
+        offset
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use core::f32::consts::PI;
+
+    #[test]
+    fn compass_offset_is_the_circular_mean() {
+        let mut c = CompassOffset::default();
+        // Offsets of 3.1 and -3.1 rad average to π, not 0.
+        c.collect(0.0, 3.1);
+        c.collect(0.0, -3.1);
+        let offset = c.fix(0.0, 0.0);
+        assert!((offset.abs() - PI).abs() < 1e-4, "{offset}");
+        assert_eq!(c.fix(1.0, 1.0), offset, "fixed stays fixed");
+        let mut empty = CompassOffset::default();
+        assert!((empty.fix(0.5, 0.2) + 0.3).abs() < 1e-6);
+    }
 
     #[test]
     fn converges_to_measurement() {

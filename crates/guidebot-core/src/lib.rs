@@ -20,7 +20,11 @@
 //! let route = Route::from_points(&[Vec2::new(1.0, 0.0)]).unwrap();
 //! let mut nav = Navigator::new(Config::paper_robot(), Pose2::default(), route).unwrap();
 //! let frame = SensorFrame::empty(); // fill in encoders, compass and ranges each tick
-//! let command = nav.step(&frame, 0.01);
+//! let mut command = nav.step(&frame, 0.01);
+//! // The first half second holds still to calibrate the compass; then it drives.
+//! for _ in 0..60 {
+//!     command = nav.step(&frame, 0.01);
+//! }
 //! assert!(command.wheels.left > 0.0 && command.wheels.right > 0.0);
 //! ```
 #![no_std]

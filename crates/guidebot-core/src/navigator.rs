@@ -7,8 +7,8 @@
 use crate::automaton::{Behavior, Events, Mode, Supervisor, Transition};
 use crate::behaviors::{avoid_obstacles, blended, follow_wall, go_to_goal, sliding, wall_points};
 use crate::config::{Config, ConfigError};
-use crate::geometry::{Pose2, Side, Vec2, angle_between, length, normalize_or_zero};
-use crate::heading::HeadingFusion;
+use crate::geometry::{Pose2, Side, Vec2, length, normalize_or_zero};
+use crate::heading::{CompassOffset, HeadingFusion};
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::odometry::{Odometry, WheelTravel};
 use crate::pid::PidOutput;
@@ -127,7 +127,8 @@ pub struct Navigator {
     supervisor: Supervisor,
     tracker: Tracker,
     hold: HeadingHold,
-    compass_offset: Option<f32>,
+    compass: CompassOffset,
+    ticks: u32,
     last_heading_error: f32,
 }
 
@@ -149,7 +150,8 @@ impl Navigator {
             target: 0,
             odometry,
             hold: HeadingHold::default(),
-            compass_offset: None,
+            compass: CompassOffset::default(),
+            ticks: 0,
             last_heading_error: 0.0,
         })
     }
@@ -204,12 +206,13 @@ impl Navigator {
         Ok(())
     }
 
-    /// Overrides the pose estimate (e.g. from a beacon at the goal) and re-reads the compass
-    /// offset at the next reading.
+    /// Overrides the pose estimate (e.g. from a beacon at the goal) and calibrates the
+    /// compass offset again (the robot is held at rest for `compass_calibration_ticks`).
     pub fn set_pose(&mut self, pose: Pose2) -> Result<(), ConfigError> {
         check_start(&pose)?;
         self.odometry.set_pose(pose);
-        self.compass_offset = None;
+        self.compass = CompassOffset::default();
+        self.ticks = 0;
         self.hold = HeadingHold::default();
         Ok(())
     }
@@ -221,6 +224,13 @@ impl Navigator {
         let travel = frame.encoders.and_then(|counts| self.odometry.update(counts));
         let measured = travel.and_then(|travel| self.odometry.wheel_speeds(travel, dt));
         let scan = Scan::new(&self.sensors, frame);
+        self.ticks = self.ticks.saturating_add(1);
+        if self.calibrating() {
+            if let Some(compass) = frame.compass {
+                self.compass.collect(compass, self.odometry.pose().heading);
+            }
+            return self.hold_still(measured, dt);
+        }
         self.fuse_heading(frame, &scan, travel, dt);
         let pose = self.odometry.pose();
 
@@ -289,6 +299,35 @@ impl Navigator {
         }
     }
 
+    /// Whether the start-up compass calibration window is still open.
+    fn calibrating(&self) -> bool {
+        self.config.mitigations.heading_hold
+            && self.ticks <= self.config.compass_calibration_ticks
+            && matches!(self.compass, CompassOffset::Collecting { .. })
+    }
+
+    /// The command of a calibration tick: wheels held at zero, nothing decided.
+    fn hold_still(&mut self, measured: Option<WheelSpeeds>, dt: f32) -> Command {
+        let pose = self.odometry.pose();
+        let out = self.tracker.stop(&self.config, pose.heading, dt);
+        let (_, dist) = self.target_and_distance(&pose);
+        Command {
+            wheels: out.wheels,
+            behavior: self.supervisor.mode().behavior(),
+            events: Events::CALIBRATING,
+            transition: None,
+            pose,
+            target: self.target,
+            dist_to_goal: dist,
+            desired_heading: out.desired_heading,
+            heading_error: 0.0,
+            requested: out.requested,
+            measured,
+            heading_pid: out.heading_pid,
+            crooked_pid: out.crooked_pid,
+        }
+    }
+
     fn target_and_distance(&self, pose: &Pose2) -> (Vec2, f32) {
         // `check_route` guarantees a non-empty route and `target` stays within it.
         let goal = self.route.points().get(self.target).copied().unwrap_or(pose.position());
@@ -320,12 +359,12 @@ impl Navigator {
         }
     }
 
-    /// The compass reading in the world frame; the first valid reading fixes the offset
-    /// between the compass's zero and the world's +x.
+    /// The compass reading in the world frame. The offset between the compass's zero and the
+    /// world's +x is the mean of the calibration window, or, if no reading came during it, the
+    /// offset of the first reading after it.
     fn compass_heading(&mut self, frame: &SensorFrame, heading: f32) -> Option<f32> {
         let raw = frame.compass.filter(|c| c.is_finite())?;
-        let offset = *self.compass_offset.get_or_insert(angle_between(raw, heading));
-        Some(raw + offset)
+        Some(raw + self.compass.fix(raw, heading))
     }
 
     /// Raises this tick's obstacle events and computes the follow-wall vectors they need.
@@ -494,9 +533,14 @@ mod tests {
     use super::*;
     use crate::odometry::EncoderCounts;
 
+    /// The paper robot without the start-up compass calibration, so the first tick moves.
+    fn config() -> Config {
+        Config { compass_calibration_ticks: 0, ..Config::paper_robot() }
+    }
+
     fn navigator(goal: Vec2) -> Navigator {
         let route = Route::from_points(&[goal]).expect("one point fits");
-        Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid")
+        Navigator::new(config(), Pose2::default(), route).expect("valid")
     }
 
     #[test]
@@ -550,8 +594,7 @@ mod tests {
     #[test]
     fn waypoints_are_passed_then_the_goal_reached() {
         let route = Route::from_points(&[Vec2::new(0.1, 0.0), Vec2::new(0.04, 0.0)]).expect("fits");
-        let mut nav =
-            Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid");
+        let mut nav = Navigator::new(config(), Pose2::default(), route).expect("valid");
         let cmd = nav.step(&SensorFrame::empty(), 0.01);
         assert!(cmd.events.contains(Events::WAYPOINT));
         assert_eq!(cmd.target, 1);
@@ -561,12 +604,22 @@ mod tests {
     }
 
     #[test]
-    fn compass_offset_is_taken_from_the_first_reading() {
-        let mut nav = navigator(Vec2::new(2.0, 0.0));
+    fn compass_offset_is_averaged_at_rest() {
+        let route = Route::from_points(&[Vec2::new(2.0, 0.0)]).expect("fits");
+        let mut nav =
+            Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid");
         let mut frame = SensorFrame::empty();
+        // Noisy readings around 1.3 rad while the robot is held still.
+        for i in 0..nav.config().compass_calibration_ticks {
+            frame.compass = Some(1.3 + if i % 2 == 0 { 0.05 } else { -0.05 });
+            let c = nav.step(&frame, 0.01);
+            assert!(c.events.contains(Events::CALIBRATING));
+            assert_eq!(c.wheels, WheelSpeeds::ZERO);
+        }
         frame.compass = Some(1.3);
-        nav.step(&frame, 0.01);
-        assert!(nav.pose().heading.abs() < 1e-6);
+        let c = nav.step(&frame, 0.01);
+        assert!(!c.events.contains(Events::CALIBRATING));
+        assert!(nav.pose().heading.abs() < 1e-3, "{:?}", nav.pose());
         // The compass says the robot turned 0.5 rad; with no odometry the estimate follows it.
         frame.compass = Some(1.8);
         for _ in 0..1000 {

@@ -165,7 +165,11 @@ mod tests {
         assert_eq!(locate(TEXT, "obstacles[1].radius"), Some((13, 1)));
         assert_eq!(locate(TEXT, "route.goal"), Some((4, 1)));
         assert_eq!(locate(TEXT, "obstacles[1].centre"), None);
-        assert_eq!(locate_nearest(TEXT, "obstacles[1].centre").map(|l| l.0), Some(11), "the [[obstacles]] header");
+        assert_eq!(
+            locate_nearest(TEXT, "obstacles[1].centre").map(|l| l.0),
+            Some(11),
+            "the [[obstacles]] header"
+        );
     }
 
     #[test]
