@@ -64,13 +64,14 @@ impl Default for CompassOffset {
 impl CompassOffset {
     /// Adds a reading taken while the heading is known to be `heading` (rad).
     pub fn collect(&mut self, compass: f32, heading: f32) {
-        if let Self::Collecting { sin, cos, count } = self {
-            if compass.is_finite() && heading.is_finite() {
-                let d = angle_between(compass, heading);
-                *sin += crate::math::sin(d);
-                *cos += crate::math::cos(d);
-                *count += 1;
-            }
+        if let Self::Collecting { sin, cos, count } = self
+            && compass.is_finite()
+            && heading.is_finite()
+        {
+            let d = angle_between(compass, heading);
+            *sin += crate::math::sin(d);
+            *cos += crate::math::cos(d);
+            *count += 1;
         }
     }
 
