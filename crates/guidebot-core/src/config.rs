@@ -64,6 +64,9 @@ pub struct Config {
     /// The goal is a clear shot when no obstacle is seen in the lane nearer than this (or
     /// than the goal), m from the robot centre.
     pub clear_distance: f32,
+    /// ...and the goal lies within this of straight ahead, where the front sensors can see
+    /// the lane: a lane nobody looks along is not clear, only unseen, rad.
+    pub clear_bearing: f32,
     /// The goal is blocked (the obstacle is followed, not blended past) when an obstacle is
     /// seen in the lane nearer than this (and than the goal), m from the robot centre.
     pub blocked_distance: f32,
@@ -118,6 +121,7 @@ impl Config {
             min_dwell: 3,
             lane_width: 0.56,
             clear_distance: 1.0,
+            clear_bearing: 0.5,
             blocked_distance: 0.8,
             wall_lost_ticks: 150,
             wheel_acceleration: 20.0,
@@ -221,6 +225,11 @@ impl Config {
         non_negative("progress_margin", self.progress_margin)?;
         positive("lane_width", self.lane_width)?;
         positive("clear_distance", self.clear_distance)?;
+        check(
+            "clear_bearing",
+            (0.0..=core::f32::consts::PI).contains(&self.clear_bearing),
+            "must be between 0 and π",
+        )?;
         positive("blocked_distance", self.blocked_distance)?;
         check(
             "blocked_distance",

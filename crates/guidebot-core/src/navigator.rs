@@ -467,9 +467,11 @@ impl WallVectors {
 ///
 /// The lane is `lane_width` wide and runs from the robot centre towards the goal; a seen point
 /// in it nearer than `clear_distance` spoils the clear shot, one nearer than `blocked_distance`
-/// blocks the goal (both capped at the goal's distance). DESIGN.md states the clear shot as
-/// `u_GTG · u_AO > 0`; with sensors that look ahead, a wall running alongside the lane pulls
-/// `u_AO` backwards and that test calls a free lane blocked, so the lane itself is tested.
+/// blocks the goal (both capped at the goal's distance). The shot is clear only when the goal
+/// is within `clear_bearing` of straight ahead, where the sensors look. DESIGN.md states the
+/// clear shot as `u_GTG · u_AO > 0`; with sensors that look ahead, a wall running alongside
+/// the lane pulls `u_AO` backwards and that test calls a free lane blocked, so the lane itself
+/// is tested.
 fn lane_towards(sensors: &SensorGeometry, scan: &Scan, gtg: Vec2, c: &Config) -> (bool, bool) {
     let dist = length(gtg);
     let along_goal = normalize_or_zero(gtg);
@@ -485,7 +487,8 @@ fn lane_towards(sensors: &SensorGeometry, scan: &Scan, gtg: Vec2, c: &Config) ->
             }
         }
     }
-    (nearest >= clear_to, nearest < blocked_to)
+    let in_view = crate::geometry::heading_of(gtg).is_some_and(|b| b.abs() <= c.clear_bearing);
+    (in_view && nearest >= clear_to, nearest < blocked_to)
 }
 
 /// The nearest point any sensor sees, robot frame.
