@@ -1,0 +1,202 @@
+//! Bad scenario files give errors that name the file, the line, the field and the problem,
+//! and never panic.
+
+use guidebot_sim::{Override, Scenario};
+
+const GOOD: &str = r#"name = "ok"
+duration = 30.0
+
+[start]
+x = 0.0
+y = 0.0
+heading = 0.0
+
+[route]
+waypoints = [[1.0, 1.0]]
+goal = [3.0, 0.0]
+
+[world.hall]
+min = [-2.0, -2.0]
+max = [5.0, 5.0]
+
+[[obstacles]]
+kind = "circle"
+centre = [2.0, 2.0]
+radius = 0.3
+"#;
+
+/// Replaces `from` (which must be in GOOD) with `to`, and reads the result.
+fn error_for(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "test bug: {from:?} not in the good file");
+    let text = GOOD.replacen(from, to, 1);
+    match Scenario::from_toml(&text, "bad.toml") {
+        Ok(_) => panic!("accepted a bad file:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Asserts the message names the file, a line, the field and says `what`.
+fn expect(message: &str, line: usize, field: &str, what: &str) {
+    let at = format!("bad.toml:{line}:");
+    assert!(message.contains(&at), "no {at} in: {message}");
+    assert!(message.contains(field), "no field {field} in: {message}");
+    assert!(message.contains(what), "no {what:?} in: {message}");
+}
+
+#[test]
+fn the_good_file_is_good() {
+    Scenario::from_toml(GOOD, "good.toml").unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn toml_syntax_error() {
+    let e = error_for("radius = 0.3", "radius = = 0.3");
+    expect(&e, 20, "", "invalid TOML");
+}
+
+#[test]
+fn negative_radius() {
+    let e = error_for("radius = 0.3", "radius = -0.5");
+    expect(&e, 20, "obstacles[0].radius", "must be a positive number");
+}
+
+#[test]
+fn unknown_field() {
+    let e = error_for("radius = 0.3", "radius = 0.3\nradiuss = 1.0");
+    expect(&e, 21, "obstacles[0].radiuss", "unknown field");
+}
+
+#[test]
+fn unknown_top_level_field() {
+    let e = error_for("duration = 30.0", "duration = 30.0\nspeed = 2.0");
+    expect(&e, 3, "speed", "unknown field");
+}
+
+#[test]
+fn wrong_type() {
+    let e = error_for("duration = 30.0", "duration = \"long\"");
+    expect(&e, 2, "duration", "invalid type");
+}
+
+#[test]
+fn missing_goal() {
+    let e = error_for("goal = [3.0, 0.0]", "");
+    expect(&e, 9, "route", "missing field `goal`");
+}
+
+#[test]
+fn goal_inside_an_obstacle() {
+    let e = error_for("goal = [3.0, 0.0]", "goal = [2.0, 2.1]");
+    expect(&e, 11, "route.goal", "obstacles[0] (circle)");
+}
+
+#[test]
+fn start_pose_in_collision() {
+    let e = error_for("centre = [2.0, 2.0]", "centre = [0.3, 0.0]");
+    expect(&e, 4, "start", "overlaps obstacles[0]");
+}
+
+#[test]
+fn goal_outside_the_hall() {
+    let e = error_for("goal = [3.0, 0.0]", "goal = [30.0, 0.0]");
+    expect(&e, 11, "route.goal", "outside the hall");
+}
+
+#[test]
+fn unknown_obstacle_kind() {
+    let e = error_for("kind = \"circle\"", "kind = \"pyramid\"");
+    expect(&e, 18, "obstacles[0]", "unknown variant `pyramid`");
+}
+
+#[test]
+fn not_a_convex_polygon() {
+    let e = error_for(
+        "kind = \"circle\"\ncentre = [2.0, 2.0]\nradius = 0.3",
+        "kind = \"polygon\"\npoints = [[2.0, 2.0], [3.0, 2.0], [2.5, 2.2], [3.0, 3.0], [2.0, 3.0]]",
+    );
+    expect(&e, 19, "obstacles[0].points", "convex");
+}
+
+#[test]
+fn unknown_config_field() {
+    let e = error_for("duration = 30.0", "duration = 30.0\n[config]\nalpah = 0.5");
+    expect(&e, 4, "config.alpah", "unknown field `alpah`");
+}
+
+#[test]
+fn config_value_out_of_range() {
+    let e = error_for("duration = 30.0", "duration = 30.0\n[config]\nalpha = 2.0");
+    expect(&e, 4, "config.alpha", "between 0 and 1");
+}
+
+#[test]
+fn nested_config_type_error() {
+    let e = error_for("duration = 30.0", "duration = 30.0\n[config.heading_pid]\nkp = \"fast\"");
+    expect(&e, 4, "config.heading_pid.kp", "invalid type");
+}
+
+#[test]
+fn unknown_preset() {
+    let e = error_for("duration = 30.0", "duration = 30.0\n[robot]\npreset = \"roomba\"");
+    expect(&e, 4, "robot.preset", "unknown preset `roomba`");
+}
+
+#[test]
+fn person_with_one_point() {
+    let e = error_for(
+        "duration = 30.0",
+        "duration = 30.0\n[[people]]\nspeed = 1.0\npath = [[4.0, 4.0]]",
+    );
+    expect(&e, 5, "people[0].path", "at least two points");
+}
+
+#[test]
+fn identified_motor_needs_its_sample_time() {
+    let e = error_for(
+        "duration = 30.0",
+        "duration = 30.0\ncontrol_period = 0.02\n[robot]\nmotor_model = \"identified\"",
+    );
+    expect(&e, 5, "robot.motor_model", "10 ms");
+}
+
+#[test]
+fn too_many_waypoints() {
+    let many = (0..20).map(|i| format!("[{}.0, 1.0]", i % 4)).collect::<Vec<_>>().join(", ");
+    let e = error_for("waypoints = [[1.0, 1.0]]", &format!("waypoints = [{many}]"));
+    expect(&e, 10, "route.waypoints", "at most 15 waypoints");
+}
+
+#[test]
+fn every_problem_is_reported() {
+    let text = GOOD.replacen("radius = 0.3", "radius = -0.3", 1).replacen(
+        "duration = 30.0",
+        "duration = -1.0",
+        1,
+    );
+    let e = Scenario::from_toml(&text, "bad.toml").expect_err("two problems");
+    assert_eq!(e.problems.len(), 2, "{e}");
+    assert_eq!(e.problems[0].field, "duration", "in file order: {e}");
+    assert_eq!(e.problems[1].field, "obstacles[0].radius");
+}
+
+#[test]
+fn a_bad_override_names_itself() {
+    let good = Scenario::from_toml(GOOD, "good.toml").expect("valid");
+    let e = good
+        .with_overrides(["config.alpha=7".parse::<Override>().expect("parses")])
+        .expect_err("out of range");
+    let message = e.to_string();
+    assert!(message.contains("config.alpha (set by `config.alpha=7`)"), "{message}");
+    let e = good
+        .with_overrides(["route.goal.x=1".parse::<Override>().expect("parses")])
+        .expect_err("not a table");
+    assert!(e.to_string().contains("route.goal.x"), "{e}");
+}
+
+#[test]
+fn missing_file_and_unknown_builtin() {
+    let e = Scenario::from_file("/no/such/scenario.toml").expect_err("missing");
+    assert!(e.to_string().starts_with("/no/such/scenario.toml: cannot read the file"), "{e}");
+    let e = Scenario::builtin("table9").expect_err("unknown");
+    assert!(e.to_string().contains("table2-test5"), "lists the built-ins: {e}");
+}

@@ -1,0 +1,46 @@
+//! Same scenario and seed, bit-identical trace; another seed, another trace.
+
+use guidebot_sim::{Override, Scenario, Simulation, Trace};
+
+/// `table2-test5` (a person walking, a box, a wall) with every kind of random corruption on.
+fn noisy(seed: u64) -> Scenario {
+    let overrides = [
+        "faults.sensors.ir_noise=0.02",
+        "faults.sensors.ultrasonic_noise=0.01",
+        "faults.sensors.dropout=0.02",
+        "faults.compass.noise=0.02",
+        "faults.skid.friction=0.3",
+        "duration=20.0",
+    ]
+    .iter()
+    .map(|o| o.parse::<Override>().expect("valid override"))
+    .chain([Override::new("seed", seed as i64)]);
+    let base = Scenario::builtin("table2-test5").expect("built-in");
+    base.with_overrides(overrides).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(s: &Scenario) -> Trace {
+    Simulation::new(s).expect("valid").run().trace
+}
+
+#[test]
+fn same_seed_same_bits() {
+    let (a, b) = (run(&noisy(7)), run(&noisy(7)));
+    assert_eq!(a.len(), b.len());
+    assert_eq!(a.fingerprint(), b.fingerprint());
+    // The fingerprint covers every column; check two of them bit by bit as well.
+    let bits =
+        |t: &Trace| t.true_pose.iter().map(|p| (p.x.to_bits(), p.y.to_bits())).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b));
+    let ranges = |t: &Trace| t.ranges.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+    assert_eq!(ranges(&a), ranges(&b));
+}
+
+#[test]
+fn another_seed_changes_the_noise() {
+    let (a, b) = (run(&noisy(7)), run(&noisy(8)));
+    assert_ne!(a.fingerprint(), b.fingerprint());
+    let differing =
+        a.ranges.iter().zip(&b.ranges).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
+    assert!(differing > a.ranges.len() / 10, "only {differing} readings differ");
+}
