@@ -43,6 +43,28 @@ bitflags! {
 }
 
 impl Events {
+    /// The kebab-case name of every event, in bit order.
+    pub const NAMES: [(Events, &'static str); 13] = [
+        (Events::AT_GOAL, "at-goal"),
+        (Events::AT_OBSTACLE, "at-obstacle"),
+        (Events::PROGRESS, "progress"),
+        (Events::SLIDING_LEFT, "sliding-left"),
+        (Events::SLIDING_RIGHT, "sliding-right"),
+        (Events::UNSAFE, "unsafe"),
+        (Events::DOUBLE_UNSAFE, "double-unsafe"),
+        (Events::CLEAR_SHOT, "clear-shot"),
+        (Events::WAYPOINT, "waypoint"),
+        (Events::BLOCKED, "blocked"),
+        (Events::WALL_UNSEEN, "wall-unseen"),
+        (Events::WALL_LOST, "wall-lost"),
+        (Events::CALIBRATING, "calibrating"),
+    ];
+
+    /// The kebab-case names of the events set, in bit order (`at-obstacle`, `blocked`, ...).
+    pub fn names(self) -> impl Iterator<Item = &'static str> {
+        Self::NAMES.into_iter().filter(move |(e, _)| self.contains(*e)).map(|(_, name)| name)
+    }
+
     /// The sliding event for one side.
     pub const fn sliding(side: Side) -> Events {
         match side {
@@ -129,6 +151,11 @@ impl Behavior {
     /// A dense index, for per-behavior tallies.
     pub const fn index(self) -> usize {
         self as usize
+    }
+
+    /// The behavior with this [`name`](Self::name), if any.
+    pub fn from_name(name: &str) -> Option<Behavior> {
+        Self::ALL.into_iter().find(|b| b.name() == name)
     }
 
     /// A short kebab-case name.
@@ -367,6 +394,25 @@ mod tests {
         for (from, events, to) in cases {
             assert_eq!(transition(&from, events, 5.0), to, "{from:?} + {events:?}");
         }
+    }
+
+    #[test]
+    fn behavior_names_round_trip() {
+        for b in Behavior::ALL {
+            assert_eq!(Behavior::from_name(b.name()), Some(b));
+        }
+        assert_eq!(Behavior::from_name("dancing"), None);
+    }
+
+    #[test]
+    fn every_event_has_a_name() {
+        let all = Events::NAMES.iter().fold(Events::empty(), |acc, (e, _)| acc | *e);
+        assert_eq!(all, Events::all());
+        let mut names = (Events::AT_OBSTACLE | Events::BLOCKED).names();
+        assert_eq!(
+            (names.next(), names.next(), names.next()),
+            (Some("at-obstacle"), Some("blocked"), None)
+        );
     }
 
     #[test]

@@ -5,7 +5,9 @@
 //! the set-points; then the physics advances in substeps, each wheel pushing the body at its
 //! contact point with a traction-limited force.
 
-use guidebot_core::{Behavior, Command, ConfigError, Navigator, Pose2, SensorKind, WheelSpeeds};
+use guidebot_core::{
+    Behavior, Command, ConfigError, Navigator, Pose2, SensorFrame, SensorKind, WheelSpeeds,
+};
 use rapier2d::parry::bounding_volume::BoundingVolume;
 use rapier2d::parry::query;
 use rapier2d::parry::shape::SharedShape;
@@ -274,8 +276,7 @@ impl Simulation {
         }
         let dt = self.scenario.control_period;
         let pose = *self.world.bodies[self.robot].position();
-        let angles = [self.motors[0].angle(), self.motors[1].angle()];
-        let readings = self.instruments.read(&self.world, self.robot_collider, &pose, angles);
+        let readings = self.read_instruments(&pose);
         let command = self.navigator.step(&readings.frame, dt);
         if self.record {
             self.record_tick(&pose, &command, &readings);
@@ -284,13 +285,58 @@ impl Simulation {
         if command.events.contains(guidebot_core::Events::WAYPOINT) {
             self.tally.waypoints_passed += 1;
         }
+        let collisions_before = self.tally.collisions;
+        self.advance_world(command.wheels);
+        if self.record {
+            self.trace.collisions.push(self.tally.collisions - collisions_before);
+        }
+        if self.finished_tick.is_none() && self.navigator.is_finished() {
+            self.finished_tick = Some(self.tick);
+        }
+        let settle = (SETTLE_TIME / dt).round() as u64;
+        let settled = self.finished_tick.is_some_and(|t| self.tick >= t + settle);
+        self.done = settled || self.tick >= self.max_ticks;
+        Some(command)
+    }
 
-        self.motors[0].command(command.wheels.left);
-        self.motors[1].command(command.wheels.right);
+    /// What the robot's sensors read now, for a controller other than the built-in
+    /// navigator (a Python policy, a hardware-in-the-loop test). Each call draws sensor noise.
+    pub fn observe(&mut self) -> SensorFrame {
+        let pose = *self.world.bodies[self.robot].position();
+        self.read_instruments(&pose).frame
+    }
+
+    /// Drives the robot one control tick with the given wheel set-points, bypassing the
+    /// built-in navigator (pair with [`observe`](Self::observe)). The motors apply their own
+    /// limits; nothing is recorded in the trace. Returns `false` once the duration is spent.
+    pub fn advance(&mut self, wheels: WheelSpeeds) -> bool {
+        if self.tick >= self.max_ticks {
+            self.done = true;
+            return false;
+        }
+        self.advance_world(wheels);
+        self.done = self.tick >= self.max_ticks;
+        true
+    }
+
+    /// Contacts between the robot and anything else so far.
+    pub fn collisions(&self) -> u32 {
+        self.tally.collisions
+    }
+
+    fn read_instruments(&mut self, pose: &Pose) -> crate::instruments::Readings {
+        let angles = [self.motors[0].angle(), self.motors[1].angle()];
+        self.instruments.read(&self.world, self.robot_collider, pose, angles)
+    }
+
+    /// One control tick of the world: motors, traction, people, physics, contacts, tallies.
+    fn advance_world(&mut self, wheels: WheelSpeeds) {
+        let dt = self.scenario.control_period;
+        self.motors[0].command(wheels.left);
+        self.motors[1].command(wheels.right);
         let substeps = self.scenario.physics_substeps;
         let h = dt / substeps as f32;
         let walked_before: Vec<f32> = self.walkers.iter().map(|w| w.walked).collect();
-        let collisions_before = self.tally.collisions;
         self.advance_people(dt);
         for k in 1..=substeps {
             let speeds = [self.motors[0].advance(h), self.motors[1].advance(h)];
@@ -299,23 +345,11 @@ impl Simulation {
             self.world.step();
             self.count_contacts();
         }
-
-        if self.record {
-            self.trace.collisions.push(self.tally.collisions - collisions_before);
-        }
         let position = self.world.bodies[self.robot].translation();
         self.tally.path_length += (position - self.tally.last_position).length();
         self.tally.last_position = position;
         self.tally.min_clearance = self.tally.min_clearance.min(self.clearance());
-
         self.tick += 1;
-        if self.finished_tick.is_none() && self.navigator.is_finished() {
-            self.finished_tick = Some(self.tick);
-        }
-        let settle = (SETTLE_TIME / dt).round() as u64;
-        let settled = self.finished_tick.is_some_and(|t| self.tick >= t + settle);
-        self.done = settled || self.tick >= self.max_ticks;
-        Some(command)
     }
 
     /// Runs to the end.

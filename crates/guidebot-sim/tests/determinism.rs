@@ -44,3 +44,21 @@ fn another_seed_changes_the_noise() {
         a.ranges.iter().zip(&b.ranges).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
     assert!(differing > a.ranges.len() / 10, "only {differing} readings differ");
 }
+
+#[test]
+fn an_outside_controller_drives_the_same_world() {
+    // Observe, decide, advance: a controller that is not the navigator (here, straight
+    // ahead at 5 rad/s) moves the robot and sees the world move past.
+    let s = Scenario::builtin("table2-test1").expect("built-in");
+    let mut sim = Simulation::new(&s).expect("valid");
+    let first = sim.observe();
+    for _ in 0..100 {
+        assert!(sim.advance(guidebot_core::WheelSpeeds::new(5.0, 5.0)));
+    }
+    let later = sim.observe();
+    let pose = sim.true_pose();
+    assert!(pose.x > 0.2 && pose.y.abs() < 0.02, "{pose:?}");
+    let (e0, e1) = (first.encoders.expect("encoders"), later.encoders.expect("encoders"));
+    assert!(e1.left > e0.left + 1000 && e1.right > e0.right + 1000);
+    assert_eq!(sim.collisions(), 0);
+}
