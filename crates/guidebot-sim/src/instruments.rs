@@ -9,9 +9,10 @@ use guidebot_core::{EncoderCounts, SensorFrame, SensorKind, SensorLayout, wrap_a
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use rapier2d::prelude::{ColliderHandle, PhysicsWorld, Pose, QueryFilter, Ray, Vector};
+use rapier2d::prelude::{Pose, Vector};
 
 use crate::faults::{CompassFaults, Faults, SensorFaults};
+use crate::raycast::{RayIndex, Shape};
 
 /// Full-scale voltage of the 10-bit ADC the infrared sensors are read through, V.
 const ADC_FULL_SCALE: f32 = 5.0;
@@ -101,18 +102,17 @@ impl Instruments {
     }
 
     /// Reads every instrument with the robot at `pose` and its wheels turned `wheel_angles`
-    /// (rad, left and right) since the start.
+    /// (rad, left and right) since the start, among the static shapes of `index` and the
+    /// `moving` ones (people, other robots).
     pub(crate) fn read(
         &mut self,
-        world: &PhysicsWorld,
-        robot: ColliderHandle,
+        index: &RayIndex,
+        moving: &[Shape],
         pose: &Pose,
         wheel_angles: [f64; 2],
     ) -> Readings {
         let mut frame = SensorFrame::empty();
         let mut true_ranges = Vec::with_capacity(self.sensors.len());
-        let query =
-            world.query_pipeline_with_filter(QueryFilter::default().exclude_collider(robot));
         for (i, sensor) in self.sensors.iter().enumerate() {
             let origin = pose.transform_point(sensor.origin);
             let cast = sensor.max_range * CAST_MARGIN;
@@ -120,9 +120,12 @@ impl Instruments {
                 .rays
                 .iter()
                 .filter_map(|dir| {
-                    query.cast_ray(&Ray::new(origin, pose.rotation * *dir), cast, true)
+                    let dir = pose.rotation * *dir;
+                    let fixed = index.cast(origin, dir, cast);
+                    let limit = fixed.unwrap_or(cast);
+                    let moved = moving.iter().filter_map(|s| s.cast(origin, dir, limit));
+                    moved.fold(fixed, |best, t| Some(best.map_or(t, |b| b.min(t))))
                 })
-                .map(|(_, toi)| toi)
                 .fold(f32::INFINITY, f32::min);
             true_ranges.push(truth);
             if i < frame.ranges.len() {

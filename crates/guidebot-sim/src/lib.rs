@@ -25,6 +25,7 @@ pub mod faults;
 mod instruments;
 pub mod metrics;
 pub mod motor;
+mod raycast;
 pub mod scenario;
 pub mod simulation;
 pub mod trace;

@@ -19,6 +19,7 @@ use rapier2d::prelude::{
 use crate::instruments::Instruments;
 use crate::metrics::Metrics;
 use crate::motor::Motor;
+use crate::raycast::{RayIndex, Shape};
 use crate::scenario::Scenario;
 use crate::trace::Trace;
 use crate::world::{PathMode, Person, vector};
@@ -78,6 +79,8 @@ pub struct Simulation {
     caster_resistance: f32,
     mass: f32,
     walkers: Vec<Walker>,
+    rays: RayIndex,
+    moving: Vec<Shape>,
     instruments: Instruments,
     navigator: Navigator,
     tick: u64,
@@ -115,8 +118,13 @@ impl Simulation {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = h;
+        // One body pushed by wheel forces, contacts only in accidents: one solver iteration
+        // and no CCD (the robot moves millimetres a step) cost a quarter of the defaults.
+        world.integration_parameters.num_solver_iterations = 1;
+        world.integration_parameters.max_ccd_substeps = 0;
 
-        for (_, obstacle) in s.all_obstacles() {
+        let obstacles = s.all_obstacles();
+        for (_, obstacle) in &obstacles {
             if let Some((pose, shape)) = obstacle.shape() {
                 world.insert_collider(
                     ColliderBuilder::new(shape).position(pose).friction(0.5),
@@ -124,6 +132,7 @@ impl Simulation {
                 );
             }
         }
+        let rays = RayIndex::new(obstacles.iter().filter_map(|(_, o)| Shape::of(o)).collect());
 
         let crooked = s.faults.crooked.unwrap_or_default();
         let com = Vector::new(crooked.com_offset[0], crooked.com_offset[1]);
@@ -166,7 +175,7 @@ impl Simulation {
         };
         let motors = [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)];
 
-        let walkers = s
+        let walkers: Vec<Walker> = s
             .people
             .iter()
             .map(|p| {
@@ -204,7 +213,15 @@ impl Simulation {
             caster_load: weight * (1.0 - body.drive_load),
             caster_resistance: body.caster_rolling_resistance,
             mass: body.mass,
+            moving: walkers
+                .iter()
+                .map(|w: &Walker| Shape::Circle {
+                    centre: vector(w.person.position_after(0.0)),
+                    radius: w.person.radius,
+                })
+                .collect(),
             walkers,
+            rays,
             instruments,
             navigator,
             tick: 0,
@@ -326,7 +343,12 @@ impl Simulation {
 
     fn read_instruments(&mut self, pose: &Pose) -> crate::instruments::Readings {
         let angles = [self.motors[0].angle(), self.motors[1].angle()];
-        self.instruments.read(&self.world, self.robot_collider, pose, angles)
+        for (shape, w) in self.moving.iter_mut().zip(&self.walkers) {
+            if let Shape::Circle { centre, .. } = shape {
+                *centre = self.world.bodies[w.body].translation();
+            }
+        }
+        self.instruments.read(&self.rays, &self.moving, pose, angles)
     }
 
     /// One control tick of the world: motors, traction, people, physics, contacts, tallies.
