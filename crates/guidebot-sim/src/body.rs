@@ -14,6 +14,17 @@ pub enum MotorModel {
     Identified,
 }
 
+/// The outline of the robot's footprint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BodyShape {
+    /// A `length` x `width` rectangle centred on the axle.
+    #[default]
+    Box,
+    /// A disc of diameter `width` centred on the axle (IR-SIM's robots).
+    Disc,
+}
+
 /// Physical parameters of the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -22,8 +33,10 @@ pub struct Body {
     pub mass: f32,
     /// Footprint length along x, m (centred on the axle).
     pub length: f32,
-    /// Footprint width along y, m.
+    /// Footprint width along y, m (the diameter of a disc).
     pub width: f32,
+    /// The footprint's outline.
+    pub shape: BodyShape,
     /// True wheel radius, m (by default what the navigator believes: `config.drive`).
     pub wheel_radius: f32,
     /// True distance between the wheels, m (by default `config.drive.axle_length`).
@@ -63,6 +76,7 @@ impl Body {
             mass: 20.0,
             length: 0.40,
             width: 0.36,
+            shape: BodyShape::Box,
             wheel_radius: 0.05,
             axle_length: 0.30,
             ticks_per_rev: 8400.0,
@@ -75,6 +89,31 @@ impl Body {
             motor_stall_speed: 0.7,
             compass_zero: 0.35,
             ultrasonic_rays: 3,
+        }
+    }
+
+    /// The footprint's collision shape, centred on the axle.
+    pub fn footprint(&self) -> rapier2d::parry::shape::SharedShape {
+        use rapier2d::parry::shape::SharedShape;
+        match self.shape {
+            BodyShape::Box => SharedShape::cuboid(self.length / 2.0, self.width / 2.0),
+            BodyShape::Disc => SharedShape::ball(self.width / 2.0),
+        }
+    }
+
+    /// Half the footprint's smallest extent, m: how near an obstacle its centre can get.
+    pub fn half_width(&self) -> f32 {
+        match self.shape {
+            BodyShape::Box => self.length.min(self.width) / 2.0,
+            BodyShape::Disc => self.width / 2.0,
+        }
+    }
+
+    /// Moment of inertia about the centre for a uniform body of this footprint, kg m².
+    pub fn inertia(&self) -> f32 {
+        match self.shape {
+            BodyShape::Box => self.mass * (self.length.powi(2) + self.width.powi(2)) / 12.0,
+            BodyShape::Disc => self.mass * self.width.powi(2) / 8.0,
         }
     }
 

@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rapier2d::prelude::{Pose, Vector};
 
+use crate::extras::Lidar;
 use crate::faults::{CompassFaults, Faults, SensorFaults};
 use crate::raycast::{RayIndex, Shape};
 
@@ -47,7 +48,9 @@ pub(crate) struct Instruments {
     compass_zero: f32,
     ticks_per_rev: f64,
     quantum: i64,
+    lidar: Option<(Lidar, Vec<Vector>)>,
     rng: ChaCha8Rng,
+    readings: Readings,
 }
 
 /// What the instruments read in one tick, and the truth behind the ranges.
@@ -56,6 +59,8 @@ pub(crate) struct Readings {
     pub frame: SensorFrame,
     /// True distance along each sensor's axis (nearest over its cone), m; infinite if none.
     pub true_ranges: Vec<f32>,
+    /// The lidar's ranges, m (its max range where nothing is hit); empty without a lidar.
+    pub lidar: Vec<f32>,
 }
 
 impl Instruments {
@@ -65,6 +70,7 @@ impl Instruments {
         compass_zero: f32,
         ticks_per_rev: f32,
         faults: &Faults,
+        lidar: Option<Lidar>,
         seed: u64,
     ) -> Self {
         let sensors = layout
@@ -97,44 +103,64 @@ impl Instruments {
             compass_zero,
             ticks_per_rev: f64::from(ticks_per_rev),
             quantum: i64::from(faults.encoders.map_or(1, |e| e.quantum.max(1))),
+            lidar: lidar.map(|l| (l, l.angles().map(|a| Vector::new(a.cos(), a.sin())).collect())),
             rng: ChaCha8Rng::seed_from_u64(seed),
+            readings: Readings {
+                frame: SensorFrame::empty(),
+                true_ranges: Vec::with_capacity(layout.len()),
+                lidar: Vec::with_capacity(lidar.map_or(0, |l| l.beams as usize)),
+            },
         }
     }
 
     /// Reads every instrument with the robot at `pose` and its wheels turned `wheel_angles`
     /// (rad, left and right) since the start, among the static shapes of `index` and the
-    /// `moving` ones (people, other robots).
+    /// `moving` ones (people, other robots) but the one at index `own` (this robot's).
     pub(crate) fn read(
         &mut self,
         index: &RayIndex,
         moving: &[Shape],
+        own: Option<usize>,
         pose: &Pose,
         wheel_angles: [f64; 2],
-    ) -> Readings {
+    ) -> &Readings {
+        let cast = |origin: Vector, dir: Vector, max: f32| {
+            let fixed = index.cast(origin, dir, max);
+            let limit = fixed.unwrap_or(max);
+            let others = moving.iter().enumerate().filter(|(i, _)| Some(*i) != own);
+            others
+                .filter_map(|(_, s)| s.cast(origin, dir, limit))
+                .fold(fixed, |best, t| Some(best.map_or(t, |b| b.min(t))))
+        };
         let mut frame = SensorFrame::empty();
-        let mut true_ranges = Vec::with_capacity(self.sensors.len());
+        self.readings.true_ranges.clear();
         for (i, sensor) in self.sensors.iter().enumerate() {
             let origin = pose.transform_point(sensor.origin);
-            let cast = sensor.max_range * CAST_MARGIN;
+            let reach = sensor.max_range * CAST_MARGIN;
             let truth = sensor
                 .rays
                 .iter()
-                .filter_map(|dir| {
-                    let dir = pose.rotation * *dir;
-                    let fixed = index.cast(origin, dir, cast);
-                    let limit = fixed.unwrap_or(cast);
-                    let moved = moving.iter().filter_map(|s| s.cast(origin, dir, limit));
-                    moved.fold(fixed, |best, t| Some(best.map_or(t, |b| b.min(t))))
-                })
+                .filter_map(|dir| cast(origin, pose.rotation * *dir, reach))
                 .fold(f32::INFINITY, f32::min);
-            true_ranges.push(truth);
+            self.readings.true_ranges.push(truth);
             if i < frame.ranges.len() {
                 frame.ranges[i] = measure(&mut self.rng, &self.noise, sensor.physics, truth);
             }
         }
         frame.compass = Some(self.compass_reading(pose));
         frame.encoders = Some(self.encoder_counts(wheel_angles));
-        Readings { frame, true_ranges }
+        self.readings.frame = frame;
+        self.readings.lidar.clear();
+        if let Some((lidar, rays)) = &self.lidar {
+            for dir in rays {
+                let hit = cast(pose.translation, pose.rotation * *dir, lidar.range_max);
+                let range = hit.map_or(lidar.range_max, |t| t.max(lidar.range_min));
+                let noise =
+                    if lidar.noise > 0.0 { lidar.noise * gaussian(&mut self.rng) } else { 0.0 };
+                self.readings.lidar.push((range + noise).clamp(lidar.range_min, lidar.range_max));
+            }
+        }
+        &self.readings
     }
 
     fn compass_reading(&mut self, pose: &Pose) -> f32 {

@@ -21,6 +21,9 @@
 #![warn(missing_docs)]
 
 pub mod body;
+mod controller;
+mod crowd;
+pub mod extras;
 pub mod faults;
 mod instruments;
 pub mod metrics;
@@ -31,7 +34,8 @@ pub mod simulation;
 pub mod trace;
 pub mod world;
 
-pub use body::{Body, MotorModel};
+pub use body::{Body, BodyShape, MotorModel};
+pub use extras::{Dash, ExtraRobot, Lidar, StartPose};
 pub use faults::Faults;
 pub use metrics::Metrics;
 pub use scenario::{Override, Problem, Scenario, ScenarioError};

@@ -1,9 +1,10 @@
-//! The runner: the robot's body in a rapier2d world, driven only through the navigator's
+//! The runner: robots' bodies in a rapier2d world, each driven only through its controller's
 //! `Command` and sensed only through its `SensorFrame`, as a real robot's firmware would be.
 //!
-//! Each control tick: the instruments read the world; the navigator steps; the motors take
-//! the set-points; then the physics advances in substeps, each wheel pushing the body at its
-//! contact point with a traction-limited force.
+//! Each control tick: every robot's instruments read the world and its controller decides;
+//! the motors take the set-points; then the physics advances in substeps, each wheel pushing
+//! its body at its contact point with a traction-limited force. The first robot is the one a
+//! run reports: its trace, its metrics.
 
 use guidebot_core::{
     Behavior, Command, ConfigError, Navigator, Pose2, SensorFrame, SensorKind, WheelSpeeds,
@@ -16,13 +17,15 @@ use rapier2d::prelude::{
     RigidBodyHandle, Vector,
 };
 
-use crate::instruments::Instruments;
+use crate::body::{Body, BodyShape};
+use crate::controller::Controller;
+use crate::crowd::Crowd;
+use crate::instruments::{Instruments, Readings};
 use crate::metrics::Metrics;
 use crate::motor::Motor;
 use crate::raycast::{RayIndex, Shape};
 use crate::scenario::Scenario;
 use crate::trace::Trace;
-use crate::world::{PathMode, Person, vector};
 
 /// Standard gravity, m/s², for the wheels' normal loads.
 const GRAVITY: f32 = 9.81;
@@ -30,12 +33,6 @@ const GRAVITY: f32 = 9.81;
 const SETTLE_TIME: f32 = 0.5;
 /// Obstacles farther than this from the robot are not measured for clearance, m.
 const CLEARANCE_HORIZON: f32 = 2.0;
-/// A yielding person waits rather than step within this distance of the robot, m...
-const PERSONAL_SPACE: f32 = 0.5;
-/// ...for at most this long, then turns back (walking back and forth) or walks on past it, s...
-const PATIENCE: f32 = 3.0;
-/// ...though never nearer than this, m (more than a turning footprint sweeps).
-const MIN_GAP: f32 = 0.25;
 
 /// A powered wheel: where it touches the floor and which way it rolls, in the robot frame.
 #[derive(Debug, Clone, Copy)]
@@ -47,14 +44,23 @@ struct Wheel {
     load: f32,
 }
 
-/// A person and the rapier body that carries them.
+/// What every robot of a scenario shares: its body's physics.
 #[derive(Debug, Clone)]
-struct Walker {
-    person: Person,
+struct Chassis {
+    body: Body,
+    footprint: SharedShape,
+    wheels: [Wheel; 2],
+    caster_load: f32,
+}
+
+/// One robot: its rapier body, motors, instruments and controller.
+struct Robot {
     body: RigidBodyHandle,
-    walked: f32,
-    waited: f32,
-    shape: SharedShape,
+    collider: ColliderHandle,
+    motors: [Motor; 2],
+    instruments: Instruments,
+    controller: Controller,
+    command: WheelSpeeds,
 }
 
 /// The result of a run.
@@ -70,24 +76,18 @@ pub struct Outcome {
 pub struct Simulation {
     scenario: Scenario,
     world: PhysicsWorld,
-    robot: RigidBodyHandle,
-    robot_collider: ColliderHandle,
-    footprint: SharedShape,
-    wheels: [Wheel; 2],
-    motors: [Motor; 2],
-    caster_load: f32,
-    caster_resistance: f32,
-    mass: f32,
-    walkers: Vec<Walker>,
+    chassis: Chassis,
+    robots: Vec<Robot>,
+    crowd: Crowd,
     rays: RayIndex,
+    /// What the sensors see move: the people, then every robot's footprint.
     moving: Vec<Shape>,
-    instruments: Instruments,
-    navigator: Navigator,
     tick: u64,
     max_ticks: u64,
     finished_tick: Option<u64>,
     done: bool,
     touching: Vec<ColliderHandle>,
+    contacts: Vec<ColliderHandle>,
     record: bool,
     trace: Trace,
     tally: Tally,
@@ -105,21 +105,20 @@ struct Tally {
 }
 
 impl Simulation {
-    /// Builds the world of a scenario with the robot at its start pose.
+    /// Builds the world of a scenario with the robots at their start poses.
     ///
     /// Fails only if the scenario's configuration is rejected by the navigator (a scenario
     /// read through [`Scenario`]'s loaders has already been checked).
     pub fn new(scenario: &Scenario) -> Result<Self, ConfigError> {
         let s = scenario.clone();
-        let navigator = Navigator::new(s.config.clone(), s.start, s.route())?;
         let body = s.body;
         let h = s.control_period / s.physics_substeps as f32;
 
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = h;
-        // One body pushed by wheel forces, contacts only in accidents: one solver iteration
-        // and no CCD (the robot moves millimetres a step) cost a quarter of the defaults.
+        // Bodies pushed by wheel forces, contacts only in accidents: one solver iteration and
+        // no CCD (a robot moves millimetres a step) cost a quarter of the defaults.
         world.integration_parameters.num_solver_iterations = 1;
         world.integration_parameters.max_ccd_substeps = 0;
 
@@ -136,99 +135,67 @@ impl Simulation {
 
         let crooked = s.faults.crooked.unwrap_or_default();
         let com = Vector::new(crooked.com_offset[0], crooked.com_offset[1]);
-        let inertia = body.mass * (body.length.powi(2) + body.width.powi(2)) / 12.0;
-        let start = Pose::new(Vector::new(s.start.x, s.start.y), s.start.heading);
-        let (robot, robot_collider) = world.insert(
-            RigidBodyBuilder::dynamic()
-                .pose(start)
-                .can_sleep(false)
-                .additional_mass_properties(MassProperties::new(com, body.mass, inertia)),
-            ColliderBuilder::cuboid(body.length / 2.0, body.width / 2.0).density(0.0).friction(0.3),
-        );
-
-        let weight = body.mass * GRAVITY;
-        let half_axle = body.axle_length / 2.0;
-        // The powered wheels share their load by the centre of mass's lateral offset.
-        let left_share = (0.5 + com.y / body.axle_length).clamp(0.05, 0.95);
-        let drive_weight = weight * body.drive_load;
-        let friction = s.faults.skid.map_or(body.friction, |skid| skid.friction);
-        let yaw = crooked.axle_yaw;
-        let wheels = [
-            Wheel {
-                contact: Vector::new(0.0, half_axle),
-                forward: Vector::X,
-                radius: body.wheel_radius,
-                friction,
-                load: drive_weight * left_share,
-            },
-            Wheel {
-                contact: Vector::new(0.0, -half_axle),
-                forward: Vector::new(yaw.cos(), yaw.sin()),
-                radius: body.wheel_radius * (1.0 + crooked.wheel_radius_mismatch),
-                friction,
-                load: drive_weight * (1.0 - left_share),
-            },
-        ];
+        let chassis = chassis(&s);
         let tau = s.faults.skid.map_or(body.motor_time_constant, |skid| skid.motor_time_constant);
         let motor = |gain| {
             Motor::new(body.motor_model, tau, body.motor_max_speed, body.motor_stall_speed, gain)
         };
-        let motors = [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)];
 
-        let walkers: Vec<Walker> = s
-            .people
-            .iter()
-            .map(|p| {
-                let at = vector(p.position_after(0.0));
-                let shape = SharedShape::ball(p.radius);
-                let (body, _) = world.insert(
-                    RigidBodyBuilder::kinematic_position_based().translation(at),
-                    ColliderBuilder::new(shape.clone()).friction(0.3),
-                );
-                Walker { person: p.clone(), body, walked: 0.0, waited: 0.0, shape }
-            })
-            .collect();
-
-        let instruments = Instruments::new(
-            &s.config.sensors,
-            body.ultrasonic_rays,
-            body.compass_zero,
-            body.ticks_per_rev,
-            &s.faults,
-            s.seed,
-        );
-        // Ray casts see nothing until a step has built the broad phase; nothing moves in it.
+        let mut robots = Vec::new();
+        for (i, (start, route)) in s.all_robots().into_iter().enumerate() {
+            let pose = Pose::new(Vector::new(start.x, start.y), start.heading);
+            let (handle, collider) = world.insert(
+                RigidBodyBuilder::dynamic().pose(pose).can_sleep(false).additional_mass_properties(
+                    MassProperties::new(com, body.mass, body.inertia()),
+                ),
+                ColliderBuilder::new(chassis.footprint.clone()).density(0.0).friction(0.3),
+            );
+            let instruments = Instruments::new(
+                &s.config.sensors,
+                body.ultrasonic_rays,
+                body.compass_zero,
+                body.ticks_per_rev,
+                &s.faults,
+                s.lidar,
+                // Each robot draws its own noise, from the scenario's seed.
+                s.seed.wrapping_add(i as u64),
+            );
+            robots.push(Robot {
+                body: handle,
+                collider,
+                motors: [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)],
+                instruments,
+                controller: Controller::new(&s.config, s.dash, start, route)?,
+                command: WheelSpeeds::ZERO,
+            });
+        }
+        let crowd = Crowd::new(&s.people, &mut world);
+        let mut moving = crowd.shapes();
+        moving
+            .extend(robots.iter().map(|r| footprint_shape(&body, world.bodies[r.body].position())));
+        // Colliders become visible to queries once a step has built the broad phase.
         world.step();
 
         let max_ticks = (f64::from(s.duration) / f64::from(s.control_period)).round() as u64;
-        let trace =
-            Trace { sensor_names: sensor_names(&s), n_people: s.people.len(), ..Trace::default() };
+        let trace = Trace {
+            sensor_names: sensor_names(&s),
+            n_people: s.people.len(),
+            lidar_beams: s.lidar.map_or(0, |l| l.beams as usize),
+            ..Trace::default()
+        };
         Ok(Self {
             world,
-            robot,
-            robot_collider,
-            footprint: SharedShape::cuboid(body.length / 2.0, body.width / 2.0),
-            wheels,
-            motors,
-            caster_load: weight * (1.0 - body.drive_load),
-            caster_resistance: body.caster_rolling_resistance,
-            mass: body.mass,
-            moving: walkers
-                .iter()
-                .map(|w: &Walker| Shape::Circle {
-                    centre: vector(w.person.position_after(0.0)),
-                    radius: w.person.radius,
-                })
-                .collect(),
-            walkers,
+            chassis,
+            robots,
+            crowd,
             rays,
-            instruments,
-            navigator,
+            moving,
             tick: 0,
             max_ticks,
             finished_tick: None,
             done: false,
             touching: Vec::new(),
+            contacts: Vec::new(),
             record: true,
             trace,
             tally: Tally {
@@ -254,9 +221,9 @@ impl Simulation {
         &self.scenario
     }
 
-    /// The navigator under test.
-    pub fn navigator(&self) -> &Navigator {
-        &self.navigator
+    /// The first robot's navigator (`None` when the scenario drives robots with `dash`).
+    pub fn navigator(&self) -> Option<&Navigator> {
+        self.robots[0].controller.navigator()
     }
 
     /// Simulation time, s.
@@ -264,21 +231,24 @@ impl Simulation {
         self.tick as f64 * f64::from(self.scenario.control_period)
     }
 
-    /// Where the robot really is.
+    /// Where the first robot really is.
     pub fn true_pose(&self) -> Pose2 {
-        let pose = self.world.bodies[self.robot].position();
+        self.robot_pose(0)
+    }
+
+    /// Where every robot really is, the first first.
+    pub fn robot_poses(&self) -> Vec<Pose2> {
+        (0..self.robots.len()).map(|i| self.robot_pose(i)).collect()
+    }
+
+    fn robot_pose(&self, i: usize) -> Pose2 {
+        let pose = self.world.bodies[self.robots[i].body].position();
         Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle())
     }
 
     /// Where the people are now, m.
     pub fn people_positions(&self) -> Vec<[f32; 2]> {
-        self.walkers
-            .iter()
-            .map(|w| {
-                let t = self.world.bodies[w.body].translation();
-                [t.x, t.y]
-            })
-            .collect()
+        self.crowd.positions(&self.world)
     }
 
     /// Whether the run is over (goal reached and settled, or the duration spent).
@@ -286,28 +256,43 @@ impl Simulation {
         self.done
     }
 
-    /// Runs one control tick; returns the navigator's command, or `None` once the run is over.
+    /// Runs one control tick; returns the first robot's command, or `None` once the run is
+    /// over.
     pub fn step(&mut self) -> Option<Command> {
         if self.done {
             return None;
         }
         let dt = self.scenario.control_period;
-        let pose = *self.world.bodies[self.robot].position();
-        let readings = self.read_instruments(&pose);
-        let command = self.navigator.step(&readings.frame, dt);
-        if self.record {
-            self.record_tick(&pose, &command, &readings);
+        self.update_moving();
+        let mut first = None;
+        for i in 0..self.robots.len() {
+            let pose = *self.world.bodies[self.robots[i].body].position();
+            let own = Some(self.crowd.len() + i);
+            let robot = &mut self.robots[i];
+            let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
+            let readings = robot.instruments.read(&self.rays, &self.moving, own, &pose, angles);
+            let command = robot.controller.decide(&readings.frame, dt);
+            robot.command = command.wheels;
+            if i == 0 {
+                if self.record {
+                    let speeds = WheelSpeeds::new(robot.motors[0].speed(), robot.motors[1].speed());
+                    record_tick(&mut self.trace, self.tick, dt, &pose, &command, readings, speeds);
+                    self.crowd.record(&self.world, &mut self.trace.people);
+                }
+                first = Some(command);
+            }
         }
+        let command = first?;
         self.tally.time_in[command.behavior.index()] += f64::from(dt);
         if command.events.contains(guidebot_core::Events::WAYPOINT) {
             self.tally.waypoints_passed += 1;
         }
         let collisions_before = self.tally.collisions;
-        self.advance_world(command.wheels);
+        self.advance_world();
         if self.record {
             self.trace.collisions.push(self.tally.collisions - collisions_before);
         }
-        if self.finished_tick.is_none() && self.navigator.is_finished() {
+        if self.finished_tick.is_none() && self.robots[0].controller.is_finished() {
             self.finished_tick = Some(self.tick);
         }
         let settle = (SETTLE_TIME / dt).round() as u64;
@@ -316,62 +301,35 @@ impl Simulation {
         Some(command)
     }
 
-    /// What the robot's sensors read now, for a controller other than the built-in
-    /// navigator (a Python policy, a hardware-in-the-loop test). Each call draws sensor noise.
+    /// What the first robot's sensors read now, for a controller other than the built-in one
+    /// (a Python policy, a hardware-in-the-loop test). Each call draws sensor noise.
     pub fn observe(&mut self) -> SensorFrame {
-        let pose = *self.world.bodies[self.robot].position();
-        self.read_instruments(&pose).frame
+        self.update_moving();
+        let pose = *self.world.bodies[self.robots[0].body].position();
+        let own = Some(self.crowd.len());
+        let robot = &mut self.robots[0];
+        let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
+        robot.instruments.read(&self.rays, &self.moving, own, &pose, angles).frame
     }
 
-    /// Drives the robot one control tick with the given wheel set-points, bypassing the
-    /// built-in navigator (pair with [`observe`](Self::observe)). The motors apply their own
-    /// limits; nothing is recorded in the trace. Returns `false` once the duration is spent.
+    /// Drives the first robot one control tick with the given wheel set-points, bypassing its
+    /// controller (pair with [`observe`](Self::observe)); other robots keep their last
+    /// commands. The motors apply their own limits; nothing is recorded in the trace.
+    /// Returns `false` once the duration is spent.
     pub fn advance(&mut self, wheels: WheelSpeeds) -> bool {
         if self.tick >= self.max_ticks {
             self.done = true;
             return false;
         }
-        self.advance_world(wheels);
+        self.robots[0].command = wheels;
+        self.advance_world();
         self.done = self.tick >= self.max_ticks;
         true
     }
 
-    /// Contacts between the robot and anything else so far.
+    /// Contacts between the first robot and anything else so far.
     pub fn collisions(&self) -> u32 {
         self.tally.collisions
-    }
-
-    fn read_instruments(&mut self, pose: &Pose) -> crate::instruments::Readings {
-        let angles = [self.motors[0].angle(), self.motors[1].angle()];
-        for (shape, w) in self.moving.iter_mut().zip(&self.walkers) {
-            if let Shape::Circle { centre, .. } = shape {
-                *centre = self.world.bodies[w.body].translation();
-            }
-        }
-        self.instruments.read(&self.rays, &self.moving, pose, angles)
-    }
-
-    /// One control tick of the world: motors, traction, people, physics, contacts, tallies.
-    fn advance_world(&mut self, wheels: WheelSpeeds) {
-        let dt = self.scenario.control_period;
-        self.motors[0].command(wheels.left);
-        self.motors[1].command(wheels.right);
-        let substeps = self.scenario.physics_substeps;
-        let h = dt / substeps as f32;
-        let walked_before: Vec<f32> = self.walkers.iter().map(|w| w.walked).collect();
-        self.advance_people(dt);
-        for k in 1..=substeps {
-            let speeds = [self.motors[0].advance(h), self.motors[1].advance(h)];
-            self.push_wheels(speeds, h);
-            self.move_people(&walked_before, k as f32 / substeps as f32);
-            self.world.step();
-            self.count_contacts();
-        }
-        let position = self.world.bodies[self.robot].translation();
-        self.tally.path_length += (position - self.tally.last_position).length();
-        self.tally.last_position = position;
-        self.tally.min_clearance = self.tally.min_clearance.min(self.clearance());
-        self.tick += 1;
     }
 
     /// Runs to the end.
@@ -384,176 +342,216 @@ impl Simulation {
     pub fn finish(self) -> Outcome {
         let final_pose = self.true_pose();
         let goal = self.scenario.goal;
-        let estimate = self.navigator.pose();
+        let controller = &self.robots[0].controller;
+        let estimate = controller.pose();
+        let distance =
+            |x: f32, y: f32| ((final_pose.x - x).powi(2) + (final_pose.y - y).powi(2)).sqrt();
         let metrics = Metrics {
             reached: self.finished_tick.is_some(),
             waypoints_passed: self.tally.waypoints_passed,
             time: self.finished_tick.unwrap_or(self.tick) as f64
                 * f64::from(self.scenario.control_period),
             path_length: self.tally.path_length,
-            final_error: ((final_pose.x - goal[0]).powi(2) + (final_pose.y - goal[1]).powi(2))
-                .sqrt(),
-            estimate_error: ((final_pose.x - estimate.x).powi(2)
-                + (final_pose.y - estimate.y).powi(2))
-            .sqrt(),
+            final_error: distance(goal[0], goal[1]),
+            estimate_error: distance(estimate.x, estimate.y),
             min_clearance: self.tally.min_clearance,
             collisions: self.tally.collisions,
-            behavior_switches: self.navigator.switches(),
+            behavior_switches: controller.switches(),
             time_in: self.tally.time_in,
             ticks: self.tick,
         };
         Outcome { trace: self.trace, metrics }
     }
 
-    fn record_tick(
-        &mut self,
-        pose: &Pose,
-        command: &Command,
-        readings: &crate::instruments::Readings,
-    ) {
-        let t = &mut self.trace;
-        t.time.push(self.tick as f64 * f64::from(self.scenario.control_period));
-        t.true_pose.push(Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle()));
-        t.estimated_pose.push(command.pose);
-        t.setpoints.push(command.wheels);
-        t.wheel_speeds.push(WheelSpeeds::new(self.motors[0].speed(), self.motors[1].speed()));
-        t.behavior.push(command.behavior);
-        t.events.push(command.events);
-        t.transitions.push(command.transition);
-        t.target.push(command.target.min(u8::MAX as usize) as u8);
-        t.dist_to_goal.push(command.dist_to_goal);
-        t.heading_error.push(command.heading_error);
-        let n = t.sensor_names.len();
-        t.ranges.extend_from_slice(&readings.frame.ranges[..n]);
-        t.true_ranges.extend_from_slice(&readings.true_ranges[..n]);
-        t.compass.push(readings.frame.compass.unwrap_or(f32::NAN));
-        t.encoders.push(readings.frame.encoders.unwrap_or_default());
-        for w in &self.walkers {
-            let p = self.world.bodies[w.body].translation();
-            t.people.push([p.x, p.y]);
+    /// Moves the shapes the sensors see to where the people and robots are now.
+    fn update_moving(&mut self) {
+        let people = self.crowd.len();
+        self.crowd.update_shapes(&self.world, &mut self.moving[..people]);
+        for (shape, robot) in self.moving[people..].iter_mut().zip(&self.robots) {
+            *shape = footprint_shape(&self.chassis.body, self.world.bodies[robot.body].position());
         }
     }
 
-    /// Applies each wheel's traction force and the casters' rolling drag for one substep.
-    ///
-    /// The force a wheel needs to make the ground at its contact match its rim speed within
-    /// the substep (half the robot's mass per wheel) is capped by friction × normal load: a
-    /// rim that outruns what the tyre can transmit slips, and the encoder, counting the
-    /// wheel's turns, over-counts. Across the wheel the same cap bounds the lateral grip.
-    fn push_wheels(&mut self, rim_speeds: [f32; 2], h: f32) {
-        let body = &mut self.world.bodies[self.robot];
-        body.reset_forces(false);
-        body.reset_torques(false);
-        let pose = *body.position();
-        let share = self.mass / 2.0;
-        for (wheel, omega) in self.wheels.iter().zip(rim_speeds) {
-            let contact = pose.transform_point(wheel.contact);
-            let forward = pose.rotation * wheel.forward;
-            let lateral = forward.perp();
-            let v = body.velocity_at_point(contact);
-            let slip = omega * wheel.radius - v.dot(forward);
-            let wanted = forward * (share * slip / h) - lateral * (share * v.dot(lateral) / h);
-            let limit = wheel.friction * wheel.load;
-            let force =
-                if wanted.length() > limit { wanted * (limit / wanted.length()) } else { wanted };
-            body.add_force_at_point(force, contact, false);
+    /// One control tick of the world: motors, traction, people, physics, contacts, tallies.
+    fn advance_world(&mut self) {
+        let dt = self.scenario.control_period;
+        for robot in &mut self.robots {
+            robot.motors[0].command(robot.command.left);
+            robot.motors[1].command(robot.command.right);
         }
-        let velocity = body.linvel();
-        let speed = velocity.length();
-        if speed > 1e-6 {
-            let drag = (self.caster_resistance * self.caster_load).min(self.mass * speed / h);
-            body.add_force(-velocity * (drag / speed), false);
-        }
-    }
-
-    /// Moves each person on by a tick's walk. A person who yields waits (up to their
-    /// patience) rather than step into the robot's personal space, then turns back if they walk
-    /// back and forth, or walks on past the robot, never nearer than a minimum gap.
-    fn advance_people(&mut self, dt: f32) {
-        let robot = *self.world.bodies[self.robot].position();
-        for w in &mut self.walkers {
-            let p = &w.person;
-            let elapsed = self.tick as f32 * dt;
-            if elapsed < p.start_delay {
-                continue;
+        let substeps = self.scenario.physics_substeps;
+        let h = dt / substeps as f32;
+        let elapsed = self.tick as f32 * dt;
+        let robots: Vec<Pose> =
+            self.robots.iter().map(|r| *self.world.bodies[r.body].position()).collect();
+        self.crowd.walk(dt, elapsed, &robots, &self.chassis.footprint);
+        for k in 1..=substeps {
+            for robot in &mut self.robots {
+                let speeds = [robot.motors[0].advance(h), robot.motors[1].advance(h)];
+                push_wheels(&self.chassis, &mut self.world, robot.body, speeds, h);
             }
-            let next = w.walked + p.speed * dt;
-            if p.yields {
-                let gap = |walked: f32| {
-                    let at = Pose::new(vector(p.position_after(walked)), 0.0);
-                    query::distance(&robot, self.footprint.as_ref(), &at, w.shape.as_ref())
-                        .map_or(0.0, |d| d.distance)
-                };
-                let (now, then) = (gap(w.walked), gap(next));
-                let closing = then < now;
-                if !(closing && then < PERSONAL_SPACE) {
-                    w.waited = 0.0;
-                } else if w.waited < PATIENCE {
-                    w.waited += dt;
-                    continue;
-                } else if p.mode == PathMode::BackAndForth {
-                    w.walked = p.turned_back(w.walked);
-                    w.waited = 0.0;
-                    continue;
-                } else if then < MIN_GAP {
-                    continue;
-                }
-            }
-            w.walked = next;
+            self.crowd.place(&mut self.world, k as f32 / substeps as f32);
+            self.world.step();
+            self.count_contacts();
         }
+        let position = self.world.bodies[self.robots[0].body].translation();
+        self.tally.path_length += (position - self.tally.last_position).length();
+        self.tally.last_position = position;
+        self.tally.min_clearance = self.tally.min_clearance.min(self.clearance());
+        self.tick += 1;
     }
 
-    /// Places the people part-way (`fraction` of the tick) from where they were to where
-    /// they are going (in a straight line: a person who turned back has not walked the
-    /// routine's distance in between).
-    fn move_people(&mut self, walked_before: &[f32], fraction: f32) {
-        for (w, before) in self.walkers.iter().zip(walked_before) {
-            let (from, to) = (
-                vector(w.person.position_after(*before)),
-                vector(w.person.position_after(w.walked)),
-            );
-            let at = from + (to - from) * fraction;
-            if let Some(body) = self.world.bodies.get_mut(w.body) {
-                body.set_next_kinematic_translation(at);
-            }
-        }
-    }
-
-    /// Counts contacts that began this substep.
+    /// Counts contacts of the first robot that began this substep.
     fn count_contacts(&mut self) {
-        let robot = self.robot_collider;
-        let now: Vec<ColliderHandle> = self
-            .world
-            .narrow_phase
-            .contact_pairs_with(robot)
-            .filter(|pair| pair.has_any_active_contact())
-            .map(|pair| if pair.collider1 == robot { pair.collider2 } else { pair.collider1 })
-            .collect();
-        let new = now.iter().filter(|c| !self.touching.contains(c)).count();
+        let robot = self.robots[0].collider;
+        self.contacts.clear();
+        self.contacts.extend(
+            self.world
+                .narrow_phase
+                .contact_pairs_with(robot)
+                .filter(|pair| pair.has_any_active_contact())
+                .map(|pair| if pair.collider1 == robot { pair.collider2 } else { pair.collider1 }),
+        );
+        let new = self.contacts.iter().filter(|c| !self.touching.contains(c)).count();
         self.tally.collisions += new as u32;
-        self.touching = now;
+        std::mem::swap(&mut self.touching, &mut self.contacts);
     }
 
-    /// The gap between the footprint and the nearest collider within the horizon, m.
+    /// The gap between the first robot's footprint and the nearest collider within the
+    /// horizon, m.
     fn clearance(&self) -> f32 {
-        let pose = *self.world.bodies[self.robot].position();
-        let aabb = self.footprint.compute_aabb(&pose).loosened(CLEARANCE_HORIZON);
+        let robot = &self.robots[0];
+        let pose = *self.world.bodies[robot.body].position();
+        let footprint = self.chassis.footprint.as_ref();
+        let aabb = footprint.compute_aabb(&pose).loosened(CLEARANCE_HORIZON);
         self.world
             .query_pipeline()
             .intersect_aabb_conservative(aabb)
-            .filter(|(handle, _)| *handle != self.robot_collider)
+            .filter(|(handle, _)| *handle != robot.collider)
             .filter_map(|(_, collider)| {
-                query::distance(
-                    &pose,
-                    self.footprint.as_ref(),
-                    collider.position(),
-                    collider.shape(),
-                )
-                .ok()
-                .map(|d| d.distance)
+                query::distance(&pose, footprint, collider.position(), collider.shape())
+                    .ok()
+                    .map(|d| d.distance)
             })
             .fold(f32::INFINITY, f32::min)
     }
+}
+
+/// The wheels and loads of the scenario's body, with its faults.
+fn chassis(s: &Scenario) -> Chassis {
+    let body = s.body;
+    let crooked = s.faults.crooked.unwrap_or_default();
+    let weight = body.mass * GRAVITY;
+    let half_axle = body.axle_length / 2.0;
+    // The powered wheels share their load by the centre of mass's lateral offset.
+    let left_share = (0.5 + crooked.com_offset[1] / body.axle_length).clamp(0.05, 0.95);
+    let drive_weight = weight * body.drive_load;
+    let friction = s.faults.skid.map_or(body.friction, |skid| skid.friction);
+    let yaw = crooked.axle_yaw;
+    let wheels = [
+        Wheel {
+            contact: Vector::new(0.0, half_axle),
+            forward: Vector::X,
+            radius: body.wheel_radius,
+            friction,
+            load: drive_weight * left_share,
+        },
+        Wheel {
+            contact: Vector::new(0.0, -half_axle),
+            forward: Vector::new(yaw.cos(), yaw.sin()),
+            radius: body.wheel_radius * (1.0 + crooked.wheel_radius_mismatch),
+            friction,
+            load: drive_weight * (1.0 - left_share),
+        },
+    ];
+    Chassis {
+        body,
+        footprint: body.footprint(),
+        wheels,
+        caster_load: weight * (1.0 - body.drive_load),
+    }
+}
+
+/// Applies each wheel's traction force and the casters' rolling drag for one substep.
+///
+/// The force a wheel needs to make the ground at its contact match its rim speed within the
+/// substep (half the robot's mass per wheel) is capped by friction × normal load: a rim that
+/// outruns what the tyre can transmit slips, and the encoder, counting the wheel's turns,
+/// over-counts. Across the wheel the same cap bounds the lateral grip.
+fn push_wheels(
+    chassis: &Chassis,
+    world: &mut PhysicsWorld,
+    handle: RigidBodyHandle,
+    rim_speeds: [f32; 2],
+    h: f32,
+) {
+    let body = &mut world.bodies[handle];
+    body.reset_forces(false);
+    body.reset_torques(false);
+    let pose = *body.position();
+    let mass = chassis.body.mass;
+    let share = mass / 2.0;
+    for (wheel, omega) in chassis.wheels.iter().zip(rim_speeds) {
+        let contact = pose.transform_point(wheel.contact);
+        let forward = pose.rotation * wheel.forward;
+        let lateral = forward.perp();
+        let v = body.velocity_at_point(contact);
+        let slip = omega * wheel.radius - v.dot(forward);
+        let wanted = forward * (share * slip / h) - lateral * (share * v.dot(lateral) / h);
+        let limit = wheel.friction * wheel.load;
+        let force =
+            if wanted.length() > limit { wanted * (limit / wanted.length()) } else { wanted };
+        body.add_force_at_point(force, contact, false);
+    }
+    let velocity = body.linvel();
+    let speed = velocity.length();
+    if speed > 1e-6 {
+        let drag =
+            (chassis.body.caster_rolling_resistance * chassis.caster_load).min(mass * speed / h);
+        body.add_force(-velocity * (drag / speed), false);
+    }
+}
+
+/// A robot's footprint where it stands, as the sensors of the others see it.
+fn footprint_shape(body: &Body, pose: &Pose) -> Shape {
+    let heading = pose.rotation.angle();
+    let centre = [pose.translation.x, pose.translation.y];
+    let obstacle = match body.shape {
+        BodyShape::Box => {
+            crate::world::Obstacle::Box { centre, size: [body.length, body.width], heading }
+        }
+        BodyShape::Disc => crate::world::Obstacle::Circle { centre, radius: body.width / 2.0 },
+    };
+    Shape::of(&obstacle).unwrap_or(Shape::Circle { centre: pose.translation, radius: 0.0 })
+}
+
+/// Appends one tick of the first robot to the trace.
+fn record_tick(
+    t: &mut Trace,
+    tick: u64,
+    dt: f32,
+    pose: &Pose,
+    command: &Command,
+    readings: &Readings,
+    wheel_speeds: WheelSpeeds,
+) {
+    t.time.push(tick as f64 * f64::from(dt));
+    t.true_pose.push(Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle()));
+    t.estimated_pose.push(command.pose);
+    t.setpoints.push(command.wheels);
+    t.wheel_speeds.push(wheel_speeds);
+    t.behavior.push(command.behavior);
+    t.events.push(command.events);
+    t.transitions.push(command.transition);
+    t.target.push(command.target.min(u8::MAX as usize) as u8);
+    t.dist_to_goal.push(command.dist_to_goal);
+    t.heading_error.push(command.heading_error);
+    let n = t.sensor_names.len();
+    t.ranges.extend_from_slice(&readings.frame.ranges[..n]);
+    t.true_ranges.extend_from_slice(&readings.true_ranges[..n]);
+    t.compass.push(readings.frame.compass.unwrap_or(f32::NAN));
+    t.encoders.push(readings.frame.encoders.unwrap_or_default());
+    t.lidar.extend_from_slice(&readings.lidar);
 }
 
 /// `ir0..`, `us0..`, `laser0..` in frame order.

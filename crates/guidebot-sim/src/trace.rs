@@ -44,6 +44,10 @@ pub struct Trace {
     pub people: Vec<[f32; 2]>,
     /// Contacts between the robot and anything else that began during the tick.
     pub collisions: Vec<u32>,
+    /// Rays of the lidar, if the scenario has one.
+    pub lidar_beams: usize,
+    /// Lidar ranges, m (`lidar_beams` per tick).
+    pub lidar: Vec<f32>,
 }
 
 impl Trace {
@@ -108,6 +112,7 @@ impl Trace {
         for c in &self.collisions {
             h.bytes(&c.to_le_bytes());
         }
+        h.floats(&self.lidar);
         h.0
     }
 }

@@ -23,6 +23,7 @@ pub use document::Override;
 pub use error::{Problem, ScenarioError};
 
 use crate::body::Body;
+use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
 use crate::faults::Faults;
 use crate::world::{Hall, Obstacle, Person, Point};
 
@@ -64,6 +65,12 @@ pub struct Scenario {
     pub body: Body,
     /// Faults switched on.
     pub faults: Faults,
+    /// A lidar on every robot, if any.
+    pub lidar: Option<Lidar>,
+    /// IR-SIM's dash controller instead of the navigator, if set.
+    pub dash: Option<Dash>,
+    /// More robots, after the first (whose trace and metrics a run reports).
+    pub robots: Vec<ExtraRobot>,
     source: Source,
 }
 
@@ -90,7 +97,7 @@ struct ScenarioFile {
     #[serde(default)]
     seed: u64,
     #[serde(default)]
-    start: StartFile,
+    start: StartPose,
     route: RouteFile,
     #[serde(default)]
     world: WorldFile,
@@ -104,6 +111,12 @@ struct ScenarioFile {
     people: Vec<Person>,
     #[serde(default)]
     faults: Faults,
+    #[serde(default)]
+    lidar: Option<Lidar>,
+    #[serde(default)]
+    dash: Option<Dash>,
+    #[serde(default)]
+    robots: Vec<ExtraRobot>,
 }
 
 fn default_duration() -> f32 {
@@ -116,14 +129,6 @@ fn default_control_period() -> f32 {
 
 fn default_substeps() -> u32 {
     2
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-struct StartFile {
-    x: f32,
-    y: f32,
-    heading: f32,
 }
 
 #[derive(Debug, Deserialize)]
@@ -214,10 +219,17 @@ impl Scenario {
 
     /// The navigator's route: waypoints, then the goal.
     pub fn route(&self) -> Route {
-        let points: Vec<Vec2> =
-            self.waypoints.iter().chain([&self.goal]).map(|p| Vec2::new(p[0], p[1])).collect();
-        // `validate` keeps the waypoints within MAX_WAYPOINTS - 1.
-        Route::from_points(&points).unwrap_or_default()
+        route_through(&self.waypoints, self.goal)
+    }
+
+    /// Every robot's start pose and route, the first robot first.
+    pub fn all_robots(&self) -> Vec<(Pose2, Route)> {
+        let first = (self.start, self.route());
+        let others = self.robots.iter().map(|r| {
+            let start = Pose2 { x: r.start.x, y: r.start.y, heading: r.start.heading };
+            (start, route_through(&r.waypoints, r.goal))
+        });
+        std::iter::once(first).chain(others).collect()
     }
 
     /// Every fixed obstacle, the hall's walls first, with the field each came from.
@@ -231,6 +243,13 @@ impl Scenario {
             .map(|(i, o)| (format!("obstacles[{i}] ({})", o.kind()), o.clone()));
         hall.chain(rest).collect()
     }
+}
+
+fn route_through(waypoints: &[Point], goal: Point) -> Route {
+    let points: Vec<Vec2> =
+        waypoints.iter().chain([&goal]).map(|p| Vec2::new(p[0], p[1])).collect();
+    // `validate` keeps the waypoints within MAX_WAYPOINTS - 1.
+    Route::from_points(&points).unwrap_or_default()
 }
 
 /// Reads, overrides, types and checks a source; every problem is located in the text.
@@ -294,6 +313,9 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         config,
         body,
         faults: file.faults,
+        lidar: file.lidar,
+        dash: file.dash,
+        robots: file.robots,
         source: source.clone(),
     };
     let problems = validate::check(&scenario);

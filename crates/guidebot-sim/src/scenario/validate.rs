@@ -95,6 +95,7 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
     }
     check_body(&mut c, s);
     check_faults(&mut c, s);
+    check_extras(&mut c, s);
     if c.0.is_empty() {
         check_placement(&mut c, s);
     }
@@ -231,6 +232,36 @@ fn check_faults(c: &mut Checks, s: &Scenario) {
     }
 }
 
+fn check_extras(c: &mut Checks, s: &Scenario) {
+    if let Some(l) = &s.lidar {
+        c.require((1..=4096).contains(&l.beams), "lidar.beams", "must be between 1 and 4096");
+        c.non_negative("lidar.range_min", l.range_min);
+        c.positive("lidar.range_max", l.range_max);
+        c.require(l.range_max > l.range_min, "lidar.range_max", "must exceed range_min");
+        c.within("lidar.angle_range", l.angle_range, 0.0, std::f32::consts::TAU);
+        c.non_negative("lidar.noise", l.noise);
+    }
+    if let Some(d) = &s.dash {
+        c.positive("dash.speed", d.speed);
+        c.positive("dash.turn_rate", d.turn_rate);
+        c.non_negative("dash.angle_tolerance", d.angle_tolerance);
+        c.positive("dash.goal_threshold", d.goal_threshold);
+    }
+    for (i, r) in s.robots.iter().enumerate() {
+        let at = format!("robots[{i}]");
+        c.finite(format!("{at}.start"), &[r.start.x, r.start.y, r.start.heading]);
+        c.finite(format!("{at}.goal"), &r.goal);
+        for (j, w) in r.waypoints.iter().enumerate() {
+            c.finite(format!("{at}.waypoints[{j}]"), w);
+        }
+        c.require(
+            r.waypoints.len() < MAX_WAYPOINTS,
+            format!("{at}.waypoints"),
+            format!("at most {} waypoints fit a route with its goal", MAX_WAYPOINTS - 1),
+        );
+    }
+}
+
 /// Goals clear of obstacles and a start pose that is not already in collision.
 fn check_placement(c: &mut Checks, s: &Scenario) {
     let shapes: Vec<(String, Pose, SharedShape)> = s
@@ -238,7 +269,7 @@ fn check_placement(c: &mut Checks, s: &Scenario) {
         .into_iter()
         .filter_map(|(field, o)| o.shape().map(|(pose, shape)| (field, pose, shape)))
         .collect();
-    let clearance = s.body.width / 2.0;
+    let clearance = s.body.half_width();
     let mut targets: Vec<(String, [f32; 2])> = s
         .waypoints
         .iter()
@@ -259,22 +290,42 @@ fn check_placement(c: &mut Checks, s: &Scenario) {
             );
         }
     }
-    let footprint = SharedShape::cuboid(s.body.length / 2.0, s.body.width / 2.0);
-    let start = Pose::new(Vector::new(s.start.x, s.start.y), s.start.heading);
-    for (obstacle, pose, shape) in &shapes {
-        c.require(
-            separation((&start, &footprint), (pose, shape)) > 0.0,
-            "start",
-            format!("the robot's footprint at the start overlaps {obstacle}"),
-        );
+    let footprint = s.body.footprint();
+    let starts: Vec<(String, Pose)> = s
+        .all_robots()
+        .iter()
+        .enumerate()
+        .map(|(i, (p, _))| {
+            let field =
+                if i == 0 { "start".to_owned() } else { format!("robots[{}].start", i - 1) };
+            (field, Pose::new(Vector::new(p.x, p.y), p.heading))
+        })
+        .collect();
+    for (field, start) in &starts {
+        for (obstacle, pose, shape) in &shapes {
+            c.require(
+                separation((start, &footprint), (pose, shape)) > 0.0,
+                field.clone(),
+                format!("the robot's footprint at the start overlaps {obstacle}"),
+            );
+        }
+        for (i, p) in s.people.iter().enumerate() {
+            let at = Pose::new(vector(p.position_after(0.0)), 0.0);
+            c.require(
+                separation((start, &footprint), (&at, &SharedShape::ball(p.radius))) > 0.0,
+                field.clone(),
+                format!("the robot's footprint at the start overlaps people[{i}]"),
+            );
+        }
     }
-    for (i, p) in s.people.iter().enumerate() {
-        let at = Pose::new(vector(p.position_after(0.0)), 0.0);
-        c.require(
-            separation((&start, &footprint), (&at, &SharedShape::ball(p.radius))) > 0.0,
-            "start",
-            format!("the robot's footprint at the start overlaps people[{i}]"),
-        );
+    for (i, (a, pa)) in starts.iter().enumerate() {
+        for (b, pb) in &starts[i + 1..] {
+            c.require(
+                separation((pa, &footprint), (pb, &footprint)) > 0.0,
+                b.clone(),
+                format!("the robot's footprint at the start overlaps the robot at {a}"),
+            );
+        }
     }
     if let Some(hall) = &s.hall {
         c.require(hall.contains([s.start.x, s.start.y]), "start", "lies outside the hall");

@@ -1,0 +1,158 @@
+//! What drives a simulated robot: guidebot's navigator, or IR-SIM's `dash` for peer worlds.
+//! Either sees only the robot's sensor frame and answers with a core `Command`.
+
+use guidebot_core::odometry::Odometry;
+use guidebot_core::{
+    Behavior, Command, Config, ConfigError, Events, Navigator, Pose2, Route, SensorFrame, Unicycle,
+    Vec2, wrap_angle,
+};
+
+use crate::extras::Dash;
+
+/// A robot's controller.
+#[derive(Debug, Clone)]
+pub(crate) enum Controller {
+    /// guidebot's navigation core.
+    Navigator(Box<Navigator>),
+    /// IR-SIM's dash behaviour.
+    Dash(Box<DashDriver>),
+}
+
+impl Controller {
+    /// The scenario's controller for a robot starting at `start` on `route`.
+    pub(crate) fn new(
+        config: &Config,
+        dash: Option<Dash>,
+        start: Pose2,
+        route: Route,
+    ) -> Result<Self, ConfigError> {
+        Ok(match dash {
+            None => Controller::Navigator(Box::new(Navigator::new(config.clone(), start, route)?)),
+            Some(params) => {
+                Controller::Dash(Box::new(DashDriver::new(config, params, start, &route)))
+            }
+        })
+    }
+
+    /// One control tick.
+    pub(crate) fn decide(&mut self, frame: &SensorFrame, dt: f32) -> Command {
+        match self {
+            Controller::Navigator(nav) => nav.step(frame, dt),
+            Controller::Dash(dash) => dash.step(frame),
+        }
+    }
+
+    /// Whether the robot has reached its final goal and stopped.
+    pub(crate) fn is_finished(&self) -> bool {
+        match self {
+            Controller::Navigator(nav) => nav.is_finished(),
+            Controller::Dash(dash) => dash.finished,
+        }
+    }
+
+    /// Behavior changes so far.
+    pub(crate) fn switches(&self) -> u32 {
+        match self {
+            Controller::Navigator(nav) => nav.switches(),
+            Controller::Dash(_) => 0,
+        }
+    }
+
+    /// The controller's pose estimate.
+    pub(crate) fn pose(&self) -> Pose2 {
+        match self {
+            Controller::Navigator(nav) => nav.pose(),
+            Controller::Dash(dash) => dash.odometry.pose(),
+        }
+    }
+
+    /// The navigator, if this is one.
+    pub(crate) fn navigator(&self) -> Option<&Navigator> {
+        match self {
+            Controller::Navigator(nav) => Some(nav),
+            Controller::Dash(_) => None,
+        }
+    }
+}
+
+/// IR-SIM's `DiffDash`, steering by odometry: `v = speed · cos(e)` (never backwards), and
+/// `ω = ±turn_rate` unless `|e| < angle_tolerance`, where `e` is the heading error to the goal.
+#[derive(Debug, Clone)]
+pub(crate) struct DashDriver {
+    params: Dash,
+    config: Config,
+    odometry: Odometry,
+    /// The start, then the route's points.
+    points: Vec<Vec2>,
+    target: usize,
+    forward: bool,
+    finished: bool,
+}
+
+impl DashDriver {
+    fn new(config: &Config, params: Dash, start: Pose2, route: &Route) -> Self {
+        let points =
+            std::iter::once(start.position()).chain(route.points().iter().copied()).collect();
+        Self {
+            params,
+            config: config.clone(),
+            odometry: Odometry::new(start, &config.drive, config.ticks_per_rev),
+            points,
+            target: 1,
+            forward: true,
+            finished: false,
+        }
+    }
+
+    fn step(&mut self, frame: &SensorFrame) -> Command {
+        if let Some(counts) = frame.encoders {
+            self.odometry.update(counts);
+        }
+        let pose = self.odometry.pose();
+        let mut events = Events::empty();
+        let mut goal = self.points[self.target];
+        if !self.finished && (goal - pose.position()).norm() < self.params.goal_threshold {
+            let last = self.points.len() - 1;
+            let at_end = if self.forward { self.target == last } else { self.target == 0 };
+            if at_end && !self.params.shuttle {
+                self.finished = true;
+                events |= Events::AT_GOAL;
+            } else {
+                if at_end {
+                    self.forward = !self.forward;
+                }
+                self.target = if self.forward { self.target + 1 } else { self.target - 1 };
+                events |= Events::WAYPOINT;
+                goal = self.points[self.target];
+            }
+        }
+        let to_goal = goal - pose.position();
+        let error = wrap_angle(to_goal.y.atan2(to_goal.x) - pose.heading);
+        let (v, omega) = if self.finished {
+            (0.0, 0.0)
+        } else {
+            let turn = if error.abs() < self.params.angle_tolerance {
+                0.0
+            } else {
+                self.params.turn_rate.copysign(error)
+            };
+            ((self.params.speed * error.cos()).max(0.0), turn)
+        };
+        let requested = Unicycle::new(v, omega);
+        Command {
+            wheels: self.config.motors.realize(&self.config.drive, requested),
+            behavior: if self.finished { Behavior::AtGoal } else { Behavior::GoToGoal },
+            events,
+            transition: None,
+            pose,
+            target: self.target,
+            dist_to_goal: to_goal.norm(),
+            desired_heading: wrap_angle(pose.heading + error),
+            heading_error: error,
+            requested,
+            measured: None,
+            heading_pid: Default::default(),
+            crooked_pid: Default::default(),
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! What a scenario can add for multi-robot and lidar worlds: a ring-of-rays sensor, IR-SIM's
+//! `dash` controller, and more robots.
+
+use serde::{Deserialize, Serialize};
+
+use crate::world::Point;
+
+/// A 2D lidar at the robot's centre: `beams` rays spread evenly over `angle_range` centred on
+/// the heading (one beam points straight ahead), as IR-SIM's `lidar2d`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Lidar {
+    /// Number of rays.
+    pub beams: u32,
+    /// Nearest valid range, m.
+    pub range_min: f32,
+    /// Farthest range, m; a ray that hits nothing nearer reads this.
+    pub range_max: f32,
+    /// Angle from the first ray to the last, rad.
+    pub angle_range: f32,
+    /// Standard deviation of range noise, m.
+    pub noise: f32,
+}
+
+impl Default for Lidar {
+    fn default() -> Self {
+        Self { beams: 16, range_min: 0.0, range_max: 1.5, angle_range: 5.890486, noise: 0.0 }
+    }
+}
+
+impl Lidar {
+    /// The direction of each ray relative to the heading, rad.
+    pub fn angles(&self) -> impl Iterator<Item = f32> + '_ {
+        let n = self.beams.max(1);
+        (0..n).map(move |i| {
+            if n == 1 {
+                0.0
+            } else {
+                -self.angle_range / 2.0 + self.angle_range * i as f32 / (n - 1) as f32
+            }
+        })
+    }
+}
+
+/// IR-SIM's `dash` behaviour instead of the navigator: turn towards the goal at `turn_rate`
+/// until within `angle_tolerance` of it, drive at `speed · cos(heading error)`, and at the goal
+/// turn round for the start again when `shuttle` is set. It steers by the robot's own
+/// odometry, so it sees only what the encoders see.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Dash {
+    /// Top forward speed, m/s.
+    pub speed: f32,
+    /// Turn rate while turning, rad/s.
+    pub turn_rate: f32,
+    /// Heading error under which the robot stops turning, rad.
+    pub angle_tolerance: f32,
+    /// Distance at which a goal counts as reached, m.
+    pub goal_threshold: f32,
+    /// Whether to shuttle between the start and the goal for ever.
+    pub shuttle: bool,
+}
+
+impl Default for Dash {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            turn_rate: 3.0,
+            angle_tolerance: 0.02,
+            goal_threshold: 0.1,
+            shuttle: true,
+        }
+    }
+}
+
+/// Another robot in the world: the same body, configuration, sensors and controller as the
+/// first, with its own start and route.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraRobot {
+    /// Start position and heading.
+    #[serde(default)]
+    pub start: StartPose,
+    /// Intermediary waypoints, m.
+    #[serde(default)]
+    pub waypoints: Vec<Point>,
+    /// Final goal, m.
+    pub goal: Point,
+}
+
+/// A start pose in a scenario file.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StartPose {
+    /// m.
+    pub x: f32,
+    /// m.
+    pub y: f32,
+    /// rad.
+    pub heading: f32,
+}
