@@ -1,7 +1,6 @@
 //! What drives a simulated robot: guidebot's navigator, or IR-SIM's `dash` for peer worlds.
 //! Either sees only the robot's sensor frame and answers with a core `Command`.
 
-use guidebot_core::odometry::Odometry;
 use guidebot_core::{
     Behavior, Command, Config, ConfigError, Events, Navigator, Pose2, Route, SensorFrame, Unicycle,
     Vec2, wrap_angle,
@@ -34,11 +33,12 @@ impl Controller {
         })
     }
 
-    /// One control tick.
-    pub(crate) fn decide(&mut self, frame: &SensorFrame, dt: f32) -> Command {
+    /// One control tick. The navigator sees only the frame; `dash`, like IR-SIM's, steers
+    /// by the robot's true pose.
+    pub(crate) fn decide(&mut self, frame: &SensorFrame, truth: Pose2, dt: f32) -> Command {
         match self {
             Controller::Navigator(nav) => nav.step(frame, dt),
-            Controller::Dash(dash) => dash.step(frame),
+            Controller::Dash(dash) => dash.step(frame, truth),
         }
     }
 
@@ -62,7 +62,7 @@ impl Controller {
     pub(crate) fn pose(&self) -> Pose2 {
         match self {
             Controller::Navigator(nav) => nav.pose(),
-            Controller::Dash(dash) => dash.odometry.pose(),
+            Controller::Dash(dash) => dash.pose,
         }
     }
 
@@ -75,13 +75,13 @@ impl Controller {
     }
 }
 
-/// IR-SIM's `DiffDash`, steering by odometry: `v = speed · cos(e)` (never backwards), and
-/// `ω = ±turn_rate` unless `|e| < angle_tolerance`, where `e` is the heading error to the goal.
+/// IR-SIM's `DiffDash`: `v = speed · cos(e)` (never backwards), and `ω = ±turn_rate` unless
+/// `|e| < angle_tolerance`, where `e` is the heading error to the goal from the true pose.
 #[derive(Debug, Clone)]
 pub(crate) struct DashDriver {
     params: Dash,
     config: Config,
-    odometry: Odometry,
+    pose: Pose2,
     /// The start, then the route's points.
     points: Vec<Vec2>,
     target: usize,
@@ -96,7 +96,7 @@ impl DashDriver {
         Self {
             params,
             config: config.clone(),
-            odometry: Odometry::new(start, &config.drive, config.ticks_per_rev),
+            pose: start,
             points,
             target: 1,
             forward: true,
@@ -104,11 +104,9 @@ impl DashDriver {
         }
     }
 
-    fn step(&mut self, frame: &SensorFrame) -> Command {
-        if let Some(counts) = frame.encoders {
-            self.odometry.update(counts);
-        }
-        let pose = self.odometry.pose();
+    fn step(&mut self, _frame: &SensorFrame, truth: Pose2) -> Command {
+        self.pose = truth;
+        let pose = truth;
         let mut events = Events::empty();
         let mut goal = self.points[self.target];
         if !self.finished && (goal - pose.position()).norm() < self.params.goal_threshold {

@@ -44,8 +44,8 @@ impl Lidar {
 
 /// IR-SIM's `dash` behaviour instead of the navigator: turn towards the goal at `turn_rate`
 /// until within `angle_tolerance` of it, drive at `speed · cos(heading error)`, and at the goal
-/// turn round for the start again when `shuttle` is set. It steers by the robot's own
-/// odometry, so it sees only what the encoders see.
+/// turn round for the start again when `shuttle` is set. Like IR-SIM's, it steers by the
+/// robot's true pose: it is a scripted peer behaviour, not a navigator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Dash {

@@ -271,7 +271,8 @@ impl Simulation {
             let robot = &mut self.robots[i];
             let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
             let readings = robot.instruments.read(&self.rays, &self.moving, own, &pose, angles);
-            let command = robot.controller.decide(&readings.frame, dt);
+            let truth = Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle());
+            let command = robot.controller.decide(&readings.frame, truth, dt);
             robot.command = command.wheels;
             if i == 0 {
                 if self.record {

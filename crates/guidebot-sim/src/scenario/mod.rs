@@ -10,6 +10,7 @@
 mod builtin;
 mod document;
 mod error;
+mod irsim;
 mod validate;
 
 use std::path::Path;
@@ -151,7 +152,15 @@ impl Scenario {
         resolve(Source { origin: origin.into(), text: text.into(), overrides: Vec::new() })
     }
 
-    /// Reads a scenario file.
+    /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
+    /// robots with their `dash` behaviour and `lidar2d`.
+    pub fn from_irsim(yaml: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
+        let origin = origin.into();
+        let text = irsim::to_toml(yaml, &origin)?;
+        Self::from_toml(&text, origin)
+    }
+
+    /// Reads a scenario file: TOML, or an IR-SIM world if it ends in `.yaml` or `.yml`.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
@@ -161,7 +170,10 @@ impl Scenario {
                 Problem::new("", format!("cannot read the file: {e}")),
             )
         })?;
-        Self::from_toml(&text, origin)
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("yaml" | "yml") => Self::from_irsim(&text, origin),
+            _ => Self::from_toml(&text, origin),
+        }
     }
 
     /// A built-in scenario by name (see [`Scenario::names`]).
@@ -177,14 +189,12 @@ impl Scenario {
         Self::from_toml(text, format!("builtin:{name}"))
     }
 
-    /// A file path if one exists there (or the argument ends in `.toml`), else a built-in name.
+    /// A file path if one exists there (or the argument ends in `.toml`, `.yaml` or `.yml`),
+    /// else a built-in name.
     pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
         let path = Path::new(name_or_path);
-        if path.exists() || name_or_path.ends_with(".toml") {
-            Self::from_file(path)
-        } else {
-            Self::builtin(name_or_path)
-        }
+        let file_like = [".toml", ".yaml", ".yml"].iter().any(|e| name_or_path.ends_with(e));
+        if path.exists() || file_like { Self::from_file(path) } else { Self::builtin(name_or_path) }
     }
 
     /// Names of the built-in scenarios.
