@@ -88,6 +88,8 @@ pub struct Simulation {
     done: bool,
     touching: Vec<ColliderHandle>,
     contacts: Vec<ColliderHandle>,
+    /// Scratch for the robots' poses each tick (kept to spare an allocation a tick).
+    poses: Vec<Pose>,
     record: bool,
     trace: Trace,
     tally: Tally,
@@ -196,6 +198,7 @@ impl Simulation {
             done: false,
             touching: Vec::new(),
             contacts: Vec::new(),
+            poses: Vec::new(),
             record: true,
             trace,
             tally: Tally {
@@ -369,7 +372,7 @@ impl Simulation {
         let people = self.crowd.len();
         self.crowd.update_shapes(&self.world, &mut self.moving[..people]);
         for (shape, robot) in self.moving[people..].iter_mut().zip(&self.robots) {
-            *shape = footprint_shape(&self.chassis.body, self.world.bodies[robot.body].position());
+            place_footprint(shape, &self.chassis.body, self.world.bodies[robot.body].position());
         }
     }
 
@@ -383,9 +386,9 @@ impl Simulation {
         let substeps = self.scenario.physics_substeps;
         let h = dt / substeps as f32;
         let elapsed = self.tick as f32 * dt;
-        let robots: Vec<Pose> =
-            self.robots.iter().map(|r| *self.world.bodies[r.body].position()).collect();
-        self.crowd.walk(dt, elapsed, &robots, &self.chassis.footprint);
+        self.poses.clear();
+        self.poses.extend(self.robots.iter().map(|r| *self.world.bodies[r.body].position()));
+        self.crowd.walk(dt, elapsed, &self.poses, &self.chassis.footprint);
         for k in 1..=substeps {
             for robot in &mut self.robots {
                 let speeds = [robot.motors[0].advance(h), robot.motors[1].advance(h)];
@@ -418,13 +421,15 @@ impl Simulation {
         std::mem::swap(&mut self.touching, &mut self.contacts);
     }
 
-    /// The gap between the first robot's footprint and the nearest collider within the
-    /// horizon, m.
+    /// The gap between the first robot's footprint and the nearest collider, m, where it could
+    /// lower the run's minimum (infinite otherwise): only colliders nearer than the minimum
+    /// so far are measured, so a run far from everything measures almost nothing.
     fn clearance(&self) -> f32 {
         let robot = &self.robots[0];
         let pose = *self.world.bodies[robot.body].position();
         let footprint = self.chassis.footprint.as_ref();
-        let aabb = footprint.compute_aabb(&pose).loosened(CLEARANCE_HORIZON);
+        let reach = self.tally.min_clearance.min(CLEARANCE_HORIZON);
+        let aabb = footprint.compute_aabb(&pose).loosened(reach);
         self.world
             .query_pipeline()
             .intersect_aabb_conservative(aabb)
@@ -510,6 +515,29 @@ fn push_wheels(
         let drag =
             (chassis.body.caster_rolling_resistance * chassis.caster_load).min(mass * speed / h);
         body.add_force(-velocity * (drag / speed), false);
+    }
+}
+
+/// Moves a footprint shape (from [`footprint_shape`]) to where the robot now stands, in place.
+fn place_footprint(shape: &mut Shape, body: &Body, pose: &Pose) {
+    match shape {
+        Shape::Circle { centre, .. } => *centre = pose.translation,
+        Shape::Convex { edges } => {
+            let (along, across) = (pose.rotation * Vector::X, pose.rotation * Vector::Y);
+            let (hx, hy) = (body.length / 2.0, body.width / 2.0);
+            let o = pose.translation;
+            // Edge i starts at corner i and faces out along the sides in this order.
+            let corners = [
+                o + along * hx + across * hy,
+                o - along * hx + across * hy,
+                o - along * hx - across * hy,
+                o + along * hx - across * hy,
+            ];
+            let normals = [across, -along, -across, along];
+            for ((edge, corner), normal) in edges.iter_mut().zip(corners).zip(normals) {
+                *edge = (corner, normal);
+            }
+        }
     }
 }
 
