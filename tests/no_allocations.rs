@@ -56,7 +56,7 @@ fn rapier_alone(s: &Scenario, steps: usize) -> f64 {
         let (handle, _) = world.insert(body, ColliderBuilder::new(s.body.footprint()).density(0.0));
         robots.push(handle);
     }
-    let mut push = |world: &mut PhysicsWorld| {
+    let push = |world: &mut PhysicsWorld| {
         for &handle in &robots {
             let body = &mut world.bodies[handle];
             body.reset_forces(false);
