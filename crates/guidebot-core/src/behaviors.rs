@@ -6,7 +6,7 @@
 //! position into a direction and got a different answer in a different place.
 
 use crate::geometry::{Pose2, Side, Vec2, cross, length, normalize_or_zero, rotate};
-use crate::sensors::{Scan, SensorGeometry};
+use crate::sensors::{Ray, Scan, SensorGeometry};
 
 /// Go-to-goal (eq. 5): the vector from the robot to the goal, in the robot frame.
 pub fn go_to_goal(robot: &Pose2, goal: Vec2) -> Vec2 {
@@ -22,14 +22,43 @@ pub fn go_to_goal(robot: &Pose2, goal: Vec2) -> Vec2 {
 /// but a vector that points forward even at a wall ahead, which defeats the `u_GTG · u_AO`
 /// clear-shot test.)
 pub fn avoid_obstacles(sensors: &SensorGeometry, scan: &Scan) -> Vec2 {
-    let mut sum = Vec2::zeros();
-    for (ray, reading) in sensors.rays().iter().zip(scan.readings()) {
-        if let Some(range) = reading.filter(|_| ray.weight > 0.0) {
-            // p_i - p_i,max, without recomputing either point.
-            sum += ray.direction * ((range - ray.max_range) * ray.weight);
+    let sum = sensors.rays().iter().zip(scan.readings()).map(|(ray, r)| avoid_term(ray, *r)).sum();
+    normalize_or_zero(sum)
+}
+
+/// Sensor i's term of the avoid-obstacles sum: `α_i (p_i - p_i,max)`, zero without a reading.
+pub(crate) fn avoid_term(ray: &Ray, reading: Option<f32>) -> Vec2 {
+    match reading {
+        // p_i - p_i,max, without computing either point.
+        Some(range) if ray.weight > 0.0 => ray.direction * ((range - ray.max_range) * ray.weight),
+        _ => Vec2::zeros(),
+    }
+}
+
+/// The two points nearest the robot centre among those offered.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct NearestTwo {
+    points: [Option<(f32, Vec2)>; 2],
+}
+
+impl NearestTwo {
+    pub(crate) fn offer(&mut self, point: Vec2) {
+        let d = point.norm_squared();
+        match self.points {
+            [None, _] => self.points[0] = Some((d, point)),
+            [Some(a), _] if d < a.0 => self.points = [Some((d, point)), Some(a)],
+            [Some(_), None] => self.points[1] = Some((d, point)),
+            [Some(_), Some(b)] if d < b.0 => self.points[1] = Some((d, point)),
+            _ => {}
         }
     }
-    normalize_or_zero(sum)
+
+    pub(crate) fn pair(&self) -> Option<(Vec2, Vec2)> {
+        match self.points {
+            [Some(a), Some(b)] => Some((a.1, b.1)),
+            _ => None,
+        }
+    }
 }
 
 /// Blended (eq. 7): `α û_GTG + (1 - α) u_AO`, normalized; unit or zero.
@@ -47,25 +76,13 @@ pub fn blended(go_to_goal: Vec2, avoid: Vec2, alpha: f32) -> Vec2 {
 /// sensors looking out of that side. Ultrasonic cones are too wide to place a point on a wall.
 /// `None` if fewer than two such sensors look that way.
 pub fn wall_points(sensors: &SensorGeometry, scan: &Scan, side: Side) -> Option<(Vec2, Vec2)> {
-    let mut nearest: [Option<Vec2>; 2] = [None, None];
+    let mut nearest = NearestTwo::default();
     for (ray, point) in sensors.rays().iter().zip(scan.points(sensors)) {
-        if ray.side != Some(side) || ray.ultrasonic {
-            continue;
-        }
-        let d = point.norm_squared();
-        match nearest {
-            [None, _] => nearest[0] = Some(point),
-            [Some(a), None] if d < a.norm_squared() => nearest = [Some(point), Some(a)],
-            [Some(_), None] => nearest[1] = Some(point),
-            [Some(a), Some(_)] if d < a.norm_squared() => nearest = [Some(point), Some(a)],
-            [Some(_), Some(b)] if d < b.norm_squared() => nearest[1] = Some(point),
-            _ => {}
+        if ray.follows_walls(side) {
+            nearest.offer(point);
         }
     }
-    match nearest {
-        [Some(a), Some(b)] => Some((a, b)),
-        _ => None,
-    }
+    nearest.pair()
 }
 
 /// Follow-wall (eqs. 8-12 as corrected in DESIGN.md), keeping the wall on `side` at

@@ -45,6 +45,7 @@ pub mod pid;
 pub mod quadrature;
 pub mod ramp;
 pub mod sensors;
+pub mod survey;
 pub mod tracker;
 
 pub use automaton::{Behavior, Events, Mode, Transition};

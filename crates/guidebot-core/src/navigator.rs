@@ -5,14 +5,15 @@
 //! compensation -> wheel command.
 
 use crate::automaton::{Behavior, Events, Mode, Supervisor, Transition};
-use crate::behaviors::{avoid_obstacles, blended, follow_wall, go_to_goal, sliding, wall_points};
+use crate::behaviors::{blended, follow_wall, go_to_goal, sliding};
 use crate::config::{Config, ConfigError};
-use crate::geometry::{Pose2, Side, Vec2, length, normalize_or_zero};
+use crate::geometry::{Pose2, Side, Vec2, length};
 use crate::heading::{CompassOffset, HeadingFusion};
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::odometry::{Odometry, WheelTravel};
 use crate::pid::PidOutput;
 use crate::sensors::{Scan, SensorFrame, SensorGeometry};
+use crate::survey::Survey;
 use crate::tracker::{HeadingHold, Tracker};
 
 /// How many points a route can hold (waypoints plus the final goal).
@@ -245,18 +246,15 @@ impl Navigator {
         let final_goal = self.target + 1 == self.route.len();
 
         let gtg = go_to_goal(&pose, goal);
-        let ao = avoid_obstacles(&self.sensors, &scan);
-        let walls = self.observe(&scan, gtg, ao, dist, final_goal, &mut events);
+        let survey = Survey::new(&self.sensors, &scan, gtg, self.config.lane_width / 2.0);
+        let ao = survey.avoid();
+        let walls = self.observe(&survey, gtg, ao, dist, final_goal, &mut events);
         let transition = self.supervisor.update(&mut events, dist);
 
         let cruise = self.config.cruise_speed;
         // The avoid vector weighs only some sensors; when none of those sees anything (an
         // ultrasonic sensor alone does, say), back away from the nearest point seen at all.
-        let away = if ao != Vec2::zeros() {
-            ao
-        } else {
-            nearest_point(&self.sensors, &scan).map_or(gtg, |p| -p)
-        };
+        let away = if ao != Vec2::zeros() { ao } else { survey.nearest_point.map_or(gtg, |p| -p) };
         let plan = match *self.supervisor.mode() {
             Mode::GoToGoal => Some((gtg, cruise, false)),
             Mode::Blended => Some((blended(gtg, ao, self.config.alpha), cruise, false)),
@@ -370,7 +368,7 @@ impl Navigator {
     /// Raises this tick's obstacle events and computes the follow-wall vectors they need.
     fn observe(
         &self,
-        scan: &Scan,
+        survey: &Survey,
         gtg: Vec2,
         ao: Vec2,
         dist: f32,
@@ -378,13 +376,12 @@ impl Navigator {
         events: &mut Events,
     ) -> WallVectors {
         let c = &self.config;
-        let sensors = &self.sensors;
         events.set(Events::AT_GOAL, final_goal && dist <= c.goal_radius);
-        let nearest = scan.nearest_by_group(sensors);
+        let nearest = survey.nearest;
         events.set(Events::AT_OBSTACLE, nearest.any_below(&c.at_obstacle));
         events.set(Events::UNSAFE, nearest.any_below(&c.unsafe_range));
         events.set(Events::DOUBLE_UNSAFE, nearest.any_below(&c.double_unsafe_range));
-        let (clear, blocked) = lane_towards(sensors, scan, gtg, c);
+        let (clear, blocked) = lane_guards(survey.lane_nearest, gtg, c);
         events.set(Events::CLEAR_SHOT, clear);
         events.set(Events::BLOCKED, blocked);
         events.set(Events::PROGRESS, self.supervisor.progress(dist, c.progress_margin));
@@ -395,13 +392,13 @@ impl Navigator {
             _ => None,
         };
         if let Some(side) = following {
-            events.set(Events::WALL_UNSEEN, nearest_on(sensors, scan, side).is_none());
+            events.set(Events::WALL_UNSEEN, survey.seen_on(side).is_none());
         }
         if !(events.contains(Events::AT_OBSTACLE) || following.is_some()) {
             return walls;
         }
         for side in [Side::Left, Side::Right] {
-            if let Some((p1, p2)) = wall_points(sensors, scan, side) {
+            if let Some((p1, p2)) = survey.wall_points(side) {
                 walls.set(side, follow_wall(p1, p2, side, c.wall_distance));
             }
         }
@@ -409,8 +406,7 @@ impl Navigator {
             return walls;
         }
         // A side that sees nothing has no wall to follow, only max-range placeholders.
-        let (near_left, near_right) =
-            (nearest_on(sensors, scan, Side::Left), nearest_on(sensors, scan, Side::Right));
+        let (near_left, near_right) = (survey.seen_on(Side::Left), survey.seen_on(Side::Right));
         let slides = |side: Side, seen: Option<f32>| {
             seen.is_some()
                 && matches!(sliding(gtg, ao, walls.for_side(side)), Some((a, b)) if a > 0.0 && b > 0.0)
@@ -463,54 +459,20 @@ impl WallVectors {
     }
 }
 
-/// Whether the lane towards the goal is clear, and whether it is blocked.
+/// Whether the lane towards the goal is clear, and whether it is blocked, given the nearest
+/// point seen in it (`lane_width` wide, from the robot centre towards the goal).
 ///
-/// The lane is `lane_width` wide and runs from the robot centre towards the goal; a seen point
-/// in it nearer than `clear_distance` spoils the clear shot, one nearer than `blocked_distance`
-/// blocks the goal (both capped at the goal's distance). The shot is clear only when the goal
-/// is within `clear_bearing` of straight ahead, where the sensors look. DESIGN.md states the
-/// clear shot as `u_GTG · u_AO > 0`; with sensors that look ahead, a wall running alongside
-/// the lane pulls `u_AO` backwards and that test calls a free lane blocked, so the lane itself
-/// is tested.
-fn lane_towards(sensors: &SensorGeometry, scan: &Scan, gtg: Vec2, c: &Config) -> (bool, bool) {
+/// A seen point in the lane nearer than `clear_distance` spoils the clear shot, one nearer
+/// than `blocked_distance` blocks the goal (both capped at the goal's distance). The shot is
+/// clear only when the goal is within `clear_bearing` of straight ahead, where the sensors
+/// look. DESIGN.md states the clear shot as `u_GTG · u_AO > 0`; with sensors that look ahead,
+/// a wall running alongside the lane pulls `u_AO` backwards and that test calls a free lane
+/// blocked, so the lane itself is tested.
+fn lane_guards(lane_nearest: f32, gtg: Vec2, c: &Config) -> (bool, bool) {
     let dist = length(gtg);
-    let along_goal = normalize_or_zero(gtg);
-    let half = c.lane_width / 2.0;
     let (clear_to, blocked_to) = (c.clear_distance.min(dist), c.blocked_distance.min(dist));
-    let mut nearest = f32::INFINITY;
-    for (ray, reading) in sensors.rays().iter().zip(scan.readings()) {
-        if let Some(r) = reading {
-            let p = ray.point_at(*r);
-            let ahead = p.dot(&along_goal);
-            if ahead > 0.0 && crate::geometry::cross(along_goal, p).abs() < half {
-                nearest = nearest.min(ahead);
-            }
-        }
-    }
     let in_view = crate::geometry::heading_of(gtg).is_some_and(|b| b.abs() <= c.clear_bearing);
-    (in_view && nearest >= clear_to, nearest < blocked_to)
-}
-
-/// The nearest point any sensor sees, robot frame.
-fn nearest_point(sensors: &SensorGeometry, scan: &Scan) -> Option<Vec2> {
-    sensors
-        .rays()
-        .iter()
-        .zip(scan.readings())
-        .filter_map(|(ray, reading)| reading.map(|r| ray.point_at(r)))
-        .min_by(|a, b| a.norm_squared().total_cmp(&b.norm_squared()))
-}
-
-/// The distance from the robot centre (squared) of the nearest point seen by the wall-following
-/// sensors (infrared, laser) looking out of `side`, if any sees one.
-fn nearest_on(sensors: &SensorGeometry, scan: &Scan, side: Side) -> Option<f32> {
-    sensors
-        .rays()
-        .iter()
-        .zip(scan.readings())
-        .filter(|(ray, _)| ray.side == Some(side) && !ray.ultrasonic)
-        .filter_map(|(ray, reading)| reading.map(|r| ray.point_at(r).norm_squared()))
-        .reduce(f32::min)
+    (in_view && lane_nearest >= clear_to, lane_nearest < blocked_to)
 }
 
 fn check_start(pose: &Pose2) -> Result<(), ConfigError> {

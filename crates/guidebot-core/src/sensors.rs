@@ -280,6 +280,12 @@ impl Ray {
     pub fn point_at(&self, range: f32) -> Vec2 {
         self.origin + self.direction * range
     }
+
+    /// Whether the follow-wall behavior reads a wall on `side` from this sensor: it looks out
+    /// of that side and is not ultrasonic (a cone too wide to place a point on a wall).
+    pub fn follows_walls(&self, side: Side) -> bool {
+        self.side == Some(side) && !self.ultrasonic
+    }
 }
 
 /// A [`SensorLayout`] prepared for the control loop: each sensor's ray computed once, and the
