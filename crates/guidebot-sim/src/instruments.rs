@@ -13,7 +13,7 @@ use rapier2d::prelude::{Pose, Vector};
 
 use crate::extras::Lidar;
 use crate::faults::{CompassFaults, Faults, SensorFaults};
-use crate::raycast::{RayIndex, Shape};
+use crate::raycast::{Neighbourhood, RayIndex, Shape};
 
 /// Full-scale voltage of the 10-bit ADC the infrared sensors are read through, V.
 const ADC_FULL_SCALE: f32 = 5.0;
@@ -49,6 +49,9 @@ pub(crate) struct Instruments {
     ticks_per_rev: f64,
     quantum: i64,
     lidar: Option<(Lidar, Vec<Vector>)>,
+    /// How far from the robot's centre any of its rays can reach, m.
+    reach: f32,
+    near: Neighbourhood,
     rng: ChaCha8Rng,
     readings: Readings,
 }
@@ -95,9 +98,16 @@ impl Instruments {
                     physics,
                 }
             })
-            .collect();
+            .collect::<Vec<RangeSensor>>();
+        let reach = sensors
+            .iter()
+            .map(|s| s.origin.length() + s.max_range * CAST_MARGIN)
+            .chain(lidar.map(|l| l.range_max))
+            .fold(0.0, f32::max);
         Self {
             sensors,
+            reach,
+            near: Neighbourhood::default(),
             noise: faults.sensors.unwrap_or_default(),
             compass: faults.compass.clone().unwrap_or_default(),
             compass_zero,
@@ -124,13 +134,9 @@ impl Instruments {
         pose: &Pose,
         wheel_angles: [f64; 2],
     ) -> &Readings {
-        let cast = |origin: Vector, dir: Vector, max: f32| {
-            let fixed = index.cast(origin, dir, max);
-            let limit = fixed.unwrap_or(max);
-            let others = moving.iter().enumerate().filter(|(i, _)| Some(*i) != own);
-            others
-                .filter_map(|(_, s)| s.cast(origin, dir, limit))
-                .fold(fixed, |best, t| Some(best.map_or(t, |b| b.min(t))))
+        index.prepare(&mut self.near, moving, own, pose.translation, self.reach);
+        let cast = |near: &Neighbourhood, origin, dir, max| {
+            index.cast_near(near, moving, origin, dir, max)
         };
         let mut frame = SensorFrame::empty();
         self.readings.true_ranges.clear();
@@ -140,7 +146,7 @@ impl Instruments {
             let truth = sensor
                 .rays
                 .iter()
-                .filter_map(|dir| cast(origin, pose.rotation * *dir, reach))
+                .filter_map(|dir| cast(&self.near, origin, pose.rotation * *dir, reach))
                 .fold(f32::INFINITY, f32::min);
             self.readings.true_ranges.push(truth);
             if i < frame.ranges.len() {
@@ -153,7 +159,7 @@ impl Instruments {
         self.readings.lidar.clear();
         if let Some((lidar, rays)) = &self.lidar {
             for dir in rays {
-                let hit = cast(pose.translation, pose.rotation * *dir, lidar.range_max);
+                let hit = cast(&self.near, pose.translation, pose.rotation * *dir, lidar.range_max);
                 let range = hit.map_or(lidar.range_max, |t| t.max(lidar.range_min));
                 let noise =
                     if lidar.noise > 0.0 { lidar.noise * gaussian(&mut self.rng) } else { 0.0 };

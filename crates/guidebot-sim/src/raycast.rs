@@ -156,6 +156,29 @@ pub(crate) struct RayIndex {
     items: Vec<u32>,
 }
 
+/// The static shapes within reach of a spot, gathered now and then so that the dozens of rays a
+/// robot's sensors cast each tick test a few shapes instead of each walking the grid.
+///
+/// The set is gathered for the sensors' reach plus a slack and kept while the robot stays
+/// within the slack of where it was gathered: no shape outside it can be hit until then. Where
+/// too many shapes are near for testing them all to pay, rays walk the grid as before. Either
+/// way a ray's answer is the nearest exact hit, so the choice never changes a reading.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Neighbourhood {
+    /// Where the set was gathered; `None` before the first time.
+    centre: Option<Vector>,
+    shapes: Vec<u32>,
+    /// False while too many shapes are near: walk the grid instead.
+    usable: bool,
+    /// Scratch for the moving shapes within reach this tick.
+    moving: Vec<u32>,
+}
+
+/// How far the robot may move before its neighbourhood is gathered again, m.
+const SLACK: f32 = 0.3;
+/// More shapes near than this and each ray walks the grid instead of testing them all.
+const MAX_NEAR: usize = 8;
+
 /// Grid cells are about this size, m: a sensor ray crosses a handful.
 const CELL: f32 = 1.0;
 /// No more cells than this along a side, whatever the world's size.
@@ -204,6 +227,85 @@ impl RayIndex {
         }
         first.push(items.len() as u32);
         Self { shapes, min, cell, columns, rows, first, items }
+    }
+
+    /// Makes `near` cover every ray cast from within `origin_radius` of `centre` no farther than
+    /// `reach`, against the static shapes and the `moving` ones but `own`.
+    pub(crate) fn prepare(
+        &self,
+        near: &mut Neighbourhood,
+        moving: &[Shape],
+        own: Option<usize>,
+        centre: Vector,
+        reach: f32,
+    ) {
+        let current = near.centre.is_some_and(|c| (centre - c).length() <= SLACK);
+        if !current {
+            self.gather(near, centre, reach + SLACK);
+            near.centre = Some(centre);
+        }
+        near.moving.clear();
+        // Room for all at once, so the buffer is allocated on the first tick only.
+        near.moving.reserve(moving.len());
+        near.moving.extend(
+            moving
+                .iter()
+                .enumerate()
+                .filter(|&(i, s)| Some(i) != own && s.within(centre, reach))
+                .map(|(i, _)| i as u32),
+        );
+    }
+
+    fn gather(&self, near: &mut Neighbourhood, centre: Vector, radius: f32) {
+        near.shapes.clear();
+        near.shapes.reserve(MAX_NEAR);
+        near.usable = false;
+        if self.columns == 0 {
+            near.usable = true;
+            return;
+        }
+        let span = Vector::splat(radius);
+        let (c0, r0) = Self::cell_of(self.min, self.cell, self.columns, self.rows, centre - span);
+        let (c1, r1) = Self::cell_of(self.min, self.cell, self.columns, self.rows, centre + span);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let cell = r * self.columns + c;
+                let (a, b) = (self.first[cell] as usize, self.first[cell + 1] as usize);
+                for &i in &self.items[a..b] {
+                    if !near.shapes.contains(&i) && self.shapes[i as usize].within(centre, radius) {
+                        if near.shapes.len() == MAX_NEAR {
+                            near.shapes.clear();
+                            return;
+                        }
+                        near.shapes.push(i);
+                    }
+                }
+            }
+        }
+        near.usable = true;
+    }
+
+    /// The distance from `origin` along the unit `dir` to the nearest shape within `max`,
+    /// static or among `moving`, if any; `near` must have been prepared for this ray.
+    pub(crate) fn cast_near(
+        &self,
+        near: &Neighbourhood,
+        moving: &[Shape],
+        origin: Vector,
+        dir: Vector,
+        max: f32,
+    ) -> Option<f32> {
+        let fixed = if near.usable {
+            nearest(near.shapes.iter().map(|&i| &self.shapes[i as usize]), origin, dir, max)
+        } else {
+            self.cast(origin, dir, max)
+        };
+        let limit = fixed.unwrap_or(max);
+        let others = nearest(near.moving.iter().map(|&i| &moving[i as usize]), origin, dir, limit);
+        match (fixed, others) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
     }
 
     fn cell_of(min: Vector, cell: f32, columns: usize, rows: usize, p: Vector) -> (usize, usize) {
@@ -287,7 +389,29 @@ impl RayIndex {
     }
 }
 
+/// The nearest hit among `shapes` within `max`.
+fn nearest<'a>(
+    shapes: impl Iterator<Item = &'a Shape>,
+    origin: Vector,
+    dir: Vector,
+    max: f32,
+) -> Option<f32> {
+    let mut best: Option<f32> = None;
+    for shape in shapes {
+        if let Some(t) = shape.cast(origin, dir, best.unwrap_or(max)) {
+            best = Some(best.map_or(t, |b| lesser(b, t)));
+        }
+    }
+    best
+}
+
 impl Shape {
+    /// Whether any of the shape's bounds comes within `radius` of `centre`.
+    fn within(&self, centre: Vector, radius: f32) -> bool {
+        let (lo, hi) = self.bounds();
+        (centre.clamp(lo, hi) - centre).length_squared() <= radius * radius
+    }
+
     /// Whether the shape overlaps the square cell with lower-left corner `lo` and side `side`
     /// (conservative: its bounds are tested against the cell, a polygon's edges against the
     /// cell's corners).
@@ -355,6 +479,57 @@ mod tests {
                 }
             }
         }
+    }
+
+    proptest! {
+        /// Rays through a gathered neighbourhood, kept while the robot moves within the slack,
+        /// answer exactly as rays walking the grid do, with few shapes near or many.
+        #[test]
+        fn neighbourhood_agrees_with_the_grid(
+            x in -4.0f32..4.0, y in -4.0f32..4.0,
+            moves in proptest::collection::vec((-0.2f32..0.2, -0.2f32..0.2), 1..6),
+            rays in proptest::collection::vec((-3.2f32..3.2, 0.0f32..0.3, -3.2f32..3.2, 0.1f32..2.0), 1..12),
+            dense in any::<bool>(),
+        ) {
+            let mut obstacles = clutter();
+            if dense {
+                for i in 0..40 {
+                    let a = i as f32 * 0.7;
+                    obstacles.push(Obstacle::Circle { centre: [x + 1.5 * a.cos(), y + 1.5 * a.sin()], radius: 0.05 });
+                }
+            }
+            let idx = index(&obstacles);
+            let moving = [Shape::Circle { centre: Vector::new(x + 0.8, y), radius: 0.2 }];
+            let mut near = Neighbourhood::default();
+            let mut centre = Vector::new(x, y);
+            for (dx, dy) in moves {
+                centre += Vector::new(dx, dy);
+                let reach = 2.3;
+                idx.prepare(&mut near, &moving, None, centre, reach);
+                for &(bearing, offset, angle, max) in &rays {
+                    let origin = centre + Vector::new(bearing.cos(), bearing.sin()) * offset;
+                    let dir = Vector::new(angle.cos(), angle.sin());
+                    let fixed = idx.cast(origin, dir, max);
+                    let free = moving[0].cast(origin, dir, max);
+                    let expected = match (fixed, free) { (Some(a), Some(b)) => Some(a.min(b)), (a, b) => a.or(b) };
+                    prop_assert_eq!(idx.cast_near(&near, &moving, origin, dir, max), expected);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn neighbourhood_covers_moves_within_the_slack() {
+        // A pillar just beyond the sensors' reach from where the set is gathered.
+        let idx = index(&[Obstacle::Circle { centre: [2.45, 0.0], radius: 0.1 }]);
+        let mut near = Neighbourhood::default();
+        idx.prepare(&mut near, &[], None, Vector::ZERO, 2.3);
+        assert_eq!(idx.cast_near(&near, &[], Vector::ZERO, Vector::X, 2.3), None);
+        // Moved 0.25 m towards it (within the slack, so not gathered again): now in reach.
+        let centre = Vector::new(0.25, 0.0);
+        idx.prepare(&mut near, &[], None, centre, 2.3);
+        let hit = idx.cast_near(&near, &[], centre, Vector::X, 2.3).expect("pillar in reach");
+        assert!((hit - 2.1).abs() < 1e-5, "{hit}");
     }
 
     fn index(obstacles: &[Obstacle]) -> RayIndex {
