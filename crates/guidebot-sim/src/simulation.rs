@@ -6,9 +6,7 @@
 //! its body at its contact point with a traction-limited force. The first robot is the one a
 //! run reports: its trace, its metrics.
 
-use guidebot_core::{
-    Behavior, Command, ConfigError, Navigator, Pose2, SensorFrame, SensorKind, WheelSpeeds,
-};
+use guidebot_core::{Behavior, Command, ConfigError, Navigator, Pose2, SensorFrame, WheelSpeeds};
 use rapier2d::parry::bounding_volume::BoundingVolume;
 use rapier2d::parry::query;
 use rapier2d::parry::shape::SharedShape;
@@ -180,7 +178,7 @@ impl Simulation {
 
         let max_ticks = (f64::from(s.duration) / f64::from(s.control_period)).round() as u64;
         let trace = Trace {
-            sensor_names: sensor_names(&s),
+            sensor_names: s.sensor_names(),
             n_people: s.people.len(),
             lidar_beams: s.lidar.map_or(0, |l| l.beams as usize),
             ..Trace::default()
@@ -217,6 +215,12 @@ impl Simulation {
     pub fn without_trace(mut self) -> Self {
         self.record = false;
         self
+    }
+
+    /// What has been recorded so far, one entry per tick run (empty after
+    /// [`without_trace`](Self::without_trace)): a logger can read each tick as it happens.
+    pub fn trace(&self) -> &Trace {
+        &self.trace
     }
 
     /// The scenario being run.
@@ -581,23 +585,4 @@ fn record_tick(
     t.compass.push(readings.frame.compass.unwrap_or(f32::NAN));
     t.encoders.push(readings.frame.encoders.unwrap_or_default());
     t.lidar.extend_from_slice(&readings.lidar);
-}
-
-/// `ir0..`, `us0..`, `laser0..` in frame order.
-fn sensor_names(s: &Scenario) -> Vec<String> {
-    let mut counts = [0usize; 3];
-    s.config
-        .sensors
-        .sensors()
-        .iter()
-        .map(|sensor| {
-            let (kind, slot) = match sensor.kind {
-                SensorKind::Infrared(_) => ("ir", 0),
-                SensorKind::Ultrasonic => ("us", 1),
-                SensorKind::Laser => ("laser", 2),
-            };
-            counts[slot] += 1;
-            format!("{kind}{}", counts[slot] - 1)
-        })
-        .collect()
 }

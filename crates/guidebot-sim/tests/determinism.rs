@@ -62,3 +62,25 @@ fn an_outside_controller_drives_the_same_world() {
     assert!(e1.left > e0.left + 1000 && e1.right > e0.right + 1000);
     assert_eq!(sim.collisions(), 0);
 }
+
+/// A logger reading the trace tick by tick sees exactly the trace the run ends with.
+#[test]
+fn trace_read_during_the_run_is_the_final_one() {
+    let scenario = Scenario::builtin("table2-test5").expect("builtin");
+    let mut sim = Simulation::new(&scenario).expect("valid");
+    let mut seen: Vec<(_, Vec<u32>)> = Vec::new();
+    while sim.step().is_some() {
+        let trace = sim.trace();
+        assert_eq!(trace.len(), seen.len() + 1);
+        let ranges = trace.ranges_at(trace.len() - 1).iter().map(|r| r.to_bits()).collect();
+        seen.push((trace.true_pose[trace.len() - 1], ranges));
+    }
+    let trace = sim.finish().trace;
+    assert_eq!(trace.sensor_names, scenario.sensor_names());
+    assert_eq!(seen.len(), trace.len());
+    for (tick, (pose, ranges)) in seen.iter().enumerate() {
+        assert_eq!(*pose, trace.true_pose[tick]);
+        let bits: Vec<u32> = trace.ranges_at(tick).iter().map(|r| r.to_bits()).collect();
+        assert_eq!(*ranges, bits);
+    }
+}

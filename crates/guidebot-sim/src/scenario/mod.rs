@@ -16,7 +16,7 @@ mod validate;
 use std::path::Path;
 use std::sync::Arc;
 
-use guidebot_core::{Config, Pose2, Route, Vec2};
+use guidebot_core::{Config, Pose2, Route, SensorKind, Vec2};
 use serde::{Deserialize, de::DeserializeOwned};
 use toml::{Table, Value};
 
@@ -225,6 +225,26 @@ impl Scenario {
     /// The overrides applied to the source, in order.
     pub fn overrides(&self) -> &[Override] {
         &self.source.overrides
+    }
+
+    /// The range sensors' names in frame order, as traces and logs use them: `ir0`, `ir1`, ...,
+    /// `us0`, ..., `laser0`, ..., numbered per kind.
+    pub fn sensor_names(&self) -> Vec<String> {
+        let mut counts = [0usize; 3];
+        self.config
+            .sensors
+            .sensors()
+            .iter()
+            .map(|sensor| {
+                let (kind, slot) = match sensor.kind {
+                    SensorKind::Infrared(_) => ("ir", 0),
+                    SensorKind::Ultrasonic => ("us", 1),
+                    SensorKind::Laser => ("laser", 2),
+                };
+                counts[slot] += 1;
+                format!("{kind}{}", counts[slot] - 1)
+            })
+            .collect()
     }
 
     /// The navigator's route: waypoints, then the goal.
