@@ -1,0 +1,195 @@
+//! The command line as clap parses it, before anything is loaded or checked against a
+//! scenario (that is [`plan`](crate::plan)'s job).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use guidebot_sim::Override;
+
+use crate::plot::FigurePath;
+use crate::vary::Vary;
+
+/// The built-in scenario `run` uses when none is given.
+pub const DEFAULT_SCENARIO: &str = "table2-test5";
+
+/// guidebot: run the guide robot's navigation in simulated halls, log runs for Foxglove,
+/// sweep many seeded runs, validate scenario files and plot logs.
+#[derive(Debug, Parser)]
+#[command(name = "guidebot", version, after_help = crate::exit_codes::HELP)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario and print a summary of how it went.
+    Run(RunArgs),
+    /// List the built-in scenarios.
+    List,
+    /// Check scenario files and print every problem with its file, line and field.
+    Validate(ValidateArgs),
+    /// Run a scenario many times with different seeds, in parallel, and print statistics.
+    Sweep(SweepArgs),
+    /// Plot a run from its MCAP log: x, y and heading against time, and the path over the world.
+    Plot(PlotArgs),
+}
+
+/// How a scenario is chosen and adjusted, shared by `run` and `sweep`.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// Override a scenario or navigator configuration field, as `key=value` with the value in
+    /// TOML (repeatable; later ones win): `--set config.alpha=0.6 --set faults.skid.friction=0.2`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<Override>,
+    /// Seed of every random draw (sensor noise, dropout) instead of the scenario's own `seed`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
+    pub seed: Option<u64>,
+}
+
+/// `guidebot run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// A built-in scenario (`guidebot list`) or a scenario file.
+    #[arg(value_name = "SCENARIO", default_value = DEFAULT_SCENARIO)]
+    pub scenario: String,
+    /// Which scenario fields to change.
+    #[command(flatten)]
+    pub scenario_args: ScenarioArgs,
+    /// Write the run's MCAP log to FILE (open it in Foxglove); it appears only when complete.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub out: Option<PathBuf>,
+    /// Print the summary as one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Plot the run to FILE: SVG or PNG, chosen by the extension.
+    #[arg(long, value_name = "FILE.svg|png")]
+    pub plot: Option<FigurePath>,
+    /// Exit with code 1 if the robot does not reach its goal.
+    #[arg(long)]
+    pub require_success: bool,
+}
+
+/// `guidebot validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Scenario files (or built-in names) to check.
+    #[arg(value_name = "FILE", required = true)]
+    pub files: Vec<String>,
+}
+
+/// `guidebot sweep`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+Seeds: run i (from 0) uses seed BASE + i, where BASE is --seed or the scenario's own seed, so \
+any run of a sweep can be repeated alone with `guidebot run SCENARIO --seed BASE+i` plus the \
+--set and --vary values the CSV lists for it.
+
+--vary KEY=LO..HI draws the field's value for each run uniformly from LO..HI with a generator \
+seeded by that run's seed (a ChaCha8 stream of its own, so the draw does not disturb the \
+simulator's noise): the same sweep gives the same values. Integer bounds (`physics_substeps=1..4`) \
+draw integers from LO to HI inclusive; otherwise a real number in [LO, HI). Several --vary \
+flags draw in the order given.
+
+Statistics: success rate is the share of runs that reached the goal, collision rate the share \
+with at least one contact. Time to goal is over the runs that reached it; final error and \
+clearance over all runs. p95 is the worse tail: the value 95% of runs did at least as well as \
+(for time and final error, the 95th percentile; for clearance, the 5th).")]
+pub struct SweepArgs {
+    /// A built-in scenario (`guidebot list`) or a scenario file.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: String,
+    /// Which scenario fields to change in every run.
+    #[command(flatten)]
+    pub scenario_args: ScenarioArgs,
+    /// How many runs.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub runs: u64,
+    /// How many runs at once (default: one per CPU).
+    #[arg(long, short = 'j', value_name = "J", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Draw a field's value per run, uniformly from LO..HI (repeatable; see below).
+    #[arg(long, value_name = "KEY=LO..HI")]
+    pub vary: Vec<Vary>,
+    /// Write one CSV row per run to FILE.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Print the statistics as one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Exit with code 1 if any run does not reach its goal.
+    #[arg(long)]
+    pub require_success: bool,
+}
+
+/// `guidebot plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The MCAP log of a run (`guidebot run --out`).
+    #[arg(value_name = "RUN.mcap")]
+    pub log: PathBuf,
+    /// Where to write the figure: SVG or PNG, chosen by the extension.
+    #[arg(long, short = 'o', value_name = "FILE.svg|png")]
+    pub out: FigurePath,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn run_defaults_to_table2_test5() {
+        let cli = Cli::try_parse_from(["guidebot", "run"]).expect("parses");
+        let Command::Run(run) = cli.command else { panic!("not run") };
+        assert_eq!(run.scenario, DEFAULT_SCENARIO);
+        assert!(run.out.is_none() && !run.json && !run.require_success);
+    }
+
+    #[test]
+    fn overrides_and_varies_parse() {
+        let cli = Cli::try_parse_from([
+            "guidebot",
+            "sweep",
+            "paper-sim",
+            "--runs",
+            "4",
+            "--vary",
+            "config.alpha=0.2..0.6",
+            "--set",
+            "duration=30",
+            "--seed",
+            "7",
+        ])
+        .expect("parses");
+        let Command::Sweep(sweep) = cli.command else { panic!("not sweep") };
+        assert_eq!(sweep.runs, 4);
+        assert_eq!(sweep.vary[0].key, "config.alpha");
+        assert_eq!(sweep.scenario_args.overrides[0].key, "duration");
+        assert_eq!(sweep.scenario_args.seed, Some(7));
+    }
+
+    #[test]
+    fn bad_flags_are_usage_errors() {
+        for args in [
+            &["guidebot", "run", "--set", "novalue"][..],
+            &["guidebot", "run", "--plot", "figure.pdf"],
+            &["guidebot", "sweep", "paper-sim"],
+            &["guidebot", "sweep", "paper-sim", "--runs", "0"],
+            &["guidebot", "sweep", "paper-sim", "--runs", "2", "--vary", "config.alpha=0.6..0.2"],
+            &["guidebot", "run", "--seed", "-1"],
+            &["guidebot", "validate"],
+            &["guidebot", "fly"],
+        ] {
+            let e = Cli::try_parse_from(args).expect_err("rejected");
+            assert_eq!(e.exit_code(), 2, "{args:?}");
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! Carrying out a plan: each command wires its listeners to a run or a sweep, or does its
+//! one small job, and says which exit code it ends with.
+
+use std::io::Write;
+
+use guidebot_sim::Scenario;
+
+use crate::args::{DEFAULT_SCENARIO, PlotArgs};
+use crate::atomic_file::AtomicFile;
+use crate::error::CliError;
+use crate::exit_codes;
+use crate::interrupt::Interrupt;
+use crate::mcap_log::McapLog;
+use crate::plan::{Plan, RunPlan, SweepCommand};
+use crate::plot::{FigureRecorder, read_log, write_figure};
+use crate::run::{self, RunListener};
+use crate::summary::Summary;
+use crate::sweep::{self, CsvWriter, Progress, StatsTable, SweepListener};
+
+/// Carries out a plan, printing to `out`; returns the exit code.
+pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
+    match plan {
+        Plan::Run(plan) => run(plan, out, interrupt),
+        Plan::List => list(out),
+        Plan::Validate(files) => validate(&files, out),
+        Plan::Sweep(command) => sweep(command, out, interrupt),
+        Plan::Plot(args) => plot(&args, out),
+    }
+}
+
+fn stdout_error(e: std::io::Error) -> CliError {
+    CliError::output("stdout", e)
+}
+
+fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
+    let scenario = &plan.scenario;
+    // Outputs are created before the run: a path that cannot be written fails at once.
+    let mut log = plan.log.as_deref().map(|path| McapLog::create(path, scenario)).transpose()?;
+    let mut figure =
+        plan.plot.clone().map(|path| FigureRecorder::new(scenario, path)).transpose()?;
+    let plot_path = plan.plot.as_ref().map(|p| p.path.clone());
+    let mut summary = Summary::new(out, plan.format, scenario, plan.log.clone(), plot_path);
+    let mut listeners: Vec<&mut dyn RunListener> = Vec::new();
+    if let Some(log) = log.as_mut() {
+        listeners.push(log);
+    }
+    if let Some(figure) = figure.as_mut() {
+        listeners.push(figure);
+    }
+    listeners.push(&mut summary);
+    let metrics = run::run(scenario, &mut listeners, interrupt)?;
+    Ok(if plan.require_success && !metrics.reached {
+        exit_codes::GOAL_NOT_REACHED
+    } else {
+        exit_codes::OK
+    })
+}
+
+fn list(out: &mut dyn Write) -> Result<u8, CliError> {
+    let mut text = String::from("Built-in scenarios (`guidebot run NAME`; files: scenarios/):\n");
+    let width = Scenario::names().map(str::len).max().unwrap_or(0);
+    for name in Scenario::names() {
+        let description = Scenario::builtin(name)?.description;
+        let default = if name == DEFAULT_SCENARIO { " (the default)" } else { "" };
+        text.push_str(&format!("  {name:<width$}  {description}{default}\n"));
+    }
+    out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    Ok(exit_codes::OK)
+}
+
+fn validate(files: &[String], out: &mut dyn Write) -> Result<u8, CliError> {
+    let (mut bad, mut problems) = (0, 0);
+    let mut text = String::new();
+    for file in files {
+        match Scenario::load(file) {
+            Ok(scenario) => text.push_str(&format!("{file}: ok ({})\n", scenario.name)),
+            Err(e) => {
+                bad += 1;
+                problems += e.problems.len();
+                text.push_str(&format!("{e}\n"));
+            }
+        }
+    }
+    if bad == 0 {
+        let files = if files.len() == 1 { "file is" } else { "files are" };
+        text.push_str(&format!("{} {files} valid\n", files.len()));
+    } else {
+        let s = |n: usize| if n == 1 { "" } else { "s" };
+        text.push_str(&format!(
+            "{problems} problem{} in {bad} of {} file{}\n",
+            s(problems),
+            files.len(),
+            s(files.len())
+        ));
+    }
+    out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    Ok(if bad == 0 { exit_codes::OK } else { exit_codes::BAD_INPUT })
+}
+
+fn sweep(
+    command: SweepCommand,
+    out: &mut dyn Write,
+    interrupt: &Interrupt,
+) -> Result<u8, CliError> {
+    let plan = &command.plan;
+    let mut csv =
+        command.csv.as_deref().map(|path| CsvWriter::create(path, &plan.varies)).transpose()?;
+    let mut progress = Progress::new(plan.runs);
+    let mut table = StatsTable::new(out, command.json, plan);
+    let mut listeners: Vec<&mut dyn SweepListener> = vec![&mut progress];
+    if let Some(csv) = csv.as_mut() {
+        listeners.push(csv);
+    }
+    listeners.push(&mut table);
+    sweep::sweep(plan, &mut listeners, interrupt)?;
+    let all_reached = table.stats().reached == plan.runs;
+    Ok(if command.require_success && !all_reached {
+        exit_codes::GOAL_NOT_REACHED
+    } else {
+        exit_codes::OK
+    })
+}
+
+fn plot(args: &PlotArgs, out: &mut dyn Write) -> Result<u8, CliError> {
+    let file =
+        AtomicFile::create(&args.out.path).map_err(|e| CliError::output(&args.out.path, e))?;
+    let figure = read_log(&args.log)?;
+    write_figure(&figure, &args.out, file)?;
+    writeln!(out, "{}: {} ({})", args.out, figure.title, figure.outcome()).map_err(stdout_error)?;
+    Ok(exit_codes::OK)
+}

@@ -1,0 +1,82 @@
+//! Everything that can go wrong in a command, each with its exit code.
+
+use std::io;
+use std::path::PathBuf;
+
+use guidebot_core::ConfigError;
+use guidebot_sim::ScenarioError;
+
+use crate::exit_codes;
+
+/// Why a command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A scenario has problems; its display lists each as `file:line:col: field: problem`.
+    #[error("{0}")]
+    Scenario(#[from] ScenarioError),
+    /// The navigator rejected a scenario's configuration.
+    #[error("{origin}: the navigator rejects the configuration: {source}")]
+    Config {
+        /// Where the scenario came from.
+        origin: String,
+        /// What the navigator said.
+        source: ConfigError,
+    },
+    /// An input file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: io::Error,
+    },
+    /// A log is not a guidebot MCAP log, or is damaged.
+    #[error("{}: {message}", path.display())]
+    BadLog {
+        /// The log file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A sweep's run could not be set up (a `--vary` value the scenario rejects).
+    #[error("run {run} (seed {seed}): {message}")]
+    SweepRun {
+        /// Index of the run.
+        run: usize,
+        /// Its seed.
+        seed: u64,
+        /// What went wrong.
+        message: String,
+    },
+    /// An output file could not be written.
+    #[error("cannot write {}: {message}", path.display())]
+    Output {
+        /// The file asked for.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// Ctrl-C.
+    #[error("interrupted")]
+    Interrupted,
+}
+
+impl CliError {
+    /// An output error from an I/O error.
+    pub fn output(path: impl Into<PathBuf>, error: impl std::fmt::Display) -> Self {
+        Self::Output { path: path.into(), message: error.to_string() }
+    }
+
+    /// The exit code the command ends with.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Scenario(_)
+            | Self::Config { .. }
+            | Self::Input { .. }
+            | Self::BadLog { .. }
+            | Self::SweepRun { .. } => exit_codes::BAD_INPUT,
+            Self::Output { .. } => exit_codes::OUTPUT_FAILED,
+            Self::Interrupted => exit_codes::INTERRUPTED,
+        }
+    }
+}

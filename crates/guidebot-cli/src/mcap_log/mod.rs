@@ -1,0 +1,314 @@
+//! The MCAP log of a run, written through Foxglove's SDK so Foxglove opens it with its
+//! well-known schemas: the layout is specified in the crate's `LOG_FORMAT.md`.
+//!
+//! Every time in the file is simulation time (`log_time`, `publish_time` and each message's
+//! own `timestamp`), so the same scenario and seed give a byte-identical file.
+
+mod convert;
+mod nav_state;
+mod rays;
+mod scene;
+
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::messages::log::Level;
+use foxglove::messages::{FrameTransform, Log, PoseInFrame, SceneUpdate, Timestamp};
+use foxglove::{
+    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
+    RawChannel, Schema,
+};
+use guidebot_core::Events;
+use guidebot_sim::{Metrics, Scenario};
+
+pub(crate) use self::convert::heading_of;
+use self::convert::{pose, timestamp, vec3, yaw};
+use self::scene::{BASE_LINK, WORLD};
+use crate::atomic_file::AtomicFile;
+use crate::error::CliError;
+use crate::run::{RunListener, Tick};
+
+/// Topic of the robot's frames.
+pub const TF: &str = "/tf";
+/// Topic of the world and the robot's footprint, sent once.
+pub const SCENE: &str = "/scene";
+/// Topic of the people, sent every tick of a scenario with people.
+pub const SCENE_PEOPLE: &str = "/scene/people";
+/// Topic of the true pose.
+pub const POSE_TRUE: &str = "/pose/true";
+/// Topic of the navigator's pose estimate.
+pub const POSE_ESTIMATE: &str = "/pose/estimate";
+/// Topic of the range sensors' rays.
+pub const RANGES: &str = "/ranges";
+/// Topic of the navigator's state.
+pub const NAV_STATE: &str = "/nav/state";
+/// Topic of the human-readable lines.
+pub const LOG: &str = "/log";
+/// Name of the MCAP metadata record describing the run.
+pub const METADATA_NAME: &str = "guidebot";
+
+/// Writes a run's MCAP log as a listener of the run; the file appears when the run finishes.
+pub struct McapLog {
+    path: PathBuf,
+    /// Closed and committed in [`finished`](RunListener::finished); dropped unwritten otherwise.
+    writer: Option<McapWriterHandle<BufWriter<AtomicFile>>>,
+    /// Holds the channels' subscriptions to the writer: dropping it would silence them.
+    _context: Arc<Context>,
+    tf: Channel<FrameTransform>,
+    scene: Channel<SceneUpdate>,
+    people: Channel<SceneUpdate>,
+    pose_true: Channel<PoseInFrame>,
+    pose_estimate: Channel<PoseInFrame>,
+    nav_state: Arc<RawChannel>,
+    log: Channel<Log>,
+    ranges: Channel<SceneUpdate>,
+    /// `base_link` -> each sensor's frame, sent once.
+    sensor_frames: Vec<FrameTransform>,
+    world: scene::Scene,
+    rays: rays::Rays,
+    // The messages sent every tick, built once and refilled: a tick allocates nothing.
+    robot_transform: FrameTransform,
+    true_pose: PoseInFrame,
+    estimated_pose: PoseInFrame,
+    last_ns: u64,
+    previous_events: Events,
+    json: Vec<u8>,
+    start_line: String,
+}
+
+impl McapLog {
+    /// Starts the log of a run of `scenario` at `path` (nothing appears there until the run
+    /// has finished).
+    pub fn create(path: &Path, scenario: &Scenario) -> Result<Self, CliError> {
+        let file = AtomicFile::create(path).map_err(|e| CliError::output(path, e))?;
+        // A context of our own: the global default would mix runs (tests run several at once).
+        let context = Context::new();
+        // zstd's fastest level, on this thread: for this repetitive data it compresses as well
+        // as the default level, for less time. A worker thread saved nothing (each 1 MiB chunk
+        // is one zstd job, waited for when the chunk closes).
+        let options = McapWriteOptions::new()
+            .compression(Some(McapCompression::Zstd))
+            .compression_level(1)
+            .compression_threads(0)
+            .chunk_size(Some(McapWriteOptions::DEFAULT_CHUNK_SIZE));
+        let writer = context
+            .mcap_writer_with_options(options)
+            .create(BufWriter::with_capacity(1 << 16, file))
+            .map_err(|e| CliError::output(path, e))?;
+        writer
+            .write_metadata(METADATA_NAME, run_metadata(scenario))
+            .map_err(|e| CliError::output(path, e))?;
+
+        let sensor_names = scenario.sensor_names();
+        let sensor_frames = scenario
+            .config
+            .sensors
+            .sensors()
+            .iter()
+            .zip(&sensor_names)
+            .map(|(spec, name)| FrameTransform {
+                timestamp: Some(timestamp(0)),
+                parent_frame_id: BASE_LINK.into(),
+                child_frame_id: name.clone(),
+                translation: Some(vec3(
+                    f64::from(spec.pose.x),
+                    f64::from(spec.pose.y),
+                    rays::SENSOR_HEIGHT,
+                )),
+                rotation: Some(yaw(spec.pose.heading)),
+            })
+            .collect();
+        let names_json =
+            serde_json::to_string(&sensor_names).map_err(|e| CliError::output(path, e))?;
+        let schema =
+            serde_json::to_vec(&nav_state::schema()).map_err(|e| CliError::output(path, e))?;
+        let nav_state = context
+            .channel_builder(NAV_STATE)
+            .message_encoding("json")
+            .schema(Schema::new(nav_state::SCHEMA_NAME, "jsonschema", schema))
+            .add_metadata("sensor_names", &names_json)
+            .add_metadata("scenario", &scenario.name)
+            .build_raw()
+            .map_err(|e| CliError::output(path, e))?;
+        let rays = rays::Rays::new(scenario);
+        Ok(Self {
+            path: path.to_path_buf(),
+            writer: Some(writer),
+            tf: context.channel_builder(TF).build(),
+            scene: context.channel_builder(SCENE).build(),
+            people: context.channel_builder(SCENE_PEOPLE).build(),
+            pose_true: context.channel_builder(POSE_TRUE).build(),
+            pose_estimate: context.channel_builder(POSE_ESTIMATE).build(),
+            nav_state,
+            log: context.channel_builder(LOG).build(),
+            ranges: context.channel_builder(RANGES).build(),
+            _context: context,
+            sensor_frames,
+            world: scene::Scene::new(scenario, rays.reach()),
+            rays,
+            robot_transform: FrameTransform {
+                parent_frame_id: WORLD.into(),
+                child_frame_id: BASE_LINK.into(),
+                ..FrameTransform::default()
+            },
+            true_pose: PoseInFrame { frame_id: WORLD.into(), ..PoseInFrame::default() },
+            estimated_pose: PoseInFrame { frame_id: WORLD.into(), ..PoseInFrame::default() },
+            last_ns: 0,
+            previous_events: Events::empty(),
+            json: Vec::with_capacity(2048),
+            start_line: format!(
+                "{} (seed {}): from ({:.2}, {:.2}) to the goal at ({:.2}, {:.2}) m",
+                scenario.name,
+                scenario.seed,
+                scenario.start.x,
+                scenario.start.y,
+                scenario.goal[0],
+                scenario.goal[1]
+            ),
+        })
+    }
+
+    fn line(&self, level: Level, message: String, at: Timestamp, ns: u64) {
+        let line = Log {
+            timestamp: Some(at),
+            level: level as i32,
+            message,
+            name: "guidebot".into(),
+            ..Log::default()
+        };
+        self.log.log_with_time(&line, ns);
+    }
+}
+
+impl RunListener for McapLog {
+    fn wants_ticks(&self) -> bool {
+        true
+    }
+
+    fn tick(&mut self, tick: &Tick<'_>) -> Result<(), CliError> {
+        let ns = tick.nanos;
+        let at = timestamp(ns);
+        self.last_ns = ns;
+        let p = tick.true_pose;
+        self.robot_transform.timestamp = Some(at);
+        self.robot_transform.translation = Some(vec3(f64::from(p.x), f64::from(p.y), 0.0));
+        self.robot_transform.rotation = Some(yaw(p.heading));
+        self.tf.log_with_time(&self.robot_transform, ns);
+        if tick.index == 0 {
+            for frame in &mut self.sensor_frames {
+                frame.timestamp = Some(at);
+                self.tf.log_with_time(frame, ns);
+            }
+            self.scene.log_with_time(self.world.world(at), ns);
+        }
+        if self.world.has_people() {
+            self.people.log_with_time(self.world.people(at, tick.people), ns);
+        }
+        for (message, q) in
+            [(&mut self.true_pose, tick.true_pose), (&mut self.estimated_pose, tick.estimated_pose)]
+        {
+            message.timestamp = Some(at);
+            message.pose = Some(pose(q.x, q.y, 0.0, q.heading));
+        }
+        self.pose_true.log_with_time(&self.true_pose, ns);
+        self.pose_estimate.log_with_time(&self.estimated_pose, ns);
+        self.ranges.log_with_time(self.rays.update(at, tick.ranges), ns);
+        nav_state::write(&mut self.json, tick).map_err(|e| CliError::output(&self.path, e))?;
+        self.nav_state.log_with_meta(&self.json, PartialMetadata::with_log_time(ns));
+
+        if tick.index == 0 {
+            self.line(Level::Info, self.start_line.clone(), at, ns);
+        }
+        if let Some(t) = tick.transition {
+            self.line(Level::Info, format!("{} -> {}", t.from.name(), t.to.name()), at, ns);
+        }
+        if let Some(change) = event_change(self.previous_events, tick.events) {
+            self.line(Level::Info, change, at, ns);
+        }
+        self.previous_events = tick.events;
+        if tick.collisions > 0 {
+            let message = match tick.collisions {
+                1 => "collision".to_owned(),
+                n => format!("collision ({n} contacts)"),
+            };
+            self.line(Level::Warning, message, at, ns);
+        }
+        Ok(())
+    }
+
+    fn finished(&mut self, metrics: &Metrics) -> Result<(), CliError> {
+        let at = timestamp(self.last_ns);
+        let (level, message) = if metrics.reached {
+            (Level::Info, format!("reached the goal after {:.2} s", metrics.time))
+        } else {
+            (Level::Warning, format!("did not reach the goal in {:.2} s", metrics.time))
+        };
+        self.line(
+            level,
+            format!(
+                "{message}: {:.3} m from it, {} collisions",
+                metrics.final_error, metrics.collisions
+            ),
+            at,
+            self.last_ns,
+        );
+        let Some(writer) = self.writer.take() else { return Ok(()) };
+        let output = |e: &dyn std::fmt::Display| CliError::output(&self.path, e);
+        let buffered = writer.close().map_err(|e| output(&e))?;
+        let file = buffered.into_inner().map_err(|e| output(e.error()))?;
+        file.commit().map_err(|e| output(&e))
+    }
+}
+
+/// The events that began and ended this tick, as a line, if any did.
+fn event_change(before: Events, now: Events) -> Option<String> {
+    let began: Vec<&str> = (now - before).names().collect();
+    let ended: Vec<&str> = (before - now).names().collect();
+    match (began.is_empty(), ended.is_empty()) {
+        (true, true) => None,
+        (false, true) => Some(format!("began: {}", began.join(", "))),
+        (true, false) => Some(format!("ended: {}", ended.join(", "))),
+        (false, false) => Some(format!("began: {}; ended: {}", began.join(", "), ended.join(", "))),
+    }
+}
+
+/// The world of a scenario as `/scene` carries it.
+pub(crate) fn world_entities(scenario: &Scenario) -> Vec<foxglove::messages::SceneEntity> {
+    let reach = rays::Rays::new(scenario).reach();
+    scene::Scene::new(scenario, reach).world(timestamp(0)).entities.clone()
+}
+
+/// What run a log is of: enough to repeat it (`source` and `overrides` re-create the scenario).
+fn run_metadata(scenario: &Scenario) -> BTreeMap<String, String> {
+    let overrides: Vec<String> = scenario.overrides().iter().map(|o| o.to_string()).collect();
+    BTreeMap::from([
+        ("scenario".to_owned(), scenario.name.clone()),
+        ("description".to_owned(), scenario.description.clone()),
+        ("origin".to_owned(), scenario.origin().to_owned()),
+        ("seed".to_owned(), scenario.seed.to_string()),
+        ("overrides".to_owned(), serde_json::Value::from(overrides).to_string()),
+        ("source".to_owned(), scenario.source_text().to_owned()),
+        ("guidebot_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn event_lines_name_what_began_and_ended() {
+        let before = Events::AT_OBSTACLE | Events::CLEAR_SHOT;
+        assert_eq!(event_change(before, before), None);
+        assert_eq!(
+            event_change(before, Events::AT_OBSTACLE | Events::BLOCKED).as_deref(),
+            Some("began: blocked; ended: clear-shot")
+        );
+        assert_eq!(
+            event_change(Events::empty(), Events::WAYPOINT).as_deref(),
+            Some("began: waypoint")
+        );
+    }
+}

@@ -1,0 +1,183 @@
+//! From the parsed command line to a plan: scenarios loaded and overridden, seeds and ranges
+//! checked, outputs named. Everything the user can get wrong is caught here, before any run.
+
+use std::path::PathBuf;
+
+use guidebot_sim::{Override, Scenario};
+
+use crate::args::{Cli, Command, PlotArgs, RunArgs, ScenarioArgs, SweepArgs};
+use crate::error::CliError;
+use crate::plot::FigurePath;
+use crate::summary::Format;
+use crate::sweep::SweepPlan;
+
+/// What a command will do.
+#[derive(Debug)]
+pub enum Plan {
+    /// One run.
+    Run(RunPlan),
+    /// List the built-in scenarios.
+    List,
+    /// Check scenario files (paths or built-in names).
+    Validate(Vec<String>),
+    /// Many runs.
+    Sweep(SweepCommand),
+    /// Plot a log.
+    Plot(PlotArgs),
+}
+
+/// One run and what to make of it.
+#[derive(Debug)]
+pub struct RunPlan {
+    /// The scenario with every override and the seed applied.
+    pub scenario: Scenario,
+    /// Where the MCAP log goes, if anywhere.
+    pub log: Option<PathBuf>,
+    /// Where the figure goes, if anywhere.
+    pub plot: Option<FigurePath>,
+    /// How the summary is printed.
+    pub format: Format,
+    /// Whether missing the goal is a failure.
+    pub require_success: bool,
+}
+
+/// A sweep and what to make of it.
+#[derive(Debug)]
+pub struct SweepCommand {
+    /// The runs.
+    pub plan: SweepPlan,
+    /// Where the per-run CSV goes, if anywhere.
+    pub csv: Option<PathBuf>,
+    /// Whether the statistics are printed as JSON.
+    pub json: bool,
+    /// Whether a run missing the goal is a failure.
+    pub require_success: bool,
+}
+
+impl Plan {
+    /// Resolves the command line.
+    pub fn resolve(cli: Cli) -> Result<Self, CliError> {
+        match cli.command {
+            Command::Run(args) => resolve_run(args).map(Plan::Run),
+            Command::List => Ok(Plan::List),
+            Command::Validate(args) => Ok(Plan::Validate(args.files)),
+            Command::Sweep(args) => resolve_sweep(args).map(Plan::Sweep),
+            Command::Plot(args) => Ok(Plan::Plot(args)),
+        }
+    }
+}
+
+/// A scenario by name or path with `--set` and `--seed` applied (the seed as an override, so
+/// the scenario's record of its overrides says how to repeat the run).
+pub fn load_scenario(name: &str, args: &ScenarioArgs) -> Result<Scenario, CliError> {
+    let scenario = Scenario::load(name)?;
+    let seed = args.seed.map(|seed| Override::new("seed", toml::Value::Integer(seed as i64)));
+    let overrides: Vec<Override> = args.overrides.iter().cloned().chain(seed).collect();
+    if overrides.is_empty() { Ok(scenario) } else { Ok(scenario.with_overrides(overrides)?) }
+}
+
+fn resolve_run(args: RunArgs) -> Result<RunPlan, CliError> {
+    Ok(RunPlan {
+        scenario: load_scenario(&args.scenario, &args.scenario_args)?,
+        log: args.out,
+        plot: args.plot,
+        format: if args.json { Format::Json } else { Format::Text },
+        require_success: args.require_success,
+    })
+}
+
+fn resolve_sweep(args: SweepArgs) -> Result<SweepCommand, CliError> {
+    let scenario = load_scenario(&args.scenario, &args.scenario_args)?;
+    let runs = usize::try_from(args.runs).unwrap_or(usize::MAX);
+    let base_seed = scenario.seed;
+    if base_seed.checked_add(args.runs - 1).is_none_or(|last| last > i64::MAX as u64) {
+        return Err(CliError::SweepRun {
+            run: runs - 1,
+            seed: base_seed,
+            message: format!(
+                "seeds {base_seed} + {} runs pass the largest seed, {}",
+                args.runs,
+                i64::MAX
+            ),
+        });
+    }
+    // Both ends of every range must make a valid scenario before any run is spent.
+    for vary in &args.vary {
+        for bound in vary.bounds() {
+            scenario.with_overrides([bound])?;
+        }
+    }
+    let jobs = match args.jobs {
+        Some(jobs) => jobs as usize,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    Ok(SweepCommand {
+        plan: SweepPlan { scenario, base_seed, runs, jobs, varies: args.vary },
+        csv: args.csv,
+        json: args.json,
+        require_success: args.require_success,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn plan(args: &[&str]) -> Result<Plan, CliError> {
+        Plan::resolve(Cli::try_parse_from([&["guidebot"], args].concat()).expect("parses"))
+    }
+
+    #[test]
+    fn seed_and_overrides_reach_the_scenario() {
+        let Ok(Plan::Run(run)) =
+            plan(&["run", "paper-sim", "--set", "config.alpha=0.6", "--seed", "9"])
+        else {
+            panic!("a run")
+        };
+        assert_eq!(run.scenario.seed, 9);
+        assert_eq!(run.scenario.config.alpha, 0.6);
+        let overrides: Vec<String> =
+            run.scenario.overrides().iter().map(|o| o.to_string()).collect();
+        assert_eq!(overrides, ["config.alpha=0.6", "seed=9"]);
+    }
+
+    #[test]
+    fn unknown_scenarios_list_the_builtins() {
+        let e = plan(&["run", "table2-test9"]).expect_err("unknown");
+        assert_eq!(e.exit_code(), crate::exit_codes::BAD_INPUT);
+        let message = e.to_string();
+        for name in Scenario::names() {
+            assert!(message.contains(name), "{message}");
+        }
+    }
+
+    #[test]
+    fn a_bad_override_names_itself() {
+        let e = plan(&["run", "--set", "config.alpha=-3"]).expect_err("rejected");
+        assert!(e.to_string().contains("set by `config.alpha=-3`"), "{e}");
+        let e = plan(&["run", "--set", "config.no_such_field=1"]).expect_err("rejected");
+        assert!(e.to_string().contains("no_such_field"), "{e}");
+    }
+
+    #[test]
+    fn sweep_ranges_are_checked_at_both_ends() {
+        let e =
+            plan(&["sweep", "paper-sim", "--runs", "3", "--vary", "config.goal_radius=-1..0.1"])
+                .expect_err("the low end is invalid");
+        assert!(e.to_string().contains("config.goal_radius"), "{e}");
+        let Ok(Plan::Sweep(sweep)) = plan(&[
+            "sweep",
+            "paper-sim",
+            "--runs",
+            "3",
+            "--seed",
+            "5",
+            "--vary",
+            "config.alpha=0.2..0.6",
+        ]) else {
+            panic!("a sweep")
+        };
+        assert_eq!((sweep.plan.base_seed, sweep.plan.runs), (5, 3));
+    }
+}

@@ -1,0 +1,243 @@
+//! The summary of a run, printed when it finishes: readable text, or one JSON object.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use guidebot_core::Behavior;
+use guidebot_sim::{Metrics, Scenario};
+use serde::Serialize;
+
+use crate::error::CliError;
+use crate::run::RunListener;
+
+/// How the summary is printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Aligned text for people.
+    Text,
+    /// One JSON object on one line.
+    Json,
+}
+
+/// Prints a run's summary when it finishes.
+pub struct Summary<'w> {
+    out: &'w mut dyn Write,
+    format: Format,
+    run: RunInfo,
+}
+
+/// What the summary says about the run besides its metrics.
+#[derive(Debug, Clone, Serialize)]
+struct RunInfo {
+    scenario: String,
+    description: String,
+    origin: String,
+    seed: u64,
+    overrides: Vec<String>,
+    waypoints: usize,
+    duration: f32,
+    log: Option<PathBuf>,
+    plot: Option<PathBuf>,
+}
+
+/// The JSON summary: the run, then every metric (non-finite numbers are `null`).
+#[derive(Serialize)]
+struct Report<'a> {
+    #[serde(flatten)]
+    run: &'a RunInfo,
+    reached: bool,
+    waypoints_passed: usize,
+    time: f64,
+    path_length: f32,
+    final_error: f32,
+    estimate_error: f32,
+    min_clearance: Option<f32>,
+    collisions: u32,
+    behavior_switches: u32,
+    time_in: serde_json::Map<String, serde_json::Value>,
+    ticks: u64,
+}
+
+impl<'w> Summary<'w> {
+    /// A summary of a run of `scenario`, naming the files it writes.
+    pub fn new(
+        out: &'w mut dyn Write,
+        format: Format,
+        scenario: &Scenario,
+        log: Option<PathBuf>,
+        plot: Option<PathBuf>,
+    ) -> Self {
+        let run = RunInfo {
+            scenario: scenario.name.clone(),
+            description: scenario.description.clone(),
+            origin: scenario.origin().to_owned(),
+            seed: scenario.seed,
+            overrides: scenario.overrides().iter().map(|o| o.to_string()).collect(),
+            waypoints: scenario.waypoints.len(),
+            duration: scenario.duration,
+            log,
+            plot,
+        };
+        Self { out, format, run }
+    }
+
+    fn json(&self, m: &Metrics) -> serde_json::Result<String> {
+        let time_in = Behavior::ALL
+            .iter()
+            .map(|b| (b.name().to_owned(), serde_json::Value::from(m.time_in(*b))))
+            .collect();
+        serde_json::to_string(&Report {
+            run: &self.run,
+            reached: m.reached,
+            waypoints_passed: m.waypoints_passed,
+            time: m.time,
+            path_length: m.path_length,
+            final_error: m.final_error,
+            estimate_error: m.estimate_error,
+            min_clearance: m.min_clearance.is_finite().then_some(m.min_clearance),
+            collisions: m.collisions,
+            behavior_switches: m.behavior_switches,
+            time_in,
+            ticks: m.ticks,
+        })
+    }
+}
+
+impl RunListener for Summary<'_> {
+    fn finished(&mut self, metrics: &Metrics) -> Result<(), CliError> {
+        let text = match self.format {
+            Format::Text => text(&self.run, metrics),
+            Format::Json => {
+                let mut json = self.json(metrics).map_err(|e| CliError::output("stdout", e))?;
+                json.push('\n');
+                json
+            }
+        };
+        self.out.write_all(text.as_bytes()).map_err(|e| CliError::output("stdout", e))
+    }
+}
+
+/// The text summary.
+fn text(run: &RunInfo, m: &Metrics) -> String {
+    let mut lines = Vec::new();
+    lines.push(format!("{}: {}", run.scenario, run.description));
+    let mut how = format!("seed {}", run.seed);
+    if !run.overrides.is_empty() {
+        how.push_str(&format!(", with {}", run.overrides.join(" ")));
+    }
+    lines.push(how);
+    lines.push(String::new());
+    let reached = if m.reached {
+        format!("yes, after {:.2} s", m.time)
+    } else {
+        format!("NO (stopped after {:.2} s)", m.time)
+    };
+    let mut rows = vec![("reached the goal", reached)];
+    if run.waypoints > 0 {
+        rows.push(("waypoints passed", format!("{} of {}", m.waypoints_passed, run.waypoints)));
+    }
+    rows.extend([
+        ("path length", format!("{:.2} m", m.path_length)),
+        ("final error", format!("{:.3} m from the goal (true position)", m.final_error)),
+        (
+            "estimate error",
+            format!("{:.3} m between true and estimated position", m.estimate_error),
+        ),
+        ("min clearance", clearance(m.min_clearance)),
+        ("collisions", m.collisions.to_string()),
+        ("behavior switches", m.behavior_switches.to_string()),
+    ]);
+    for (name, value) in rows {
+        lines.push(format!("  {name:<19}{value}"));
+    }
+    lines.push(String::new());
+    lines.push("  time per behavior".to_owned());
+    let total: f64 = m.time_in.iter().sum();
+    for b in Behavior::ALL {
+        let t = m.time_in(b);
+        if t > 0.0 {
+            let share = if total > 0.0 { 100.0 * t / total } else { 0.0 };
+            lines.push(format!("    {:<19}{t:>8.2} s {share:>6.1}%", b.name()));
+        }
+    }
+    let files = [("log", &run.log), ("plot", &run.plot)];
+    if files.iter().any(|(_, f)| f.is_some()) {
+        lines.push(String::new());
+    }
+    for (what, file) in files {
+        if let Some(path) = file {
+            let hint =
+                if what == "log" { " (open it in Foxglove: File > Open local file)" } else { "" };
+            lines.push(format!("  {what:<19}{}{hint}", path.display()));
+        }
+    }
+    let mut text = lines.join("\n");
+    text.push('\n');
+    text
+}
+
+/// The minimum clearance; infinite when nothing ever came within the simulator's horizon.
+fn clearance(min_clearance: f32) -> String {
+    if min_clearance.is_finite() {
+        format!("{min_clearance:.3} m")
+    } else {
+        "nothing within 2 m".to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metrics() -> Metrics {
+        let mut time_in = [0.0; Behavior::ALL.len()];
+        time_in[Behavior::GoToGoal.index()] = 30.0;
+        time_in[Behavior::FollowWallLeft.index()] = 10.0;
+        Metrics {
+            reached: true,
+            waypoints_passed: 0,
+            time: 40.0,
+            path_length: 12.5,
+            final_error: 0.0421,
+            estimate_error: 0.01,
+            min_clearance: f32::INFINITY,
+            collisions: 0,
+            behavior_switches: 2,
+            time_in,
+            ticks: 4000,
+        }
+    }
+
+    fn printed(format: Format) -> String {
+        let scenario = Scenario::builtin("paper-sim").expect("builtin");
+        let mut out = Vec::new();
+        let mut summary = Summary::new(&mut out, format, &scenario, Some("run.mcap".into()), None);
+        summary.finished(&metrics()).expect("printed");
+        String::from_utf8(out).expect("utf-8")
+    }
+
+    #[test]
+    fn text_shows_metrics_and_time_per_behavior() {
+        let text = printed(Format::Text);
+        assert!(text.contains("reached the goal   yes, after 40.00 s"), "{text}");
+        assert!(text.contains("final error        0.042 m"), "{text}");
+        assert!(text.contains("min clearance      nothing within 2 m"), "{text}");
+        assert!(text.contains("go-to-goal            30.00 s   75.0%"), "{text}");
+        assert!(text.contains("follow-wall-left      10.00 s   25.0%"), "{text}");
+        assert!(!text.contains("blended"), "behaviors never used are left out");
+        assert!(text.contains("run.mcap (open it in Foxglove"), "{text}");
+    }
+
+    #[test]
+    fn json_has_every_metric() {
+        let v: serde_json::Value = serde_json::from_str(&printed(Format::Json)).expect("JSON");
+        assert_eq!(v["scenario"], "paper-sim");
+        assert_eq!(v["reached"], true);
+        assert_eq!(v["ticks"], 4000);
+        assert_eq!(v["min_clearance"], serde_json::Value::Null);
+        assert_eq!(v["time_in"]["go-to-goal"], 30.0);
+        assert_eq!(v["time_in"]["at-goal"], 0.0);
+        assert_eq!(v["log"], "run.mcap");
+        assert_eq!(v["plot"], serde_json::Value::Null);
+    }
+}

@@ -1,0 +1,568 @@
+//! Many seeded runs of one scenario in parallel, reported as events: the progress bar, the
+//! CSV writer and the statistics each listen to the same finished runs.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+
+use guidebot_core::Behavior;
+use guidebot_sim::{Metrics, Override, Scenario};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::atomic_file::AtomicFile;
+use crate::error::CliError;
+use crate::interrupt::Interrupt;
+use crate::run::metrics_only;
+use crate::stats::{median, percentile};
+use crate::vary::{self, Vary};
+
+/// A sweep, resolved: the scenario with `--set` applied and what changes from run to run.
+#[derive(Debug, Clone)]
+pub struct SweepPlan {
+    /// The scenario every run starts from.
+    pub scenario: Scenario,
+    /// Seed of run 0; run `i` uses `base_seed + i`.
+    pub base_seed: u64,
+    /// How many runs.
+    pub runs: usize,
+    /// How many at once.
+    pub jobs: usize,
+    /// Fields drawn per run.
+    pub varies: Vec<Vary>,
+}
+
+impl SweepPlan {
+    /// The scenario of run `index`: its seed, and its draw of every varied field.
+    pub fn scenario_of(&self, index: usize) -> Result<(Scenario, RunSetup), CliError> {
+        let seed = self.base_seed + index as u64;
+        let varied = vary::draw(&self.varies, seed);
+        let seed_override = Override::new("seed", toml::Value::Integer(seed as i64));
+        let scenario = self
+            .scenario
+            .with_overrides(varied.iter().cloned().chain([seed_override]))
+            .map_err(|e| CliError::SweepRun { run: index, seed, message: e.to_string() })?;
+        Ok((scenario, RunSetup { index, seed, varied }))
+    }
+}
+
+/// Which run it is and what was drawn for it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSetup {
+    /// Index of the run, from 0.
+    pub index: usize,
+    /// Its seed.
+    pub seed: u64,
+    /// The varied fields' values.
+    pub varied: Vec<Override>,
+}
+
+/// A finished run of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRecord {
+    /// Which run.
+    pub setup: RunSetup,
+    /// How it went.
+    pub metrics: Metrics,
+}
+
+/// Something that reports on a sweep.
+pub trait SweepListener {
+    /// A run finished (runs finish in any order).
+    fn run_finished(&mut self, _record: &RunRecord) -> Result<(), CliError> {
+        Ok(())
+    }
+
+    /// Every run finished. Not called if the sweep fails or is interrupted.
+    fn finished(&mut self) -> Result<(), CliError> {
+        Ok(())
+    }
+}
+
+/// Runs every run of the plan, `plan.jobs` at a time, reporting each as it finishes.
+pub fn sweep(
+    plan: &SweepPlan,
+    listeners: &mut [&mut dyn SweepListener],
+    interrupt: &Interrupt,
+) -> Result<(), CliError> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(plan.jobs).build().map_err(|e| {
+        CliError::SweepRun {
+            run: 0,
+            seed: plan.base_seed,
+            message: format!("cannot start {} threads (--jobs): {e}", plan.jobs),
+        }
+    })?;
+    // A failed run or listener stops the runs not yet begun.
+    let abandon = Interrupt::new();
+    let (sender, receiver) = mpsc::channel::<Result<RunRecord, CliError>>();
+    let result = std::thread::scope(|scope| {
+        let abandon = &abandon;
+        scope.spawn(move || {
+            pool.install(|| {
+                (0..plan.runs).into_par_iter().for_each_with(sender, |sender, index| {
+                    if interrupt.is_set() || abandon.is_set() {
+                        return;
+                    }
+                    let record = plan.scenario_of(index).and_then(|(scenario, setup)| {
+                        Ok(metrics_only(&scenario, interrupt)?
+                            .map(|metrics| RunRecord { setup, metrics }))
+                    });
+                    match record {
+                        Ok(Some(record)) => drop(sender.send(Ok(record))),
+                        Ok(None) => {}
+                        Err(e) => drop(sender.send(Err(e))),
+                    }
+                });
+            });
+        });
+        for message in receiver {
+            let reported = message
+                .and_then(|record| listeners.iter_mut().try_for_each(|l| l.run_finished(&record)));
+            if let Err(e) = reported {
+                abandon.set();
+                return Err(e);
+            }
+        }
+        Ok(())
+    });
+    result?;
+    interrupt.check()?;
+    listeners.iter_mut().try_for_each(|l| l.finished())
+}
+
+/// A progress bar on standard error; it hides itself when that is not a terminal.
+pub struct Progress(ProgressBar);
+
+impl Progress {
+    /// A bar for `runs` runs.
+    pub fn new(runs: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
+        let style = ProgressStyle::with_template(
+            "{spinner} {elapsed_precise} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
+        )
+        .map(|s| s.progress_chars("=> "))
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+        bar.set_style(style);
+        Self(bar)
+    }
+}
+
+impl SweepListener for Progress {
+    fn run_finished(&mut self, _record: &RunRecord) -> Result<(), CliError> {
+        self.0.inc(1);
+        Ok(())
+    }
+
+    fn finished(&mut self) -> Result<(), CliError> {
+        self.0.finish_and_clear();
+        Ok(())
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if !self.0.is_finished() {
+            self.0.abandon();
+        }
+    }
+}
+
+/// Writes one CSV row per run, in run order, when the sweep is over.
+pub struct CsvWriter {
+    file: Option<AtomicFile>,
+    path: PathBuf,
+    keys: Vec<String>,
+    records: Vec<RunRecord>,
+}
+
+impl CsvWriter {
+    /// Starts the CSV file (it appears when the sweep finishes).
+    pub fn create(path: &Path, varies: &[Vary]) -> Result<Self, CliError> {
+        let file = AtomicFile::create(path).map_err(|e| CliError::output(path, e))?;
+        Ok(Self {
+            file: Some(file),
+            path: path.to_path_buf(),
+            keys: varies.iter().map(|v| v.key.clone()).collect(),
+            records: Vec::new(),
+        })
+    }
+}
+
+/// The CSV header: the run, its varied fields, then every metric.
+fn csv_header(keys: &[String]) -> String {
+    let mut columns: Vec<String> = ["run", "seed"].map(String::from).to_vec();
+    columns.extend(keys.iter().cloned());
+    columns.extend(
+        [
+            "reached",
+            "waypoints_passed",
+            "time",
+            "path_length",
+            "final_error",
+            "estimate_error",
+            "min_clearance",
+            "collisions",
+            "behavior_switches",
+            "ticks",
+        ]
+        .map(String::from),
+    );
+    columns.extend(Behavior::ALL.iter().map(|b| format!("time_in_{}", b.name())));
+    columns.join(",")
+}
+
+/// One run's CSV row (numbers as Rust prints them, `inf` for an unbounded clearance).
+fn csv_row(r: &RunRecord) -> String {
+    let m = &r.metrics;
+    let mut fields = vec![r.setup.index.to_string(), r.setup.seed.to_string()];
+    fields.extend(r.setup.varied.iter().map(|o| o.value.to_string()));
+    fields.extend([
+        m.reached.to_string(),
+        m.waypoints_passed.to_string(),
+        m.time.to_string(),
+        m.path_length.to_string(),
+        m.final_error.to_string(),
+        m.estimate_error.to_string(),
+        m.min_clearance.to_string(),
+        m.collisions.to_string(),
+        m.behavior_switches.to_string(),
+        m.ticks.to_string(),
+    ]);
+    fields.extend(m.time_in.iter().map(|t| t.to_string()));
+    fields.join(",")
+}
+
+impl SweepListener for CsvWriter {
+    fn run_finished(&mut self, record: &RunRecord) -> Result<(), CliError> {
+        self.records.push(record.clone());
+        Ok(())
+    }
+
+    fn finished(&mut self) -> Result<(), CliError> {
+        let Some(mut file) = self.file.take() else { return Ok(()) };
+        self.records.sort_by_key(|r| r.setup.index);
+        let mut text = csv_header(&self.keys);
+        text.push('\n');
+        for r in &self.records {
+            text.push_str(&csv_row(r));
+            text.push('\n');
+        }
+        file.write_all(text.as_bytes())
+            .and_then(|()| file.commit())
+            .map_err(|e| CliError::output(&self.path, e))
+    }
+}
+
+/// Median and worse-tail p95 of one quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spread {
+    /// The median.
+    pub median: Option<f64>,
+    /// The value 95% of runs did at least as well as.
+    pub p95: Option<f64>,
+    /// The worst value.
+    pub worst: Option<f64>,
+}
+
+impl Spread {
+    /// The spread of values where more is worse (`higher_is_worse`) or less is.
+    fn of(values: &[f64], higher_is_worse: bool) -> Self {
+        // Where less is worse, the worse tail of the values is the upper tail of their negation.
+        let sign = if higher_is_worse { 1.0 } else { -1.0 };
+        let signed: Vec<f64> = values.iter().map(|x| sign * x).collect();
+        Self {
+            median: median(values),
+            p95: percentile(&signed, 95.0).map(|x| sign * x),
+            worst: percentile(&signed, 100.0).map(|x| sign * x),
+        }
+    }
+}
+
+/// A sweep's statistics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepStats {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Runs finished.
+    pub runs: usize,
+    /// Seeds used: `base_seed .. base_seed + runs`.
+    pub base_seed: u64,
+    /// The varied fields, as given.
+    pub varied: Vec<String>,
+    /// Runs that reached the goal.
+    pub reached: usize,
+    /// Runs with at least one collision.
+    pub collided: usize,
+    /// `reached / runs`.
+    pub success_rate: f64,
+    /// `collided / runs`.
+    pub collision_rate: f64,
+    /// Time to goal over the runs that reached it, s.
+    pub time: Spread,
+    /// Final error over all runs, m.
+    pub final_error: Spread,
+    /// Minimum clearance over all runs, m (`null` when nothing came within 2 m).
+    pub min_clearance: Spread,
+}
+
+/// Collects the runs and prints the statistics when the sweep is over.
+pub struct StatsTable<'w> {
+    out: &'w mut dyn Write,
+    json: bool,
+    scenario: String,
+    base_seed: u64,
+    varied: Vec<String>,
+    metrics: Vec<Metrics>,
+}
+
+impl<'w> StatsTable<'w> {
+    /// Statistics of a sweep of `plan`, printed as a table or as JSON.
+    pub fn new(out: &'w mut dyn Write, json: bool, plan: &SweepPlan) -> Self {
+        Self {
+            out,
+            json,
+            scenario: plan.scenario.name.clone(),
+            base_seed: plan.base_seed,
+            varied: plan.varies.iter().map(|v| v.to_string()).collect(),
+            metrics: Vec::new(),
+        }
+    }
+
+    /// The statistics of the runs so far.
+    pub fn stats(&self) -> SweepStats {
+        let runs = self.metrics.len();
+        let reached = self.metrics.iter().filter(|m| m.reached).count();
+        let collided = self.metrics.iter().filter(|m| m.collisions > 0).count();
+        let rate = |n: usize| if runs == 0 { 0.0 } else { n as f64 / runs as f64 };
+        let times: Vec<f64> = self.metrics.iter().filter(|m| m.reached).map(|m| m.time).collect();
+        let errors: Vec<f64> = self.metrics.iter().map(|m| f64::from(m.final_error)).collect();
+        let clearances: Vec<f64> =
+            self.metrics.iter().map(|m| f64::from(m.min_clearance)).collect();
+        SweepStats {
+            scenario: self.scenario.clone(),
+            runs,
+            base_seed: self.base_seed,
+            varied: self.varied.clone(),
+            reached,
+            collided,
+            success_rate: rate(reached),
+            collision_rate: rate(collided),
+            time: Spread::of(&times, true),
+            final_error: Spread::of(&errors, true),
+            min_clearance: finite(Spread::of(&clearances, false)),
+        }
+    }
+}
+
+/// Non-finite values (a clearance nothing came within range of) become `None`.
+fn finite(s: Spread) -> Spread {
+    let keep = |x: Option<f64>| x.filter(|x| x.is_finite());
+    Spread { median: keep(s.median), p95: keep(s.p95), worst: keep(s.worst) }
+}
+
+impl SweepListener for StatsTable<'_> {
+    fn run_finished(&mut self, record: &RunRecord) -> Result<(), CliError> {
+        self.metrics.push(record.metrics);
+        Ok(())
+    }
+
+    fn finished(&mut self) -> Result<(), CliError> {
+        let stats = self.stats();
+        let text = if self.json {
+            let mut json =
+                serde_json::to_string(&stats).map_err(|e| CliError::output("stdout", e))?;
+            json.push('\n');
+            json
+        } else {
+            table(&stats)
+        };
+        self.out.write_all(text.as_bytes()).map_err(|e| CliError::output("stdout", e))
+    }
+}
+
+/// The statistics as a table.
+fn table(s: &SweepStats) -> String {
+    let last_seed = s.base_seed + s.runs.saturating_sub(1) as u64;
+    let mut lines =
+        vec![format!("{}: {} runs, seeds {}..={}", s.scenario, s.runs, s.base_seed, last_seed)];
+    if !s.varied.is_empty() {
+        lines.push(format!("varying {}", s.varied.join(", ")));
+    }
+    lines.push(String::new());
+    let percent = |rate: f64, n: usize| format!("{:.1}% ({n} of {})", 100.0 * rate, s.runs);
+    lines.push(format!("  {:<22}{}", "success rate", percent(s.success_rate, s.reached)));
+    lines.push(format!("  {:<22}{}", "collision rate", percent(s.collision_rate, s.collided)));
+    lines.push(String::new());
+    lines.push(format!("  {:<22}{:>10}{:>10}{:>10}", "", "median", "p95", "worst"));
+    let cell = |x: Option<f64>, unit: &str, digits: usize| match x {
+        Some(x) => format!("{x:.digits$} {unit}"),
+        None => "-".to_owned(),
+    };
+    let rows = [
+        (format!("time to goal ({} runs)", s.reached), &s.time, "s", 2),
+        ("final error".to_owned(), &s.final_error, "m", 3),
+        ("min clearance".to_owned(), &s.min_clearance, "m", 3),
+    ];
+    for (name, spread, unit, digits) in rows {
+        lines.push(format!(
+            "  {name:<22}{:>10}{:>10}{:>10}",
+            cell(spread.median, unit, digits),
+            cell(spread.p95, unit, digits),
+            cell(spread.worst, unit, digits)
+        ));
+    }
+    lines.push(String::new());
+    lines.push(
+        "  p95 is the worse tail: 95% of runs did at least this well (for clearance, the 5th percentile)"
+            .to_owned(),
+    );
+    let mut text = lines.join("\n");
+    text.push('\n');
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(runs: usize, varies: &[&str]) -> SweepPlan {
+        let scenario = Scenario::builtin("table2-test5")
+            .and_then(|s| s.with_overrides(["duration=0.3".parse().expect("valid")]))
+            .expect("valid");
+        SweepPlan {
+            scenario,
+            base_seed: 40,
+            runs,
+            jobs: 2,
+            varies: varies.iter().map(|v| v.parse().expect("valid")).collect(),
+        }
+    }
+
+    #[derive(Default)]
+    struct Collect(Vec<RunRecord>, bool);
+
+    impl SweepListener for Collect {
+        fn run_finished(&mut self, record: &RunRecord) -> Result<(), CliError> {
+            self.0.push(record.clone());
+            Ok(())
+        }
+
+        fn finished(&mut self) -> Result<(), CliError> {
+            self.1 = true;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn every_run_is_reported_with_its_seed_and_draws() {
+        let plan = plan(5, &["config.alpha=0.2..0.6"]);
+        let mut collect = Collect::default();
+        sweep(&plan, &mut [&mut collect], &Interrupt::new()).expect("sweeps");
+        assert!(collect.1);
+        let mut records = collect.0;
+        records.sort_by_key(|r| r.setup.index);
+        let seeds: Vec<u64> = records.iter().map(|r| r.setup.seed).collect();
+        assert_eq!(seeds, [40, 41, 42, 43, 44]);
+        for r in &records {
+            let alpha = r.setup.varied[0].value.as_float().expect("float");
+            assert!((0.2..0.6).contains(&alpha));
+            // Each run is the run `guidebot run --seed` would make with the same values.
+            let (scenario, setup) = plan.scenario_of(r.setup.index).expect("valid");
+            assert_eq!(setup, r.setup);
+            assert_eq!(scenario.seed, r.setup.seed);
+            assert_eq!(scenario.config.alpha, alpha as f32);
+        }
+    }
+
+    #[test]
+    fn a_run_the_scenario_rejects_fails_the_sweep() {
+        let plan = plan(3, &["config.goal_radius=-2..-1"]);
+        let mut collect = Collect::default();
+        let e = sweep(&plan, &mut [&mut collect], &Interrupt::new()).expect_err("rejected");
+        assert!(matches!(e, CliError::SweepRun { .. }), "{e}");
+        assert!(!collect.1, "a failed sweep does not finish its listeners");
+    }
+
+    #[test]
+    fn an_interrupted_sweep_writes_no_csv() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("runs.csv");
+        let plan = plan(3, &[]);
+        let mut csv = CsvWriter::create(&path, &plan.varies).expect("created");
+        let interrupt = Interrupt::new();
+        interrupt.set();
+        let e = sweep(&plan, &mut [&mut csv], &interrupt).expect_err("interrupted");
+        assert!(matches!(e, CliError::Interrupted));
+        drop(csv);
+        assert_eq!(std::fs::read_dir(dir.path()).expect("dir").count(), 0);
+    }
+
+    fn record(index: usize, reached: bool, time: f64, collisions: u32) -> RunRecord {
+        RunRecord {
+            setup: RunSetup { index, seed: index as u64, varied: Vec::new() },
+            metrics: Metrics {
+                reached,
+                waypoints_passed: 0,
+                time,
+                path_length: 1.0,
+                final_error: index as f32 / 100.0,
+                estimate_error: 0.0,
+                min_clearance: 0.5 - index as f32 / 100.0,
+                collisions,
+                behavior_switches: 0,
+                time_in: [0.0; Behavior::ALL.len()],
+                ticks: 10,
+            },
+        }
+    }
+
+    #[test]
+    fn statistics_of_twenty_runs() {
+        let plan = plan(20, &[]);
+        let mut out = Vec::new();
+        let mut table = StatsTable::new(&mut out, false, &plan);
+        for i in 0..20 {
+            table.run_finished(&record(i, i != 7, 10.0 + i as f64, u32::from(i == 3))).expect("ok");
+        }
+        let s = table.stats();
+        assert_eq!((s.reached, s.collided), (19, 1));
+        assert_eq!((s.success_rate, s.collision_rate), (0.95, 0.05));
+        // Time over the 19 that reached: 10..=29 without 17, so the tenth is 20.
+        assert_eq!(s.time.median, Some(20.0));
+        assert_eq!(s.time.worst, Some(29.0));
+        assert_eq!(s.final_error.p95, Some(f64::from(18.0_f32 / 100.0)));
+        // Clearance: lower is worse; 19 of the 20 runs kept at least p95.
+        let clearance = |i: usize| Some(f64::from(0.5 - i as f32 / 100.0));
+        assert_eq!(s.min_clearance.worst, clearance(19));
+        assert_eq!(s.min_clearance.p95, clearance(18));
+        table.finished().expect("printed");
+        let text = String::from_utf8(out).expect("utf-8");
+        assert!(text.contains("success rate          95.0% (19 of 20)"), "{text}");
+        assert!(text.contains("time to goal (19 runs)"), "{text}");
+    }
+
+    #[test]
+    fn csv_has_a_row_per_run_in_order() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("runs.csv");
+        let vary: Vary = "config.alpha=0.2..0.6".parse().expect("valid");
+        let mut csv = CsvWriter::create(&path, std::slice::from_ref(&vary)).expect("created");
+        for i in [2, 0, 1] {
+            let mut r = record(i, true, 5.0, 0);
+            r.setup.varied = vary::draw(std::slice::from_ref(&vary), i as u64);
+            csv.run_finished(&r).expect("ok");
+        }
+        assert!(!path.exists());
+        csv.finished().expect("written");
+        let text = std::fs::read_to_string(&path).expect("read");
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 4);
+        assert!(lines[0].starts_with("run,seed,config.alpha,reached,"), "{}", lines[0]);
+        let header = lines[0].split(',').count();
+        for (i, line) in lines[1..].iter().enumerate() {
+            assert!(line.starts_with(&format!("{i},{i},0.")), "{line}");
+            assert_eq!(line.split(',').count(), header);
+        }
+    }
+}

@@ -1,0 +1,517 @@
+//! The `guidebot` binary end to end: every subcommand, its exit codes, the MCAP log read back
+//! with the mcap crate, and runs interrupted or killed half-way leaving no partial file.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use foxglove::Decode;
+use foxglove::messages::{FrameTransform, SceneUpdate};
+use guidebot_cli::atomic_file::AtomicFile;
+use guidebot_cli::exit_codes;
+use mcap::{MessageStream, Summary};
+use serde_json::Value;
+
+/// A short run with everything in it: walls, a box, a person, all 16 sensors.
+const SHORT: [&str; 3] = ["table2-test5", "--set", "duration=3"];
+
+fn guidebot(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_guidebot"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn code(output: &Output) -> u8 {
+    output.status.code().expect("exited normally") as u8
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("readable")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+fn scenarios_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+#[test]
+fn list_shows_every_builtin() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = guidebot(&["list"], dir.path());
+    assert_eq!(code(&out), exit_codes::OK);
+    let text = stdout(&out);
+    for name in guidebot_sim::Scenario::names() {
+        assert!(text.contains(name), "{name} missing from {text}");
+    }
+    assert!(text.contains("table2-test5") && text.contains("(the default)"));
+}
+
+#[test]
+fn run_prints_a_summary_and_json() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = guidebot(&[&["run"], &SHORT[..]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let text = stdout(&out);
+    for line in [
+        "reached the goal   NO",
+        "path length",
+        "final error",
+        "min clearance",
+        "collisions",
+        "behavior switches",
+        "time per behavior",
+        "go-to-goal",
+    ] {
+        assert!(text.contains(line), "`{line}` missing from\n{text}");
+    }
+    let out = guidebot(&[&["run", "--json"], &SHORT[..]].concat(), dir.path());
+    let v: Value = serde_json::from_str(&stdout(&out)).expect("one JSON object");
+    assert_eq!(v["scenario"], "table2-test5");
+    assert_eq!(v["reached"], false);
+    assert_eq!(v["ticks"], 300);
+    assert_eq!(v["overrides"], serde_json::json!(["duration=3"]));
+    assert!(entries(dir.path()).is_empty(), "no output was asked for");
+}
+
+#[test]
+fn seeds_change_the_run_and_repeat_it() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = |seed: &str| {
+        let noisy = ["--set", "faults.compass.noise=0.05"];
+        let out = guidebot(
+            &[&["run", "--json", "--seed", seed], &SHORT[..], &noisy].concat(),
+            dir.path(),
+        );
+        let v: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+        assert_eq!(v["seed"], seed.parse::<u64>().expect("number"));
+        (v["path_length"].as_f64(), v["final_error"].as_f64())
+    };
+    assert_eq!(run("5"), run("5"));
+    assert_ne!(run("5"), run("6"), "sensor noise differs between seeds");
+}
+
+#[test]
+fn exit_codes_for_goals_and_bad_input() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let missed = guidebot(&[&["run", "--require-success"], &SHORT[..]].concat(), dir.path());
+    assert_eq!(code(&missed), exit_codes::GOAL_NOT_REACHED);
+    let reached = guidebot(&["run", "paper-sim", "--require-success"], dir.path());
+    assert_eq!(code(&reached), exit_codes::OK, "{}", stdout(&reached));
+
+    let unknown = guidebot(&["run", "table2-test9"], dir.path());
+    assert_eq!(code(&unknown), exit_codes::BAD_INPUT);
+    for name in guidebot_sim::Scenario::names() {
+        assert!(stderr(&unknown).contains(name), "{}", stderr(&unknown));
+    }
+    // Clap's errors: usage for a wrong flag or a missing argument, the reason for a bad value.
+    for args in [&["run", "--frobnicate"][..], &["sweep", "paper-sim"], &["validate"]] {
+        let out = guidebot(args, dir.path());
+        assert_eq!(code(&out), exit_codes::BAD_INPUT, "{args:?}");
+        assert!(stderr(&out).contains("Usage: guidebot"), "{args:?}: {}", stderr(&out));
+    }
+    for args in [
+        &["run", "--set", "alpha"][..],
+        &["run", "--plot", "x.pdf"],
+        &["sweep", "paper-sim", "--runs", "2", "--vary", "a=2..1"],
+    ] {
+        let out = guidebot(args, dir.path());
+        assert_eq!(code(&out), exit_codes::BAD_INPUT, "{args:?}");
+        let text = stderr(&out);
+        assert!(text.contains("invalid value") && text.contains("--help"), "{args:?}: {text}");
+    }
+    let bad_value = guidebot(&["run", "--set", "config.alpha=-1"], dir.path());
+    assert_eq!(code(&bad_value), exit_codes::BAD_INPUT);
+    assert!(
+        stderr(&bad_value).contains("config.alpha (set by `config.alpha=-1`)"),
+        "{}",
+        stderr(&bad_value)
+    );
+
+    let missing = guidebot(&["run", "no/such/file.toml"], dir.path());
+    assert_eq!(code(&missing), exit_codes::BAD_INPUT);
+    assert!(stderr(&missing).contains("no/such/file.toml"), "{}", stderr(&missing));
+
+    let unwritable = guidebot(&["run", "--out", "no/such/dir/run.mcap"], dir.path());
+    assert_eq!(code(&unwritable), exit_codes::OUTPUT_FAILED);
+    assert!(stderr(&unwritable).contains("no/such/dir/run.mcap"), "{}", stderr(&unwritable));
+    assert!(entries(dir.path()).is_empty());
+
+    let help = guidebot(&["--help"], dir.path());
+    assert_eq!(code(&help), exit_codes::OK);
+    assert!(stdout(&help).contains("Exit codes:"));
+}
+
+#[test]
+fn validate_reports_every_problem_with_file_line_and_field() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut good: Vec<String> = std::fs::read_dir(scenarios_dir())
+        .expect("scenarios/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| p.display().to_string())
+        .collect();
+    good.sort();
+    assert!(good.len() >= 9);
+    let args: Vec<&str> = ["validate"].into_iter().chain(good.iter().map(String::as_str)).collect();
+    let out = guidebot(&args, dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stdout(&out));
+    assert!(stdout(&out).contains(&format!("{} files are valid", good.len())));
+
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"bad\"\n\n[route]\ngoal = [4.0, 0.0]\n\n[[obstacles]]\nkind = \"circle\"\ncentre = [2.0, 0.0]\nradius = -0.5\n\n[config]\nalpha = 7.0\n",
+    )
+    .expect("written");
+    let out = guidebot(&["validate", &good[0], "bad.toml"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    let text = stdout(&out);
+    assert!(text.contains("bad.toml:9:1: obstacles[0].radius: "), "{text}");
+    assert!(text.contains("bad.toml:12:1: config.alpha: "), "{text}");
+    assert!(text.contains("2 problems in 1 of 2 files"), "{text}");
+}
+
+/// Every message of a log, by topic: (log time, bytes).
+fn messages(bytes: &[u8]) -> BTreeMap<String, Vec<(u64, Vec<u8>)>> {
+    let mut by_topic: BTreeMap<String, Vec<(u64, Vec<u8>)>> = BTreeMap::new();
+    let mut last = 0;
+    for m in MessageStream::new(bytes).expect("an MCAP file") {
+        let m = m.expect("readable");
+        assert!(m.log_time >= last, "messages in time order");
+        assert_eq!(m.publish_time, m.log_time);
+        last = m.log_time;
+        by_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push((m.log_time, m.data.into_owned()));
+    }
+    by_topic
+}
+
+#[test]
+fn the_log_has_every_channel_a_message_per_tick_and_an_index() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = guidebot(&[&["run", "--json", "--out", "run.mcap"], &SHORT[..]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    assert_eq!(entries(dir.path()), ["run.mcap"]);
+    let summary_json: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(summary_json["log"], "run.mcap");
+    let ticks = summary_json["ticks"].as_u64().expect("ticks") as usize;
+    let bytes = std::fs::read(dir.path().join("run.mcap")).expect("the log");
+
+    let summary = Summary::read(&bytes).expect("readable").expect("a summary section");
+    let schemas: BTreeMap<String, (String, String)> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let s = c.schema.as_ref().expect("every channel has a schema");
+            (c.topic.clone(), (s.name.clone(), c.message_encoding.clone()))
+        })
+        .collect();
+    let expected = [
+        ("/log", "foxglove.Log", "protobuf"),
+        ("/nav/state", "guidebot.NavState", "json"),
+        ("/pose/estimate", "foxglove.PoseInFrame", "protobuf"),
+        ("/pose/true", "foxglove.PoseInFrame", "protobuf"),
+        ("/ranges", "foxglove.SceneUpdate", "protobuf"),
+        ("/scene", "foxglove.SceneUpdate", "protobuf"),
+        ("/scene/people", "foxglove.SceneUpdate", "protobuf"),
+        ("/tf", "foxglove.FrameTransform", "protobuf"),
+    ];
+    let expected: BTreeMap<String, (String, String)> =
+        expected.iter().map(|(t, s, e)| (t.to_string(), (s.to_string(), e.to_string()))).collect();
+    assert_eq!(schemas, expected);
+    let nav = summary.channels.values().find(|c| c.topic == "/nav/state").expect("nav state");
+    assert_eq!(nav.schema.as_ref().map(|s| s.encoding.as_str()), Some("jsonschema"));
+    let sensor_names: Vec<String> =
+        serde_json::from_str(&nav.metadata["sensor_names"]).expect("a JSON array");
+    assert_eq!(sensor_names.len(), 16);
+    assert_eq!(nav.metadata["scenario"], "table2-test5");
+
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert!(!summary.chunk_indexes.is_empty());
+    for chunk in &summary.chunk_indexes {
+        assert_eq!(chunk.compression, "zstd");
+        let indexes = summary.read_message_indexes(&bytes, chunk).expect("message indexes");
+        assert!(!indexes.is_empty());
+    }
+    assert_eq!(summary.metadata_indexes.iter().filter(|m| m.name == "guidebot").count(), 1);
+
+    let by_topic = messages(&bytes);
+    let count = |topic: &str| by_topic.get(topic).map_or(0, Vec::len);
+    assert_eq!(stats.message_count as usize, by_topic.values().map(Vec::len).sum::<usize>());
+    for topic in ["/nav/state", "/pose/true", "/pose/estimate", "/ranges", "/scene/people"] {
+        assert_eq!(count(topic), ticks, "{topic}");
+        let times: Vec<u64> = by_topic[topic].iter().map(|(t, _)| *t).collect();
+        assert!(times.windows(2).all(|w| w[0] < w[1]), "{topic}: times increase");
+        assert_eq!(times[1] - times[0], 10_000_000, "{topic}: one tick apart");
+    }
+    assert_eq!(
+        count("/tf"),
+        ticks + sensor_names.len(),
+        "a robot pose per tick and each sensor once"
+    );
+    assert_eq!(count("/scene"), 1);
+    assert!(count("/log") >= 2, "the start and the end");
+
+    // Each message's own timestamp is its log time.
+    for (time, data) in by_topic["/tf"].iter().step_by(37) {
+        let tf = FrameTransform::decode(&data[..]).expect("a FrameTransform");
+        assert_eq!(tf.timestamp.expect("stamped").total_nanos(), *time);
+    }
+    let (time, data) = &by_topic["/nav/state"][100];
+    let state: Value = serde_json::from_slice(data).expect("JSON");
+    assert_eq!(state["tick"], 100);
+    assert_eq!((state["time"].as_f64().expect("time") * 1e9).round() as u64, *time);
+    assert_eq!(state["ranges"].as_array().map(Vec::len), Some(sensor_names.len()));
+    assert_eq!(state["people"].as_array().map(Vec::len), Some(1));
+    let scene = SceneUpdate::decode(&by_topic["/scene"][0].1[..]).expect("a SceneUpdate");
+    let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+    assert!(
+        ids.contains(&"goal") && ids.contains(&"robot") && ids.contains(&"obstacle-0"),
+        "{ids:?}"
+    );
+}
+
+#[test]
+fn the_same_run_writes_the_same_bytes() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for name in ["a.mcap", "b.mcap"] {
+        let out = guidebot(&[&["run", "--out", name], &SHORT[..]].concat(), dir.path());
+        assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    }
+    let a = std::fs::read(dir.path().join("a.mcap")).expect("a");
+    let b = std::fs::read(dir.path().join("b.mcap")).expect("b");
+    assert!(a == b, "logs of the same scenario and seed are byte-identical");
+}
+
+#[test]
+fn plots_from_a_run_and_from_its_log() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = guidebot(
+        &[&["run", "--out", "run.mcap", "--plot", "live.svg"], &SHORT[..]].concat(),
+        dir.path(),
+    );
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    for figure in ["fig.svg", "fig.png"] {
+        let out = guidebot(&["plot", "run.mcap", "-o", figure], dir.path());
+        assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+        assert!(stdout(&out).contains("table2-test5, seed 1"), "{}", stdout(&out));
+    }
+    let svg = std::fs::read_to_string(dir.path().join("fig.svg")).expect("svg");
+    assert!(
+        svg.starts_with("<svg") && svg.contains("table2-test5, seed 1: did not reach the goal")
+    );
+    assert!(svg.contains("go-to-goal") && svg.contains("heading [rad]"));
+    let live = std::fs::read_to_string(dir.path().join("live.svg")).expect("svg");
+    assert_eq!(live, svg, "the log holds everything the figure shows");
+    let png = std::fs::read(dir.path().join("fig.png")).expect("png");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+
+    std::fs::write(dir.path().join("not.mcap"), b"hello").expect("written");
+    let out = guidebot(&["plot", "not.mcap", "-o", "x.svg"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stderr(&out).contains("not.mcap"), "{}", stderr(&out));
+    let out = guidebot(&["plot", "missing.mcap", "-o", "x.svg"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(!dir.path().join("x.svg").exists());
+}
+
+#[test]
+fn sweep_prints_statistics_and_a_csv_row_per_run() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let args = [
+        "sweep",
+        "table2-test5",
+        "--set",
+        "duration=1",
+        "--runs",
+        "4",
+        "--jobs",
+        "2",
+        "--seed",
+        "10",
+        "--vary",
+        "config.alpha=0.2..0.6",
+        "--csv",
+        "runs.csv",
+    ];
+    let out = guidebot(&args, dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let text = stdout(&out);
+    for line in [
+        "table2-test5: 4 runs, seeds 10..=13",
+        "varying config.alpha=0.2..0.6",
+        "success rate",
+        "collision rate",
+        "time to goal",
+        "final error",
+        "min clearance",
+    ] {
+        assert!(text.contains(line), "`{line}` missing from\n{text}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("csv");
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 5);
+    assert_eq!(&rows[0][..4], ["run", "seed", "config.alpha", "reached"]);
+    for (i, row) in rows[1..].iter().enumerate() {
+        assert_eq!(row[0], i.to_string());
+        assert_eq!(row[1], (10 + i).to_string());
+        let alpha: f64 = row[2].parse().expect("a number");
+        assert!((0.2..0.6).contains(&alpha));
+    }
+
+    // A run of the sweep repeats alone from its row, as `sweep --help` says.
+    let header = &rows[0];
+    let column = |name: &str| header.iter().position(|h| *h == name).expect("a column");
+    let alone = guidebot(
+        &[
+            "run",
+            "table2-test5",
+            "--set",
+            "duration=1",
+            "--json",
+            "--seed",
+            rows[3][1],
+            "--set",
+            &format!("config.alpha={}", rows[3][2]),
+        ],
+        dir.path(),
+    );
+    let v: Value = serde_json::from_str(&stdout(&alone)).expect("JSON");
+    for metric in ["final_error", "path_length", "estimate_error"] {
+        let from_csv: f64 = rows[3][column(metric)].parse().expect("a number");
+        assert_eq!(v[metric].as_f64().map(|x| x as f32), Some(from_csv as f32), "{metric}");
+    }
+
+    // The same sweep gives the same rows, however many jobs run it.
+    let out = guidebot(
+        &[
+            &args[..4],
+            &[
+                "--runs",
+                "4",
+                "--jobs",
+                "1",
+                "--seed",
+                "10",
+                "--vary",
+                "config.alpha=0.2..0.6",
+                "--csv",
+                "again.csv",
+            ],
+        ]
+        .concat(),
+        dir.path(),
+    );
+    assert_eq!(code(&out), exit_codes::OK);
+    assert_eq!(std::fs::read_to_string(dir.path().join("again.csv")).expect("csv"), csv);
+
+    let out = guidebot(
+        &[
+            "sweep",
+            "table2-test5",
+            "--set",
+            "duration=1",
+            "--runs",
+            "2",
+            "--json",
+            "--require-success",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code(&out), exit_codes::GOAL_NOT_REACHED);
+    let v: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!((v["runs"].as_u64(), v["reached"].as_u64()), (Some(2), Some(0)));
+    assert_eq!(v["time"]["median"], Value::Null, "no run reached the goal");
+}
+
+/// A run long enough to catch half-way: the robot crawls, so it writes every tick of 300 s.
+fn start_long_run(dir: &Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_guidebot"))
+        .args(["run", "table2-test5", "--set", "config.cruise_speed=0.02", "--out", "long.mcap"])
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("started")
+}
+
+/// Waits until the child is half-way through writing its log: its open file in `dir` holds
+/// more than the header and metadata it starts with (chunks of messages are going out).
+fn wait_until_writing(child: &mut Child, dir: &Path) {
+    let fds = PathBuf::from(format!("/proc/{}/fd", child.id()));
+    let deadline = Instant::now() + Duration::from_secs(300);
+    let dir = dir.canonicalize().expect("dir");
+    loop {
+        assert!(
+            child.try_wait().expect("waitable").is_none(),
+            "the run ended before it was caught"
+        );
+        assert!(Instant::now() < deadline, "the run never started writing");
+        let writing = std::fs::read_dir(&fds).into_iter().flatten().flatten().any(|fd| {
+            let into_dir =
+                std::fs::read_link(fd.path()).is_ok_and(|target| target.starts_with(&dir));
+            into_dir && std::fs::metadata(fd.path()).is_ok_and(|m| m.len() > 100_000)
+        });
+        if writing {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// Whether output files in `dir` are anonymous until complete (the strongest guarantee).
+fn anonymous_files(dir: &Path) -> bool {
+    AtomicFile::create(dir.join("probe")).expect("writable").is_anonymous()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_killed_run_leaves_no_partial_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut child = start_long_run(dir.path());
+    wait_until_writing(&mut child, dir.path());
+    child.kill().expect("SIGKILL");
+    child.wait().expect("reaped");
+    let left = entries(dir.path());
+    if anonymous_files(dir.path()) {
+        assert!(left.is_empty(), "{left:?}");
+    } else {
+        // Without anonymous files a SIGKILL can leave the hidden temporary, never the log.
+        assert!(
+            left.iter().all(|name| name.starts_with(".long.mcap.") && name.ends_with(".tmp")),
+            "{left:?}"
+        );
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn ctrl_c_stops_the_run_and_leaves_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut child = start_long_run(dir.path());
+    wait_until_writing(&mut child, dir.path());
+    let sent =
+        Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill runs");
+    assert!(sent.success());
+    let output = child.wait_with_output().expect("exits");
+    assert_eq!(output.status.code(), Some(i32::from(exit_codes::INTERRUPTED)));
+    assert!(stderr(&output).contains("interrupted"), "{}", stderr(&output));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
