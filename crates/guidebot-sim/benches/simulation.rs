@@ -1,6 +1,7 @@
 //! Simulation speed: control ticks per second of `table2-test5` (16 range sensors, a moving
-//! person), and how the cost grows with obstacles and with rays. Run with
-//! `cargo bench -p guidebot-sim`; the numbers go in BENCHMARKS.md.
+//! person), and how the cost grows with obstacles, with rays, and on the IR-SIM peer worlds
+//! with lidar beams and robots. Run with `cargo bench -p guidebot-sim`; the numbers go in
+//! BENCHMARKS.md.
 
 use std::hint::black_box;
 
@@ -47,6 +48,17 @@ fn with_obstacles(n: usize) -> Scenario {
     s
 }
 
+/// One of the IR-SIM peer worlds in `benches/peer/worlds/`, long enough never to end.
+fn peer_world(name: &str) -> Scenario {
+    let path: std::path::PathBuf =
+        [env!("CARGO_MANIFEST_DIR"), "..", "..", "benches", "peer", "worlds", name]
+            .iter()
+            .collect();
+    let mut s = Scenario::from_file(&path).expect("peer world");
+    s.duration = 1e6;
+    s
+}
+
 fn bench(c: &mut Criterion) {
     let test5 = Scenario::builtin("table2-test5").expect("built-in");
     bench_ticks(c, "tick", BenchmarkId::new("table2-test5", 16), &test5);
@@ -59,6 +71,21 @@ fn bench(c: &mut Criterion) {
         s.body.ultrasonic_rays = rays;
         // 12 infrared rays plus 4 ultrasonic sensors of `rays` rays each.
         bench_ticks(c, "tick_vs_rays", BenchmarkId::from_parameter(12 + 4 * rays), &s);
+    }
+
+    let b16 = peer_world("b16.yaml");
+    for beams in [1, 16, 64, 256] {
+        let mut s = b16.clone();
+        if let Some(lidar) = &mut s.lidar {
+            lidar.beams = beams;
+        }
+        bench_ticks(c, "peer_b16_vs_beams", BenchmarkId::from_parameter(beams), &s);
+    }
+    let r10 = peer_world("r10.yaml");
+    for robots in [1, 2, 5, 10] {
+        let mut s = r10.clone();
+        s.robots.truncate(robots - 1);
+        bench_ticks(c, "peer_r10_vs_robots", BenchmarkId::from_parameter(robots), &s);
     }
 }
 
