@@ -39,7 +39,8 @@ fn error_for(from: &str, to: &str) -> String {
 fn expect(message: &str, line: usize, field: &str, what: &str) {
     let at = format!("bad.toml:{line}:");
     assert!(message.contains(&at), "no {at} in: {message}");
-    assert!(message.contains(field), "no field {field} in: {message}");
+    let named = if field.is_empty() { String::new() } else { format!(": {field}: ") };
+    assert!(message.contains(&named), "no field {field:?} (exactly) in: {message}");
     assert!(message.contains(what), "no {what:?} in: {message}");
 }
 
@@ -64,6 +65,12 @@ fn negative_radius() {
 fn unknown_field() {
     let e = error_for("radius = 0.3", "radius = 0.3\nradiuss = 1.0");
     expect(&e, 21, "obstacles[0].radiuss", "unknown field");
+}
+
+#[test]
+fn unknown_field_in_a_table() {
+    let e = error_for("goal = [3.0, 0.0]", "goal = [3.0, 0.0]\nspeed = 1.0");
+    expect(&e, 12, "route.speed", "unknown field");
 }
 
 #[test]
@@ -105,7 +112,7 @@ fn goal_outside_the_hall() {
 #[test]
 fn unknown_obstacle_kind() {
     let e = error_for("kind = \"circle\"", "kind = \"pyramid\"");
-    expect(&e, 18, "obstacles[0]", "unknown variant `pyramid`");
+    expect(&e, 18, "obstacles[0].kind", "unknown variant `pyramid`");
 }
 
 #[test]

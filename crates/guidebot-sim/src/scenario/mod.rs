@@ -380,9 +380,12 @@ fn typed<T: DeserializeOwned>(value: Value, prefix: &str) -> Result<T, Problem> 
             path.clear();
         }
         let message = e.inner().message().to_owned();
-        // An unknown field is reported at its parent: point at the field itself.
+        // An unknown field is reported at the field itself in some places and at its parent in
+        // others (inside flattened or untagged types): point at the field either way.
         if let Some(name) =
             message.strip_prefix("unknown field `").and_then(|m| m.split('`').next())
+            && path != name
+            && !path.ends_with(&format!(".{name}"))
         {
             path = if path.is_empty() { name.to_owned() } else { format!("{path}.{name}") };
         }
