@@ -1,0 +1,70 @@
+"""guidebot: behavior-based, map-less navigation for small differential-drive indoor robots.
+
+The navigation core the firmware runs, the simulator and its scenarios, and the CLI's logs,
+from Python::
+
+    import guidebot
+
+    outcome = guidebot.Simulation(guidebot.Scenario.builtin("table2-test5")).run()
+    outcome.metrics.reached, outcome.trace.x          # a bool; a float64 array, one per tick
+
+    trace = guidebot.read_mcap("run.mcap")             # a log from `guidebot run ... --out`
+
+    nav = guidebot.Navigator(route=[(4.04, 6.55), (3.54, 9.56)])
+    command = nav.step(guidebot.SensorFrame(ranges=..., compass=..., encoders=...), 0.01)
+
+Optional parts: `guidebot.plot` (`pip install guidebot[plot]`, matplotlib) draws the paper's
+figures; `guidebot.gym` (`pip install guidebot[gym]`) is a gymnasium environment.
+"""
+
+from guidebot._guidebot import (
+    BEHAVIORS,
+    EVENTS,
+    MAX_RANGE_SENSORS,
+    MAX_WAYPOINTS,
+    Command,
+    Config,
+    ConfigError,
+    InternalError,
+    Metrics,
+    Navigator,
+    PidOutput,
+    Pose,
+    Problem,
+    Scenario,
+    ScenarioError,
+    SensorFrame,
+    Simulation,
+    WheelSpeeds,
+    __version__,
+    run_many,
+)
+from guidebot._mcap import read_mcap
+from guidebot._trace import COLUMNS, Outcome, Trace
+
+__all__ = [
+    "BEHAVIORS",
+    "COLUMNS",
+    "Command",
+    "Config",
+    "ConfigError",
+    "EVENTS",
+    "InternalError",
+    "MAX_RANGE_SENSORS",
+    "MAX_WAYPOINTS",
+    "Metrics",
+    "Navigator",
+    "Outcome",
+    "PidOutput",
+    "Pose",
+    "Problem",
+    "Scenario",
+    "ScenarioError",
+    "SensorFrame",
+    "Simulation",
+    "Trace",
+    "WheelSpeeds",
+    "__version__",
+    "read_mcap",
+    "run_many",
+]
