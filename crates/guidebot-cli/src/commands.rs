@@ -7,6 +7,7 @@ use guidebot_sim::Scenario;
 
 use crate::args::{DEFAULT_SCENARIO, PlotArgs};
 use crate::atomic_file::AtomicFile;
+use crate::background::Background;
 use crate::error::CliError;
 use crate::exit_codes;
 use crate::interrupt::Interrupt;
@@ -35,7 +36,15 @@ fn stdout_error(e: std::io::Error) -> CliError {
 fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
     let scenario = &plan.scenario;
     // Outputs are created before the run: a path that cannot be written fails at once.
-    let mut log = plan.log.as_deref().map(|path| McapLog::create(path, scenario)).transpose()?;
+    // The log is encoded and compressed on a thread of its own, while the run goes on.
+    let mut log = plan
+        .log
+        .as_deref()
+        .map(|path| {
+            let log = McapLog::create(path, scenario)?;
+            Background::spawn(log).map_err(|e| CliError::output(path, e))
+        })
+        .transpose()?;
     let mut figure =
         plan.plot.clone().map(|path| FigureRecorder::new(scenario, path)).transpose()?;
     let plot_path = plan.plot.as_ref().map(|p| p.path.clone());

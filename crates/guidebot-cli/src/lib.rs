@@ -7,7 +7,8 @@
 //!   every mistake in the input is reported before any run;
 //! - [`commands`]: carried out. A run ([`run`]) or a sweep ([`sweep`]) reports events to
 //!   listeners that know nothing of each other: the MCAP log ([`mcap_log`]), the figure
-//!   ([`plot`]), the summary ([`summary`]), the progress bar, the CSV and the statistics.
+//!   ([`plot`]), the summary ([`summary`]), the progress bar, the CSV and the statistics. A
+//!   listener can run on a thread of its own ([`background`]): the log does.
 //!
 //! Output files are written through [`atomic_file`]: complete or absent, even when the process
 //! is interrupted ([`interrupt`]) or killed. Every outcome maps to one of the [`exit_codes`].
@@ -15,6 +16,7 @@
 
 pub mod args;
 pub mod atomic_file;
+pub mod background;
 pub mod commands;
 pub mod error;
 pub mod exit_codes;

@@ -110,19 +110,18 @@ pub fn run(
     }
     while simulation.step().is_some() {
         interrupt.check()?;
-    }
-    let outcome = simulation.finish();
-    // The simulator hands its trace over only at the end, so the ticks are reported after
-    // the run; listeners see them in order all the same.
-    if wants_ticks {
-        for index in 0..outcome.trace.len() {
-            interrupt.check()?;
-            let tick = Tick::of(&outcome.trace, index, scenario.control_period);
+        // Each tick is reported as it happens, while it is still in the cache: the log then
+        // encodes it on its own thread while the next ticks run.
+        // (The trace stays empty when no listener wants ticks.)
+        let trace = simulation.trace();
+        if let Some(index) = trace.len().checked_sub(1) {
+            let tick = Tick::of(trace, index, scenario.control_period);
             for listener in listeners.iter_mut().filter(|l| l.wants_ticks()) {
                 listener.tick(&tick)?;
             }
         }
     }
+    let outcome = simulation.finish();
     for listener in listeners.iter_mut() {
         listener.finished(&outcome.metrics)?;
     }

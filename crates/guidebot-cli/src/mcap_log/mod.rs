@@ -6,25 +6,28 @@
 
 mod convert;
 mod nav_state;
+mod proto;
 mod rays;
 mod scene;
 
 use std::collections::BTreeMap;
 use std::io::BufWriter;
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use foxglove::messages::log::Level;
 use foxglove::messages::{FrameTransform, Log, PoseInFrame, SceneUpdate, Timestamp};
 use foxglove::{
-    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
-    RawChannel, Schema,
+    Context, Encode, FoxgloveError, McapCompression, McapWriteOptions, McapWriterHandle,
+    PartialMetadata, RawChannel, Schema,
 };
 use guidebot_core::Events;
 use guidebot_sim::{Metrics, Scenario};
 
 pub(crate) use self::convert::heading_of;
 use self::convert::{pose, timestamp, vec3, yaw};
+use self::proto::{EncodeError, Wire};
 use self::scene::{BASE_LINK, WORLD};
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
@@ -56,14 +59,14 @@ pub struct McapLog {
     writer: Option<McapWriterHandle<BufWriter<AtomicFile>>>,
     /// Holds the channels' subscriptions to the writer: dropping it would silence them.
     _context: Arc<Context>,
-    tf: Channel<FrameTransform>,
-    scene: Channel<SceneUpdate>,
-    people: Channel<SceneUpdate>,
-    pose_true: Channel<PoseInFrame>,
-    pose_estimate: Channel<PoseInFrame>,
+    tf: Topic<FrameTransform>,
+    scene: Topic<SceneUpdate>,
+    people: Topic<SceneUpdate>,
+    pose_true: Topic<PoseInFrame>,
+    pose_estimate: Topic<PoseInFrame>,
     nav_state: Arc<RawChannel>,
-    log: Channel<Log>,
-    ranges: Channel<SceneUpdate>,
+    log: Topic<Log>,
+    ranges: Topic<SceneUpdate>,
     /// `base_link` -> each sensor's frame, sent once.
     sensor_frames: Vec<FrameTransform>,
     world: scene::Scene,
@@ -74,7 +77,8 @@ pub struct McapLog {
     estimated_pose: PoseInFrame,
     last_ns: u64,
     previous_events: Events,
-    json: Vec<u8>,
+    /// Each message is encoded here, then copied into the chunk being compressed.
+    encoded: Vec<u8>,
     start_line: String,
 }
 
@@ -85,9 +89,10 @@ impl McapLog {
         let file = AtomicFile::create(path).map_err(|e| CliError::output(path, e))?;
         // A context of our own: the global default would mix runs (tests run several at once).
         let context = Context::new();
-        // zstd's fastest level, on this thread: for this repetitive data it compresses as well
-        // as the default level, for less time. A worker thread saved nothing (each 1 MiB chunk
-        // is one zstd job, waited for when the chunk closes).
+        // zstd's fastest level, on the log's thread (see `crate::background`): for this
+        // repetitive data it compresses as well as the default level, for less time. zstd's
+        // worker threads saved nothing (each 1 MiB chunk is one zstd job, waited for when the
+        // chunk closes), and neither did other chunk sizes.
         let options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
             .compression_level(1)
@@ -133,17 +138,18 @@ impl McapLog {
             .build_raw()
             .map_err(|e| CliError::output(path, e))?;
         let rays = rays::Rays::new(scenario);
+        let output = |e: FoxgloveError| CliError::output(path, e);
         Ok(Self {
             path: path.to_path_buf(),
             writer: Some(writer),
-            tf: context.channel_builder(TF).build(),
-            scene: context.channel_builder(SCENE).build(),
-            people: context.channel_builder(SCENE_PEOPLE).build(),
-            pose_true: context.channel_builder(POSE_TRUE).build(),
-            pose_estimate: context.channel_builder(POSE_ESTIMATE).build(),
+            tf: Topic::new(&context, TF).map_err(output)?,
+            scene: Topic::new(&context, SCENE).map_err(output)?,
+            people: Topic::new(&context, SCENE_PEOPLE).map_err(output)?,
+            pose_true: Topic::new(&context, POSE_TRUE).map_err(output)?,
+            pose_estimate: Topic::new(&context, POSE_ESTIMATE).map_err(output)?,
             nav_state,
-            log: context.channel_builder(LOG).build(),
-            ranges: context.channel_builder(RANGES).build(),
+            log: Topic::new(&context, LOG).map_err(output)?,
+            ranges: Topic::new(&context, RANGES).map_err(output)?,
             _context: context,
             sensor_frames,
             world: scene::Scene::new(scenario, rays.reach()),
@@ -157,7 +163,7 @@ impl McapLog {
             estimated_pose: PoseInFrame { frame_id: WORLD.into(), ..PoseInFrame::default() },
             last_ns: 0,
             previous_events: Events::empty(),
-            json: Vec::with_capacity(2048),
+            encoded: Vec::with_capacity(4096),
             start_line: format!(
                 "{} (seed {}): from ({:.2}, {:.2}) to the goal at ({:.2}, {:.2}) m",
                 scenario.name,
@@ -170,7 +176,13 @@ impl McapLog {
         })
     }
 
-    fn line(&self, level: Level, message: String, at: Timestamp, ns: u64) {
+    fn line(
+        &mut self,
+        level: Level,
+        message: String,
+        at: Timestamp,
+        ns: u64,
+    ) -> Result<(), CliError> {
         let line = Log {
             timestamp: Some(at),
             level: level as i32,
@@ -178,7 +190,66 @@ impl McapLog {
             name: "guidebot".into(),
             ..Log::default()
         };
-        self.log.log_with_time(&line, ns);
+        self.log.log(&mut self.encoded, &line, ns).map_err(|e| CliError::output(&self.path, e))
+    }
+
+    /// Sends a tick's messages: those of every tick, and those of its first.
+    fn send_tick(&mut self, tick: &Tick<'_>) -> Result<(), EncodeError> {
+        let ns = tick.nanos;
+        let at = timestamp(ns);
+        let buffer = &mut self.encoded;
+        let p = tick.true_pose;
+        self.robot_transform.timestamp = Some(at);
+        self.robot_transform.translation = Some(vec3(f64::from(p.x), f64::from(p.y), 0.0));
+        self.robot_transform.rotation = Some(yaw(p.heading));
+        self.tf.log(buffer, &self.robot_transform, ns)?;
+        if tick.index == 0 {
+            for frame in &mut self.sensor_frames {
+                frame.timestamp = Some(at);
+                self.tf.log(buffer, frame, ns)?;
+            }
+            self.scene.log(buffer, self.world.world(at), ns)?;
+        }
+        if self.world.has_people() {
+            self.people.log(buffer, self.world.people(at, tick.people), ns)?;
+        }
+        for (message, q) in
+            [(&mut self.true_pose, tick.true_pose), (&mut self.estimated_pose, tick.estimated_pose)]
+        {
+            message.timestamp = Some(at);
+            message.pose = Some(pose(q.x, q.y, 0.0, q.heading));
+        }
+        self.pose_true.log(buffer, &self.true_pose, ns)?;
+        self.pose_estimate.log(buffer, &self.estimated_pose, ns)?;
+        self.ranges.log(buffer, self.rays.update(at, tick.ranges), ns)
+    }
+}
+
+/// A topic of one of Foxglove's protobuf messages. Each message is encoded in one pass
+/// ([`proto`]) into a buffer kept from one to the next: the SDK's `Channel::log` encodes with
+/// prost through a growable stack buffer, at about three times the cost.
+struct Topic<T> {
+    channel: Arc<RawChannel>,
+    message: PhantomData<fn(&T)>,
+}
+
+impl<T: Encode + Wire> Topic<T> {
+    /// The topic, with the schema and encoding `foxglove::Channel<T>` would have.
+    fn new(context: &Arc<Context>, topic: &str) -> Result<Self, FoxgloveError> {
+        let channel = context
+            .channel_builder(topic)
+            .message_encoding(T::get_message_encoding())
+            .schema(T::get_schema())
+            .build_raw()?;
+        Ok(Self { channel, message: PhantomData })
+    }
+
+    /// Sends `message` at `ns`, encoded in `buffer`.
+    fn log(&self, buffer: &mut Vec<u8>, message: &T, ns: u64) -> Result<(), EncodeError> {
+        buffer.clear();
+        message.fields(buffer)?;
+        self.channel.log_with_meta(buffer, PartialMetadata::with_log_time(ns));
+        Ok(())
     }
 }
 
@@ -191,41 +262,18 @@ impl RunListener for McapLog {
         let ns = tick.nanos;
         let at = timestamp(ns);
         self.last_ns = ns;
-        let p = tick.true_pose;
-        self.robot_transform.timestamp = Some(at);
-        self.robot_transform.translation = Some(vec3(f64::from(p.x), f64::from(p.y), 0.0));
-        self.robot_transform.rotation = Some(yaw(p.heading));
-        self.tf.log_with_time(&self.robot_transform, ns);
-        if tick.index == 0 {
-            for frame in &mut self.sensor_frames {
-                frame.timestamp = Some(at);
-                self.tf.log_with_time(frame, ns);
-            }
-            self.scene.log_with_time(self.world.world(at), ns);
-        }
-        if self.world.has_people() {
-            self.people.log_with_time(self.world.people(at, tick.people), ns);
-        }
-        for (message, q) in
-            [(&mut self.true_pose, tick.true_pose), (&mut self.estimated_pose, tick.estimated_pose)]
-        {
-            message.timestamp = Some(at);
-            message.pose = Some(pose(q.x, q.y, 0.0, q.heading));
-        }
-        self.pose_true.log_with_time(&self.true_pose, ns);
-        self.pose_estimate.log_with_time(&self.estimated_pose, ns);
-        self.ranges.log_with_time(self.rays.update(at, tick.ranges), ns);
-        nav_state::write(&mut self.json, tick).map_err(|e| CliError::output(&self.path, e))?;
-        self.nav_state.log_with_meta(&self.json, PartialMetadata::with_log_time(ns));
+        self.send_tick(tick).map_err(|e| CliError::output(&self.path, e))?;
+        nav_state::write(&mut self.encoded, tick).map_err(|e| CliError::output(&self.path, e))?;
+        self.nav_state.log_with_meta(&self.encoded, PartialMetadata::with_log_time(ns));
 
         if tick.index == 0 {
-            self.line(Level::Info, self.start_line.clone(), at, ns);
+            self.line(Level::Info, self.start_line.clone(), at, ns)?;
         }
         if let Some(t) = tick.transition {
-            self.line(Level::Info, format!("{} -> {}", t.from.name(), t.to.name()), at, ns);
+            self.line(Level::Info, format!("{} -> {}", t.from.name(), t.to.name()), at, ns)?;
         }
         if let Some(change) = event_change(self.previous_events, tick.events) {
-            self.line(Level::Info, change, at, ns);
+            self.line(Level::Info, change, at, ns)?;
         }
         self.previous_events = tick.events;
         if tick.collisions > 0 {
@@ -233,7 +281,7 @@ impl RunListener for McapLog {
                 1 => "collision".to_owned(),
                 n => format!("collision ({n} contacts)"),
             };
-            self.line(Level::Warning, message, at, ns);
+            self.line(Level::Warning, message, at, ns)?;
         }
         Ok(())
     }
@@ -253,7 +301,7 @@ impl RunListener for McapLog {
             ),
             at,
             self.last_ns,
-        );
+        )?;
         let Some(writer) = self.writer.take() else { return Ok(()) };
         let output = |e: &dyn std::fmt::Display| CliError::output(&self.path, e);
         let buffered = writer.close().map_err(|e| output(&e))?;
