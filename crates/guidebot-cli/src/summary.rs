@@ -35,6 +35,8 @@ struct RunInfo {
     seed: u64,
     overrides: Vec<String>,
     waypoints: usize,
+    /// Robots in the world; the metrics are the first one's.
+    robots: usize,
     duration: f32,
     log: Option<PathBuf>,
     plot: Option<PathBuf>,
@@ -74,6 +76,7 @@ impl<'w> Summary<'w> {
             seed: scenario.seed,
             overrides: scenario.overrides().iter().map(|o| o.to_string()).collect(),
             waypoints: scenario.waypoints.len(),
+            robots: 1 + scenario.robots.len(),
             duration: scenario.duration,
             log,
             plot,
@@ -120,10 +123,16 @@ impl RunListener for Summary<'_> {
 /// The text summary.
 fn text(run: &RunInfo, m: &Metrics) -> String {
     let mut lines = Vec::new();
-    lines.push(format!("{}: {}", run.scenario, run.description));
+    lines.push(match run.description.as_str() {
+        "" => run.scenario.clone(),
+        description => format!("{}: {description}", run.scenario),
+    });
     let mut how = format!("seed {}", run.seed);
     if !run.overrides.is_empty() {
         how.push_str(&format!(", with {}", run.overrides.join(" ")));
+    }
+    if run.robots > 1 {
+        how.push_str(&format!("; {} robots, the figures are the first one's", run.robots));
     }
     lines.push(how);
     lines.push(String::new());
@@ -209,9 +218,12 @@ mod tests {
     }
 
     fn printed(format: Format) -> String {
-        let scenario = Scenario::builtin("paper-sim").expect("builtin");
+        printed_for(&Scenario::builtin("paper-sim").expect("builtin"), format)
+    }
+
+    fn printed_for(scenario: &Scenario, format: Format) -> String {
         let mut out = Vec::new();
-        let mut summary = Summary::new(&mut out, format, &scenario, Some("run.mcap".into()), None);
+        let mut summary = Summary::new(&mut out, format, scenario, Some("run.mcap".into()), None);
         summary.finished(&metrics()).expect("printed");
         String::from_utf8(out).expect("utf-8")
     }
@@ -239,5 +251,16 @@ mod tests {
         assert_eq!(v["time_in"]["at-goal"], 0.0);
         assert_eq!(v["log"], "run.mcap");
         assert_eq!(v["plot"], serde_json::Value::Null);
+        assert_eq!(v["robots"], 1);
+    }
+
+    #[test]
+    fn a_world_of_several_robots_says_whose_figures_they_are() {
+        let world = concat!(env!("CARGO_MANIFEST_DIR"), "/../../benches/peer/worlds/r10.yaml");
+        let scenario = Scenario::load(world).expect("the peer world loads");
+        let text = printed_for(&scenario, Format::Text);
+        let header = text.lines().next().expect("a header");
+        assert_eq!(header, "r10", "no empty description after the name");
+        assert!(text.contains("; 10 robots, the figures are the first one's"), "{text}");
     }
 }
