@@ -40,8 +40,9 @@ enum Message {
 /// Owned copies of consecutive ticks: their fields, and their slices laid end to end.
 #[derive(Default)]
 struct Batch {
-    /// Each tick, its slices empty, with the lengths of its ranges, true ranges and people.
-    ticks: Vec<(Tick<'static>, [usize; 3])>,
+    /// Each tick, its slices empty, with the lengths of its ranges, true ranges, lidar ranges
+    /// and people.
+    ticks: Vec<(Tick<'static>, [usize; 4])>,
     ranges: Vec<f32>,
     people: Vec<[f32; 2]>,
 }
@@ -141,9 +142,11 @@ fn listen(
 
 impl Batch {
     fn push(&mut self, tick: &Tick<'_>) {
-        let lengths = [tick.ranges.len(), tick.true_ranges.len(), tick.people.len()];
+        let lengths =
+            [tick.ranges.len(), tick.true_ranges.len(), tick.lidar.len(), tick.people.len()];
         self.ranges.extend_from_slice(tick.ranges);
         self.ranges.extend_from_slice(tick.true_ranges);
+        self.ranges.extend_from_slice(tick.lidar);
         self.people.extend_from_slice(tick.people);
         let fields = Tick {
             index: tick.index,
@@ -163,6 +166,7 @@ impl Batch {
             compass: tick.compass,
             encoders: tick.encoders,
             people: &[],
+            lidar: &[],
             collisions: tick.collisions,
         };
         self.ticks.push((fields, lengths));
@@ -170,12 +174,13 @@ impl Batch {
 
     fn replay(&self, listener: &mut impl RunListener) -> Result<(), CliError> {
         let (mut floats, mut everyone) = (&self.ranges[..], &self.people[..]);
-        for (fields, [n_ranges, n_true_ranges, n_people]) in &self.ticks {
+        for (fields, [n_ranges, n_true_ranges, n_lidar, n_people]) in &self.ticks {
             let (ranges, rest) = floats.split_at(*n_ranges);
             let (true_ranges, rest) = rest.split_at(*n_true_ranges);
+            let (lidar, rest) = rest.split_at(*n_lidar);
             let (people, others) = everyone.split_at(*n_people);
             (floats, everyone) = (rest, others);
-            listener.tick(&Tick { ranges, true_ranges, people, ..*fields })?;
+            listener.tick(&Tick { ranges, true_ranges, lidar, people, ..*fields })?;
         }
         Ok(())
     }
@@ -236,21 +241,30 @@ mod tests {
         s.with_overrides([format!("duration={seconds}").parse().expect("valid")]).expect("valid")
     }
 
-    #[test]
-    fn a_listener_on_its_own_thread_sees_what_it_would_see_on_the_runs() {
-        // Several batches and a part of one.
-        let scenario = scenario(6.0);
+    fn seen_here_and_there(scenario: &Scenario) {
         let (here, there) = (Recorder::default(), Recorder::default());
         let mut direct = here.clone();
         let mut background = Background::spawn(there.clone()).expect("a thread");
         let interrupt = Interrupt::new();
-        let metrics = run::run(&scenario, &mut [&mut direct], &interrupt).expect("runs");
-        run::run(&scenario, &mut [&mut background], &interrupt).expect("runs");
+        let metrics = run::run(scenario, &mut [&mut direct], &interrupt).expect("runs");
+        run::run(scenario, &mut [&mut background], &interrupt).expect("runs");
         let (here, there) =
             (here.0.lock().expect("ok").clone(), there.0.lock().expect("ok").clone());
+        // Several batches and a part of one.
         assert!(here.0.len() > 2 * BATCH_TICKS, "{}", here.0.len());
         assert_eq!(here.0, there.0);
         assert_eq!(there.1, Some(metrics));
+    }
+
+    #[test]
+    fn a_listener_on_its_own_thread_sees_what_it_would_see_on_the_runs() {
+        // Range sensors and a person.
+        seen_here_and_there(&scenario(6.0));
+        // A lidar.
+        let world = concat!(env!("CARGO_MANIFEST_DIR"), "/../../benches/peer/worlds/b16.yaml");
+        let lidar = Scenario::load(world).expect("the peer world loads");
+        let lidar = lidar.with_overrides(["duration=2".parse().expect("valid")]).expect("valid");
+        seen_here_and_there(&lidar);
     }
 
     #[test]

@@ -45,6 +45,8 @@ pub struct Tick<'a> {
     pub encoders: EncoderCounts,
     /// Where the people were, m.
     pub people: &'a [[f32; 2]],
+    /// The lidar's ranges, m, from its first ray to its last (empty without a lidar).
+    pub lidar: &'a [f32],
     /// Contacts that began during the tick.
     pub collisions: u32,
 }
@@ -71,6 +73,7 @@ impl<'a> Tick<'a> {
             compass: trace.compass[index],
             encoders: trace.encoders[index],
             people: trace.people_at(index),
+            lidar: &trace.lidar[index * trace.lidar_beams..][..trace.lidar_beams],
             collisions: trace.collisions[index],
         }
     }

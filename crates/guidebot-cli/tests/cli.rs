@@ -7,7 +7,7 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use foxglove::Decode;
-use foxglove::messages::{FrameTransform, SceneUpdate};
+use foxglove::messages::{FrameTransform, LaserScan, SceneUpdate};
 use guidebot_cli::atomic_file::AtomicFile;
 use guidebot_cli::exit_codes;
 use mcap::{MessageStream, Summary};
@@ -286,6 +286,36 @@ fn the_log_has_every_channel_a_message_per_tick_and_an_index() {
         ids.contains(&"goal") && ids.contains(&"robot") && ids.contains(&"obstacle-0"),
         "{ids:?}"
     );
+}
+
+#[test]
+fn a_lidar_worlds_log_has_a_scan_per_tick() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benches/peer/worlds/b16.yaml");
+    let world = world.to_str().expect("a UTF-8 path");
+    let args = ["run", world, "--json", "--out", "run.mcap", "--set", "duration=3"];
+    let out = guidebot(&args, dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let summary_json: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    let ticks = summary_json["ticks"].as_u64().expect("ticks") as usize;
+    let bytes = std::fs::read(dir.path().join("run.mcap")).expect("the log");
+    let summary = Summary::read(&bytes).expect("readable").expect("a summary section");
+    let lidar = summary.channels.values().find(|c| c.topic == "/lidar").expect("a lidar topic");
+    assert_eq!(lidar.schema.as_ref().map(|s| s.name.as_str()), Some("foxglove.LaserScan"));
+
+    let by_topic = messages(&bytes);
+    assert_eq!(by_topic["/lidar"].len(), ticks);
+    for (time, data) in &by_topic["/lidar"] {
+        let scan = LaserScan::decode(&data[..]).expect("a LaserScan");
+        assert_eq!(scan.timestamp.expect("stamped").total_nanos(), *time);
+        assert_eq!(scan.frame_id, "base_link");
+        assert_eq!(scan.ranges.len(), 16);
+        assert!(scan.ranges.iter().all(|r| (0.0..=1.5).contains(r)), "{:?}", scan.ranges);
+        assert!(scan.start_angle < 0.0 && (scan.start_angle + scan.end_angle).abs() < 1e-6);
+    }
+    // The robot starts 1 m from two walls with a 1.5 m lidar: some rays see them.
+    let first = LaserScan::decode(&by_topic["/lidar"][0].1[..]).expect("a LaserScan");
+    assert!(first.ranges.iter().any(|&r| r < 1.49), "{:?}", first.ranges);
 }
 
 #[test]

@@ -17,13 +17,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use foxglove::messages::log::Level;
-use foxglove::messages::{FrameTransform, Log, PoseInFrame, SceneUpdate, Timestamp};
+use foxglove::messages::{FrameTransform, LaserScan, Log, PoseInFrame, SceneUpdate, Timestamp};
 use foxglove::{
     Context, Encode, FoxgloveError, McapCompression, McapWriteOptions, McapWriterHandle,
     PartialMetadata, RawChannel, Schema,
 };
 use guidebot_core::Events;
-use guidebot_sim::{Metrics, Scenario};
+use guidebot_sim::{Lidar, Metrics, Scenario};
 
 pub(crate) use self::convert::heading_of;
 use self::convert::{pose, timestamp, vec3, yaw};
@@ -45,6 +45,8 @@ pub const POSE_TRUE: &str = "/pose/true";
 pub const POSE_ESTIMATE: &str = "/pose/estimate";
 /// Topic of the range sensors' rays.
 pub const RANGES: &str = "/ranges";
+/// Topic of the lidar's scans, in a scenario with a lidar.
+pub const LIDAR: &str = "/lidar";
 /// Topic of the navigator's state.
 pub const NAV_STATE: &str = "/nav/state";
 /// Topic of the human-readable lines.
@@ -67,6 +69,8 @@ pub struct McapLog {
     nav_state: Arc<RawChannel>,
     log: Topic<Log>,
     ranges: Topic<SceneUpdate>,
+    /// The lidar's topic and its scan, refilled every tick, in a scenario with a lidar.
+    lidar: Option<(Topic<LaserScan>, LaserScan)>,
     /// `base_link` -> each sensor's frame, sent once.
     sensor_frames: Vec<FrameTransform>,
     world: scene::Scene,
@@ -139,6 +143,10 @@ impl McapLog {
             .map_err(|e| CliError::output(path, e))?;
         let rays = rays::Rays::new(scenario);
         let output = |e: FoxgloveError| CliError::output(path, e);
+        let lidar = match scenario.lidar {
+            Some(lidar) => Some((Topic::new(&context, LIDAR).map_err(output)?, scan(&lidar))),
+            None => None,
+        };
         Ok(Self {
             path: path.to_path_buf(),
             writer: Some(writer),
@@ -150,6 +158,7 @@ impl McapLog {
             nav_state,
             log: Topic::new(&context, LOG).map_err(output)?,
             ranges: Topic::new(&context, RANGES).map_err(output)?,
+            lidar,
             _context: context,
             sensor_frames,
             world: scene::Scene::new(scenario, rays.reach()),
@@ -221,7 +230,29 @@ impl McapLog {
         }
         self.pose_true.log(buffer, &self.true_pose, ns)?;
         self.pose_estimate.log(buffer, &self.estimated_pose, ns)?;
+        if let Some((topic, scan)) = &mut self.lidar {
+            scan.timestamp = Some(at);
+            scan.ranges.clear();
+            scan.ranges.extend(tick.lidar.iter().map(|&r| f64::from(r)));
+            topic.log(buffer, scan, ns)?;
+        }
         self.ranges.log(buffer, self.rays.update(at, tick.ranges), ns)
+    }
+}
+
+/// An empty scan of `lidar`: its rays from the robot's centre, evenly spread from the first
+/// angle to the last, as `foxglove.LaserScan` spreads them.
+fn scan(lidar: &Lidar) -> LaserScan {
+    let mut angles = lidar.angles();
+    let start = angles.next().unwrap_or(0.0);
+    let end = angles.last().unwrap_or(start);
+    LaserScan {
+        frame_id: BASE_LINK.into(),
+        pose: Some(pose(0.0, 0.0, rays::SENSOR_HEIGHT, 0.0)),
+        start_angle: f64::from(start),
+        end_angle: f64::from(end),
+        ranges: Vec::with_capacity(lidar.beams as usize),
+        ..LaserScan::default()
     }
 }
 

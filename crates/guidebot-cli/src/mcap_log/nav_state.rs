@@ -342,6 +342,7 @@ mod tests {
             compass: f32::NAN,
             encoders: EncoderCounts::new(10234, 10480),
             people,
+            lidar: &[],
             collisions: 0,
         }
     }

@@ -9,8 +9,8 @@
 
 use foxglove::Encode;
 use foxglove::messages::{
-    Color, CylinderPrimitive, Duration, FrameTransform, KeyValuePair, LinePrimitive, Log, Point3,
-    Pose, PoseInFrame, Quaternion, SceneEntity, SceneUpdate, Timestamp, Vector3,
+    Color, CylinderPrimitive, Duration, FrameTransform, KeyValuePair, LaserScan, LinePrimitive,
+    Log, Point3, Pose, PoseInFrame, Quaternion, SceneEntity, SceneUpdate, Timestamp, Vector3,
 };
 
 /// Why a message could not be encoded: prost's `EncodeError`, a buffer too small, which a
@@ -60,6 +60,17 @@ fn int32(out: &mut Vec<u8>, tag: u32, value: i32) {
     if value != 0 {
         key(out, tag, VARINT);
         varint(out, i64::from(value) as u64);
+    }
+}
+
+/// A packed `repeated double` field: left out when empty.
+fn doubles(out: &mut Vec<u8>, tag: u32, values: &[f64]) {
+    if !values.is_empty() {
+        key(out, tag, LENGTH_DELIMITED);
+        varint(out, 8 * values.len() as u64);
+        for value in values {
+            out.extend_from_slice(&value.to_le_bytes());
+        }
     }
 }
 
@@ -280,6 +291,19 @@ impl Wire for Log {
     }
 }
 
+impl Wire for LaserScan {
+    fn fields(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
+        optional(out, 1, self.timestamp.as_ref())?;
+        string(out, 2, &self.frame_id);
+        optional(out, 3, self.pose.as_ref())?;
+        double(out, 4, self.start_angle);
+        double(out, 5, self.end_angle);
+        doubles(out, 6, &self.ranges);
+        doubles(out, 7, &self.intensities);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use foxglove::messages::line_primitive::Type as LineType;
@@ -384,6 +408,22 @@ mod tests {
             entities: vec![rays, person, world, SceneEntity::default()],
         });
         same_as_prost(&SceneUpdate::default());
+    }
+
+    #[test]
+    fn laser_scans_encode_as_prost_encodes_them() {
+        for beams in [0, 1, 16, 64] {
+            same_as_prost(&LaserScan {
+                timestamp: stamp(3, 10_000_000),
+                frame_id: "base_link".into(),
+                pose: Some(Pose { position: Some(v(0.0, 0.0, 0.15)), orientation: None }),
+                start_angle: -2.945,
+                end_angle: if beams > 1 { 2.945 } else { 0.0 },
+                ranges: (0..beams).map(|i| 0.25 + f64::from(i) * 0.02).collect(),
+                intensities: if beams == 16 { vec![0.0, -1.0, f64::NAN] } else { Vec::new() },
+            });
+        }
+        same_as_prost(&LaserScan::default());
     }
 
     #[test]
