@@ -91,8 +91,8 @@ fn validate(files: &[String], out: &mut dyn Write) -> Result<u8, CliError> {
         }
     }
     if bad == 0 {
-        let files = if files.len() == 1 { "file is" } else { "files are" };
-        text.push_str(&format!("{} {files} valid\n", files.len()));
+        let are = if files.len() == 1 { "file is" } else { "files are" };
+        text.push_str(&format!("{} {are} valid\n", files.len()));
     } else {
         let s = |n: usize| if n == 1 { "" } else { "s" };
         text.push_str(&format!(

@@ -170,7 +170,10 @@ fn validate_reports_every_problem_with_file_line_and_field() {
     let args: Vec<&str> = ["validate"].into_iter().chain(good.iter().map(String::as_str)).collect();
     let out = guidebot(&args, dir.path());
     assert_eq!(code(&out), exit_codes::OK, "{}", stdout(&out));
-    assert!(stdout(&out).contains(&format!("{} files are valid", good.len())));
+    assert!(stdout(&out).contains(&format!("\n{} files are valid\n", good.len())));
+    let out = guidebot(&["validate", &good[0]], dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stdout(&out));
+    assert!(stdout(&out).ends_with("\n1 file is valid\n"), "{}", stdout(&out));
 
     let bad = dir.path().join("bad.toml");
     std::fs::write(
