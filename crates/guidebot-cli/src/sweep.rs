@@ -290,6 +290,9 @@ pub struct SweepStats {
     pub base_seed: u64,
     /// The varied fields, as given.
     pub varied: Vec<String>,
+    /// Whether the seed changes a run (the scenario has noise); without noise or varied
+    /// fields every run is the same.
+    pub random: bool,
     /// Runs that reached the goal.
     pub reached: usize,
     /// Runs with at least one collision.
@@ -313,6 +316,7 @@ pub struct StatsTable<'w> {
     scenario: String,
     base_seed: u64,
     varied: Vec<String>,
+    random: bool,
     metrics: Vec<Metrics>,
 }
 
@@ -325,6 +329,7 @@ impl<'w> StatsTable<'w> {
             scenario: plan.scenario.name.clone(),
             base_seed: plan.base_seed,
             varied: plan.varies.iter().map(|v| v.to_string()).collect(),
+            random: plan.scenario.is_random(),
             metrics: Vec::new(),
         }
     }
@@ -344,6 +349,7 @@ impl<'w> StatsTable<'w> {
             runs,
             base_seed: self.base_seed,
             varied: self.varied.clone(),
+            random: self.random,
             reached,
             collided,
             success_rate: rate(reached),
@@ -388,6 +394,12 @@ fn table(s: &SweepStats) -> String {
         vec![format!("{}: {} runs, seeds {}..={}", s.scenario, s.runs, s.base_seed, last_seed)];
     if !s.varied.is_empty() {
         lines.push(format!("varying {}", s.varied.join(", ")));
+    } else if !s.random {
+        lines.push(
+            "note: the scenario has no noise, so every seed gives the same run; add some \
+             (--set faults.sensors.ir_noise=0.02) or draw a field (--vary key=lo..hi)"
+                .to_owned(),
+        );
     }
     lines.push(String::new());
     let percent = |rate: f64, n: usize| format!("{:.1}% ({n} of {})", 100.0 * rate, s.runs);
@@ -540,6 +552,24 @@ mod tests {
         let text = String::from_utf8(out).expect("utf-8");
         assert!(text.contains("success rate          95.0% (19 of 20)"), "{text}");
         assert!(text.contains("time to goal (19 runs)"), "{text}");
+        assert!(text.contains("note: the scenario has no noise"), "{text}");
+    }
+
+    #[test]
+    fn a_sweep_says_when_seeds_change_nothing() {
+        let printed = |plan: &SweepPlan| {
+            let mut out = Vec::new();
+            StatsTable::new(&mut out, false, plan).finished().expect("printed");
+            String::from_utf8(out).expect("utf-8").contains("every seed gives the same run")
+        };
+        let mut noisy = plan(2, &[]);
+        noisy.scenario = noisy
+            .scenario
+            .with_overrides(["faults.sensors.ir_noise=0.02".parse().expect("valid")])
+            .expect("valid");
+        assert!(printed(&plan(2, &[])));
+        assert!(!printed(&noisy));
+        assert!(!printed(&plan(2, &["config.alpha=0.2..0.6"])));
     }
 
     #[test]

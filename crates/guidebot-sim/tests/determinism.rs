@@ -46,6 +46,21 @@ fn another_seed_changes_the_noise() {
 }
 
 #[test]
+fn without_noise_the_seed_changes_nothing() {
+    let quiet = |seed: i64| {
+        let s = Scenario::builtin("table2-test5").expect("built-in");
+        s.with_overrides(["duration=20.0".parse().expect("valid"), Override::new("seed", seed)])
+            .expect("valid")
+    };
+    assert!(!quiet(7).is_random() && noisy(7).is_random());
+    assert_eq!(run(&quiet(7)).fingerprint(), run(&quiet(8)).fingerprint());
+    for one in ["faults.sensors.dropout=0.01", "faults.compass.noise=0.01"] {
+        let s = quiet(7).with_overrides([one.parse().expect("valid")]).expect("valid");
+        assert!(s.is_random(), "{one}");
+    }
+}
+
+#[test]
 fn an_outside_controller_drives_the_same_world() {
     // Observe, decide, advance: a controller that is not the navigator (here, straight
     // ahead at 5 rad/s) moves the robot and sees the world move past.

@@ -227,6 +227,18 @@ impl Scenario {
         &self.source.overrides
     }
 
+    /// Whether the seed changes a run: some sensor, compass or lidar noise or a dropout is on.
+    /// Without, every seed gives the same run.
+    pub fn is_random(&self) -> bool {
+        let sensors = self
+            .faults
+            .sensors
+            .is_some_and(|s| s.ir_noise != 0.0 || s.ultrasonic_noise != 0.0 || s.dropout != 0.0);
+        let compass = self.faults.compass.as_ref().is_some_and(|c| c.noise != 0.0);
+        let lidar = self.lidar.is_some_and(|l| l.noise != 0.0);
+        sensors || compass || lidar
+    }
+
     /// The range sensors' names in frame order, as traces and logs use them: `ir0`, `ir1`, ...,
     /// `us0`, ..., `laser0`, ..., numbered per kind.
     pub fn sensor_names(&self) -> Vec<String> {
