@@ -33,11 +33,13 @@ fn navigator_step_never_allocates() {
     assert_eq!(n, 0, "Navigator::step allocated {n} times in 5,000 ticks");
 }
 
-/// Allocations per step of a bare rapier world holding the scenario's colliders and robots.
-fn rapier_alone(s: &Scenario, steps: usize) -> f64 {
+/// Allocations per control tick (its physics substeps) of a bare rapier world holding the
+/// scenario's colliders and robots.
+fn rapier_alone(s: &Scenario, ticks: usize) -> f64 {
+    let substeps = s.physics_substeps as usize;
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::ZERO;
-    world.integration_parameters.dt = s.control_period;
+    world.integration_parameters.dt = s.control_period / substeps as f32;
     world.integration_parameters.num_solver_iterations = 1;
     world.integration_parameters.max_ccd_substeps = 0;
     for (_, o) in s.all_obstacles() {
@@ -71,11 +73,11 @@ fn rapier_alone(s: &Scenario, steps: usize) -> f64 {
         push(&mut world);
     }
     allocations_during(|| {
-        for _ in 0..steps {
+        for _ in 0..ticks * substeps {
             push(&mut world);
         }
     }) as f64
-        / steps as f64
+        / ticks as f64
 }
 
 fn simulator(s: &Scenario, steps: usize) -> f64 {
@@ -134,19 +136,26 @@ heading = 0.3
 
 #[test]
 fn a_simulator_tick_allocates_only_what_rapier_does() {
-    let one_substep = || [Override::new("physics_substeps", 1), Override::new("duration", 600.0)];
     let scenarios = [
         Scenario::builtin("table2-test5").expect("built-in"),
         Scenario::from_toml(PEERS, "peers").unwrap_or_else(|e| panic!("{e}")),
     ];
+    // One substep, as IR-SIM worlds run, and two, the default.
     for s in scenarios {
-        let name = s.name.clone();
-        let s = s.with_overrides(one_substep()).expect("valid");
-        let (ours, theirs) = (simulator(&s, 1000), rapier_alone(&s, 1000));
-        println!("{name}: {ours:.2} allocations a tick, {theirs:.2} of them in rapier's step");
-        assert!(
-            ours <= theirs + 0.05,
-            "{name}: the tick allocates {ours:.2}, rapier alone {theirs:.2}"
-        );
+        for substeps in [1, 2] {
+            let name = format!("{} with {substeps} substeps", s.name);
+            let s = s
+                .with_overrides([
+                    Override::new("physics_substeps", substeps),
+                    Override::new("duration", 600.0),
+                ])
+                .expect("valid");
+            let (ours, theirs) = (simulator(&s, 1000), rapier_alone(&s, 1000));
+            println!("{name}: {ours:.2} allocations a tick, {theirs:.2} of them in rapier's steps");
+            assert!(
+                ours <= theirs + 0.05,
+                "{name}: the tick allocates {ours:.2}, rapier alone {theirs:.2}"
+            );
+        }
     }
 }
