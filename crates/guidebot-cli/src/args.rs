@@ -44,7 +44,8 @@ pub struct ScenarioArgs {
     /// TOML (repeatable; later ones win): `--set config.alpha=0.6 --set faults.skid.friction=0.2`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<Override>,
-    /// Seed of every random draw (sensor noise, dropout) instead of the scenario's own `seed`.
+    /// Seed of every random draw (sensor, compass and lidar noise, dropout) instead of the
+    /// scenario's own `seed`.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
     pub seed: Option<u64>,
 }

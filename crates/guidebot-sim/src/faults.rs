@@ -50,7 +50,8 @@ pub struct Crooked {
     pub com_offset: [f32; 2],
 }
 
-/// Range sensor corruption, applied to every infrared and ultrasonic sensor.
+/// Range sensor corruption, applied to every sensor of the navigator's layout (infrared,
+/// ultrasonic and laser; not the lidar, which has a noise of its own).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorFaults {

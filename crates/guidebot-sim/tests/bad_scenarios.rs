@@ -174,6 +174,12 @@ fn too_many_waypoints() {
 }
 
 #[test]
+fn a_bad_fault_is_named() {
+    let e = error_for("duration = 30.0", "duration = 30.0\n[faults.compass]\nhard_iron = nan");
+    expect(&e, 4, "faults.compass.hard_iron", "finite");
+}
+
+#[test]
 fn every_problem_is_reported() {
     let text = GOOD.replacen("radius = 0.3", "radius = -0.3", 1).replacen(
         "duration = 30.0",

@@ -44,7 +44,7 @@ pub struct Scenario {
     pub control_period: f32,
     /// Physics steps per control period.
     pub physics_substeps: u32,
-    /// Seed of every random draw (sensor noise, dropout).
+    /// Seed of every random draw (sensor, compass and lidar noise, dropout).
     pub seed: u64,
     /// The robot's start pose, world frame.
     pub start: Pose2,

@@ -222,7 +222,8 @@ fn check_faults(c: &mut Checks, s: &Scenario) {
     }
     if let Some(k) = &f.compass {
         c.non_negative("faults.compass.noise", k.noise);
-        c.finite("faults.compass.bias", &[k.bias, k.hard_iron]);
+        c.finite("faults.compass.bias", &[k.bias]);
+        c.finite("faults.compass.hard_iron", &[k.hard_iron]);
         for (i, d) in k.disturbances.iter().enumerate() {
             let at = format!("faults.compass.disturbances[{i}]");
             c.finite(format!("{at}.centre"), &d.centre);
