@@ -119,10 +119,9 @@ def test_unknown_mistyped_and_unparsable_fields(text: str, field: str) -> None:
     with pytest.raises(guidebot.ScenarioError) as info:
         guidebot.Scenario.from_toml(text, "f.toml")
     [problem] = info.value.problems
-    # `startswith`: guidebot-sim names an unknown field outside `[config]`/`[robot]` twice
-    # (`route.speed.speed`), in the CLI's messages too (reported).
-    assert problem.field.startswith(field)
-    assert str(info.value).startswith(f"f.toml:{problem.line}:{problem.column}: {field}")
+    assert problem.field == field
+    prefix = f"f.toml:{problem.line}:{problem.column}: {field}: " if field else "f.toml:"
+    assert str(info.value).startswith(prefix)
 
 
 def test_missing_file_and_unknown_builtin(tmp_path: Path) -> None:

@@ -1,6 +1,6 @@
 //! The paper's two field findings, reproduced: ramped wheel set-points beat stepped ones on a
-//! slippery floor, and the crooked-drive PID with the heading hold beats neither on a robot
-//! whose wheels differ by 2%.
+//! slippery floor (over the eight Table 2 tests), and the crooked-drive PID with the heading
+//! hold beats neither on a robot whose wheel radii differ by 2%.
 
 use guidebot_sim::{Metrics, Override, Scenario, Simulation};
 
@@ -15,37 +15,51 @@ fn run(name: &str, overrides: &[&str]) -> Metrics {
 
 #[test]
 fn ramping_the_set_points_lowers_the_error_from_skid() {
+    // All eight Table 2 tests: one run's final error also depends on which way the slip
+    // happened to push the robot relative to its goal, so the finding is over the set.
     let skid = "faults.skid.friction=0.2";
-    let ramp = run("table2-test1", &[skid, "config.mitigations.ramp=true"]);
-    let step = run("table2-test1", &[skid, "config.mitigations.ramp=false"]);
-    println!(
-        "skid: final error {:.3} m with the ramp, {:.3} m with steps (odometry drift {:.3} vs {:.3} m)",
-        ramp.final_error, step.final_error, ramp.estimate_error, step.estimate_error
-    );
-    assert!(ramp.reached && step.reached);
-    assert!(step.final_error > ramp.final_error + 0.02, "ramp {ramp:?}\nstep {step:?}");
-    assert!(step.estimate_error > 3.0 * ramp.estimate_error, "the slip shows in the odometry");
+    let (mut ramp_total, mut step_total) = (0.0, 0.0);
+    for i in 1..=8 {
+        let name = format!("table2-test{i}");
+        let ramp = run(&name, &[skid, "config.mitigations.ramp=true"]);
+        let step = run(&name, &[skid, "config.mitigations.ramp=false"]);
+        println!(
+            "{name} on a slippery floor: final error {:.3} m with the ramp, {:.3} m with steps \
+             (odometry error {:.3} vs {:.3} m)",
+            ramp.final_error, step.final_error, ramp.estimate_error, step.estimate_error
+        );
+        assert!(ramp.reached && step.reached, "{name}: ramp {ramp:?}\nstep {step:?}");
+        assert!(
+            step.estimate_error > 2.0 * ramp.estimate_error,
+            "{name}: stepped set-points make the wheels slip, and the odometry shows it"
+        );
+        ramp_total += ramp.final_error;
+        step_total += step.final_error;
+    }
+    let (ramp_mean, step_mean) = (ramp_total / 8.0, step_total / 8.0);
+    println!("mean final error: {ramp_mean:.3} m with the ramp, {step_mean:.3} m with steps");
+    assert!(step_mean > 2.0 * ramp_mean, "ramp {ramp_mean:.3} m, steps {step_mean:.3} m");
 }
 
 #[test]
 fn crooked_drive_pid_and_heading_hold_lower_the_error_from_a_crooked_drive() {
-    let crooked =
-        ["faults.crooked.wheel_radius_mismatch=0.02", "faults.crooked.motor_gain_mismatch=0.02"];
-    let on = run("table2-test4", &[crooked[0], crooked[1]]);
-    let off = run(
-        "table2-test4",
-        &[
-            crooked[0],
-            crooked[1],
-            "config.mitigations.crooked_drive=false",
-            "config.mitigations.heading_hold=false",
-        ],
-    );
+    // A right wheel 2% larger than the navigator believes: the encoders count its turns
+    // right, so odometry misjudges every turn and straight line alike.
+    let crooked = "faults.crooked.wheel_radius_mismatch=0.02";
+    let off = ["config.mitigations.crooked_drive=false", "config.mitigations.heading_hold=false"];
+    let on = run("table2-test4", &[crooked]);
+    let without = run("table2-test4", &[crooked, off[0], off[1]]);
     println!(
         "2% crooked drive: final error {:.3} m with the crooked-drive PID and heading hold, {:.3} m without",
-        on.final_error, off.final_error
+        on.final_error, without.final_error
     );
-    assert!(on.reached && off.reached);
-    assert!(off.final_error > 5.0 * on.final_error, "on {on:?}\noff {off:?}");
-    assert!(off.final_error > on.final_error + 0.5);
+    assert!(on.reached && without.reached);
+    assert!(without.final_error > 5.0 * on.final_error, "on {on:?}\nwithout {without:?}");
+    assert!(without.final_error > on.final_error + 0.5);
+
+    // A motor 2% stronger than the other is another matter: the encoders see the extra
+    // turns, so odometry and the heading PID absorb it even without the mitigations.
+    let gain = run("table2-test4", &["faults.crooked.motor_gain_mismatch=0.02", off[0], off[1]]);
+    println!("2% motor gain mismatch without mitigations: final error {:.3} m", gain.final_error);
+    assert!(gain.reached && gain.final_error < 0.1, "{gain:?}");
 }
