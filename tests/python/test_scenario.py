@@ -102,8 +102,9 @@ def test_every_problem_is_reported() -> None:
     with pytest.raises(guidebot.ScenarioError) as info:
         guidebot.Scenario.from_toml(text, "two.toml")
     lines = str(info.value).splitlines()
-    assert len(lines) == len(info.value.problems) >= 1
-    assert all(line.startswith("two.toml:") for line in lines)
+    assert [p.field for p in info.value.problems] == ["config.alpha", "config.cruise_speed"]
+    assert [p.line for p in info.value.problems] == [4, 5]
+    assert len(lines) == 2 and all(line.startswith("two.toml:") for line in lines)
 
 
 @pytest.mark.parametrize(

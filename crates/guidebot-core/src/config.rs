@@ -4,7 +4,7 @@ use core::fmt;
 
 use crate::kinematics::{DiffDrive, MotorLimits};
 use crate::pid::PidGains;
-use crate::sensors::{GroupRanges, SensorKind, SensorLayout};
+use crate::sensors::{GroupRanges, IrCurve, SensorKind, SensorLayout, SensorSpec};
 
 /// The paper's fixes for its two field problems, each of which can be switched off to measure
 /// what it buys.
@@ -152,117 +152,142 @@ impl Config {
 
     /// Checks every field; the error names the first bad field and what is wrong with it.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let positive = |field: &'static str, x: f32| {
-            check(field, x.is_finite() && x > 0.0, "must be a positive number")
-        };
-        let non_negative = |field: &'static str, x: f32| {
-            check(field, x.is_finite() && x >= 0.0, "must be zero or more")
-        };
-        positive("drive.wheel_radius", self.drive.wheel_radius)?;
-        positive("drive.axle_length", self.drive.axle_length)?;
-        check(
+        let mut first = None;
+        self.for_each_problem(|e| {
+            first.get_or_insert(e);
+        });
+        first.map_or(Ok(()), Err)
+    }
+
+    /// Calls `found` with every bad field and what is wrong with it, in field order (a
+    /// sensor field once for the whole layout), so a user can fix them all in one go.
+    pub fn for_each_problem(&self, found: impl FnMut(ConfigError)) {
+        let mut c = Checks(found);
+        c.positive("drive.wheel_radius", self.drive.wheel_radius);
+        c.positive("drive.axle_length", self.drive.axle_length);
+        c.check(
             "ticks_per_rev",
             self.ticks_per_rev.is_finite() && self.ticks_per_rev >= 1.0,
             "must be at least 1",
-        )?;
-        positive("motors.max_speed", self.motors.max_speed)?;
-        non_negative("motors.stall_speed", self.motors.stall_speed)?;
-        check(
+        );
+        c.positive("motors.max_speed", self.motors.max_speed);
+        c.non_negative("motors.stall_speed", self.motors.stall_speed);
+        c.check(
             "motors.stall_speed",
             self.motors.stall_speed < self.motors.max_speed / 3.0,
             "must be under a third of motors.max_speed",
-        )?;
-        for sensor in self.sensors.sensors() {
-            let pose = sensor.pose;
-            check("sensors.pose", pose.is_finite(), "must be finite")?;
-            non_negative("sensors.min_range", sensor.min_range)?;
-            positive("sensors.max_range", sensor.max_range)?;
-            check(
-                "sensors.max_range",
-                sensor.max_range > sensor.min_range,
-                "must exceed min_range",
-            )?;
-            non_negative("sensors.weight", sensor.weight)?;
-            non_negative("sensors.cone", sensor.cone)?;
-            if let SensorKind::Infrared(curve) = sensor.kind {
-                positive("sensors.kind.infrared.scale", curve.scale)?;
-                positive("sensors.kind.infrared.exponent", curve.exponent)?;
-                non_negative("sensors.kind.infrared.peak_range", curve.peak_range)?;
-            }
-        }
-        positive("cruise_speed", self.cruise_speed)?;
-        positive("approach_gain", self.approach_gain)?;
-        non_negative("unsafe_speed", self.unsafe_speed)?;
-        positive("goal_radius", self.goal_radius)?;
-        positive("pass_radius", self.pass_radius)?;
+        );
+        // Each field once for the whole layout: its problem is the same at every sensor.
+        let sensors = self.sensors.sensors();
+        let all = |ok: &dyn Fn(&SensorSpec) -> bool| sensors.iter().all(ok);
+        let infrared = |ok: &dyn Fn(&IrCurve) -> bool| {
+            all(&|s| if let SensorKind::Infrared(curve) = &s.kind { ok(curve) } else { true })
+        };
+        let positive = |x: f32| x.is_finite() && x > 0.0;
+        let non_negative = |x: f32| x.is_finite() && x >= 0.0;
+        c.check("sensors.pose", all(&|s| s.pose.is_finite()), "must be finite");
+        c.check("sensors.min_range", all(&|s| non_negative(s.min_range)), NON_NEGATIVE);
+        c.check("sensors.max_range", all(&|s| positive(s.max_range)), POSITIVE);
+        c.check("sensors.max_range", all(&|s| s.max_range > s.min_range), "must exceed min_range");
+        c.check("sensors.weight", all(&|s| non_negative(s.weight)), NON_NEGATIVE);
+        c.check("sensors.cone", all(&|s| non_negative(s.cone)), NON_NEGATIVE);
+        c.check("sensors.kind.infrared.scale", infrared(&|k| positive(k.scale)), POSITIVE);
+        c.check("sensors.kind.infrared.exponent", infrared(&|k| positive(k.exponent)), POSITIVE);
+        c.check(
+            "sensors.kind.infrared.peak_range",
+            infrared(&|k| non_negative(k.peak_range)),
+            NON_NEGATIVE,
+        );
+        c.positive("cruise_speed", self.cruise_speed);
+        c.positive("approach_gain", self.approach_gain);
+        c.non_negative("unsafe_speed", self.unsafe_speed);
+        c.positive("goal_radius", self.goal_radius);
+        c.positive("pass_radius", self.pass_radius);
         let ranges = [
             ("at_obstacle", self.at_obstacle),
             ("unsafe_range", self.unsafe_range),
             ("double_unsafe_range", self.double_unsafe_range),
         ];
         for (field, r) in ranges {
-            check(
+            c.check(
                 field,
                 [r.front, r.corner, r.side].iter().all(|x| x.is_finite() && *x >= 0.0),
                 "every range must be zero or more",
-            )?;
+            );
         }
         let nested = |inner: GroupRanges, outer: GroupRanges| {
             inner.front <= outer.front && inner.corner <= outer.corner && inner.side <= outer.side
         };
-        check(
+        c.check(
             "unsafe_range",
             nested(self.unsafe_range, self.at_obstacle),
             "must not exceed at_obstacle",
-        )?;
-        check(
+        );
+        c.check(
             "double_unsafe_range",
             nested(self.double_unsafe_range, self.unsafe_range),
             "must not exceed unsafe_range",
-        )?;
-        positive("wall_distance", self.wall_distance)?;
-        check("alpha", (0.0..=1.0).contains(&self.alpha), "must be between 0 and 1")?;
-        non_negative("progress_margin", self.progress_margin)?;
-        positive("lane_width", self.lane_width)?;
-        positive("clear_distance", self.clear_distance)?;
-        check(
+        );
+        c.positive("wall_distance", self.wall_distance);
+        c.check("alpha", (0.0..=1.0).contains(&self.alpha), "must be between 0 and 1");
+        c.non_negative("progress_margin", self.progress_margin);
+        c.positive("lane_width", self.lane_width);
+        c.positive("clear_distance", self.clear_distance);
+        c.check(
             "clear_bearing",
             (0.0..=core::f32::consts::PI).contains(&self.clear_bearing),
             "must be between 0 and π",
-        )?;
-        positive("blocked_distance", self.blocked_distance)?;
-        check(
+        );
+        c.positive("blocked_distance", self.blocked_distance);
+        c.check(
             "blocked_distance",
             self.blocked_distance <= self.clear_distance,
             "must not exceed clear_distance",
-        )?;
-        check("wall_lost_ticks", self.wall_lost_ticks >= 1, "must be at least 1")?;
-        positive("wheel_acceleration", self.wheel_acceleration)?;
-        check_gains("heading_pid", &self.heading_pid)?;
-        check_gains("crooked_pid", &self.crooked_pid)?;
-        non_negative("compass_time_constant", self.compass_time_constant)?;
-        non_negative("wall_time_constant", self.wall_time_constant)?;
-        check(
+        );
+        c.check("wall_lost_ticks", self.wall_lost_ticks >= 1, "must be at least 1");
+        c.positive("wheel_acceleration", self.wheel_acceleration);
+        c.gains("heading_pid", &self.heading_pid);
+        c.gains("crooked_pid", &self.crooked_pid);
+        c.non_negative("compass_time_constant", self.compass_time_constant);
+        c.non_negative("wall_time_constant", self.wall_time_constant);
+        c.check(
             "straight_tolerance",
             (0.0..=core::f32::consts::PI).contains(&self.straight_tolerance),
             "must be between 0 and π",
-        )?;
-        non_negative("wall_hold_range", self.wall_hold_range)?;
-        Ok(())
+        );
+        c.non_negative("wall_hold_range", self.wall_hold_range);
     }
 }
 
-fn check(field: &'static str, ok: bool, problem: &'static str) -> Result<(), ConfigError> {
-    if ok { Ok(()) } else { Err(ConfigError { field, problem }) }
-}
+const POSITIVE: &str = "must be a positive number";
+const NON_NEGATIVE: &str = "must be zero or more";
 
-fn check_gains(field: &'static str, g: &PidGains) -> Result<(), ConfigError> {
-    let all = [g.kp, g.ki, g.kd, g.output_limit, g.integral_limit, g.derivative_filter];
-    check(
-        field,
-        all.iter().all(|x| x.is_finite() && *x >= 0.0),
-        "gains, limits and filter must be zero or more",
-    )
+/// The checks of [`Config::for_each_problem`], reporting each failure to `found`.
+struct Checks<F>(F);
+
+impl<F: FnMut(ConfigError)> Checks<F> {
+    fn check(&mut self, field: &'static str, ok: bool, problem: &'static str) {
+        if !ok {
+            (self.0)(ConfigError { field, problem });
+        }
+    }
+
+    fn positive(&mut self, field: &'static str, x: f32) {
+        self.check(field, x.is_finite() && x > 0.0, POSITIVE);
+    }
+
+    fn non_negative(&mut self, field: &'static str, x: f32) {
+        self.check(field, x.is_finite() && x >= 0.0, NON_NEGATIVE);
+    }
+
+    fn gains(&mut self, field: &'static str, g: &PidGains) {
+        let all = [g.kp, g.ki, g.kd, g.output_limit, g.integral_limit, g.derivative_filter];
+        self.check(
+            field,
+            all.iter().all(|x| x.is_finite() && *x >= 0.0),
+            "gains, limits and filter must be zero or more",
+        );
+    }
 }
 
 /// A configuration value the navigator cannot work with.
@@ -307,5 +332,26 @@ mod tests {
         let e = c.validate().expect_err("infinite gain");
         assert_eq!(e.field, "heading_pid");
         assert!(!e.problem.is_empty());
+    }
+
+    #[test]
+    fn every_problem_is_found_in_field_order_each_once() {
+        let mut c = Config::paper_robot();
+        c.alpha = 3.0;
+        c.cruise_speed = -1.0;
+        c.wall_hold_range = f32::NAN;
+        // The same problem at two sensors.
+        for sensor in &mut c.sensors.sensors_mut()[2..4] {
+            sensor.weight = -1.0;
+        }
+        let mut found = [None; 8];
+        let mut n = 0;
+        c.for_each_problem(|e| {
+            found[n] = Some(e.field);
+            n += 1;
+        });
+        let fields = ["sensors.weight", "cruise_speed", "alpha", "wall_hold_range"];
+        assert_eq!(found[..n], fields.map(Some));
+        assert_eq!(c.validate().map_err(|e| e.field), Err("sensors.weight"));
     }
 }

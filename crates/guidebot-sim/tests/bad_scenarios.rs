@@ -193,6 +193,14 @@ fn every_problem_is_reported() {
 }
 
 #[test]
+fn every_config_problem_is_reported() {
+    let text = format!("{GOOD}\n[config]\nalpha = 3.0\ncruise_speed = -1.0\n");
+    let e = Scenario::from_toml(&text, "bad.toml").expect_err("two problems");
+    let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
+    assert_eq!(fields, ["config.alpha", "config.cruise_speed"], "{e}");
+}
+
+#[test]
 fn a_bad_override_names_itself() {
     let good = Scenario::from_toml(GOOD, "good.toml").expect("valid");
     let e = good

@@ -90,9 +90,7 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
             "has zero length",
         );
     }
-    if let Err(e) = s.config.validate() {
-        c.0.push(Problem::new(format!("config.{}", e.field), e.problem));
-    }
+    s.config.for_each_problem(|e| c.0.push(Problem::new(format!("config.{}", e.field), e.problem)));
     check_body(&mut c, s);
     check_faults(&mut c, s);
     check_extras(&mut c, s);
