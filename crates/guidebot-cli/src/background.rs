@@ -7,6 +7,7 @@ use std::io;
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::thread::{self, JoinHandle};
 
+use guidebot_core::Pose2;
 use guidebot_sim::Metrics;
 
 use crate::error::CliError;
@@ -40,11 +41,12 @@ enum Message {
 /// Owned copies of consecutive ticks: their fields, and their slices laid end to end.
 #[derive(Default)]
 struct Batch {
-    /// Each tick, its slices empty, with the lengths of its ranges, true ranges, lidar ranges
-    /// and people.
-    ticks: Vec<(Tick<'static>, [usize; 4])>,
+    /// Each tick, its slices empty, with the lengths of its ranges, true ranges, lidar ranges,
+    /// people and other robots.
+    ticks: Vec<(Tick<'static>, [usize; 5])>,
     ranges: Vec<f32>,
     people: Vec<[f32; 2]>,
+    others: Vec<Pose2>,
 }
 
 impl Background {
@@ -142,12 +144,18 @@ fn listen(
 
 impl Batch {
     fn push(&mut self, tick: &Tick<'_>) {
-        let lengths =
-            [tick.ranges.len(), tick.true_ranges.len(), tick.lidar.len(), tick.people.len()];
+        let lengths = [
+            tick.ranges.len(),
+            tick.true_ranges.len(),
+            tick.lidar.len(),
+            tick.people.len(),
+            tick.others.len(),
+        ];
         self.ranges.extend_from_slice(tick.ranges);
         self.ranges.extend_from_slice(tick.true_ranges);
         self.ranges.extend_from_slice(tick.lidar);
         self.people.extend_from_slice(tick.people);
+        self.others.extend_from_slice(tick.others);
         let fields = Tick {
             index: tick.index,
             nanos: tick.nanos,
@@ -167,20 +175,23 @@ impl Batch {
             encoders: tick.encoders,
             people: &[],
             lidar: &[],
+            others: &[],
             collisions: tick.collisions,
         };
         self.ticks.push((fields, lengths));
     }
 
     fn replay(&self, listener: &mut impl RunListener) -> Result<(), CliError> {
-        let (mut floats, mut everyone) = (&self.ranges[..], &self.people[..]);
-        for (fields, [n_ranges, n_true_ranges, n_lidar, n_people]) in &self.ticks {
+        let (mut floats, mut everyone, mut robots) =
+            (&self.ranges[..], &self.people[..], &self.others[..]);
+        for (fields, [n_ranges, n_true_ranges, n_lidar, n_people, n_others]) in &self.ticks {
             let (ranges, rest) = floats.split_at(*n_ranges);
             let (true_ranges, rest) = rest.split_at(*n_true_ranges);
             let (lidar, rest) = rest.split_at(*n_lidar);
-            let (people, others) = everyone.split_at(*n_people);
-            (floats, everyone) = (rest, others);
-            listener.tick(&Tick { ranges, true_ranges, lidar, people, ..*fields })?;
+            let (people, rest_people) = everyone.split_at(*n_people);
+            let (others, rest_robots) = robots.split_at(*n_others);
+            (floats, everyone, robots) = (rest, rest_people, rest_robots);
+            listener.tick(&Tick { ranges, true_ranges, lidar, people, others, ..*fields })?;
         }
         Ok(())
     }
@@ -189,6 +200,7 @@ impl Batch {
         self.ticks.clear();
         self.ranges.clear();
         self.people.clear();
+        self.others.clear();
     }
 }
 
@@ -260,8 +272,8 @@ mod tests {
     fn a_listener_on_its_own_thread_sees_what_it_would_see_on_the_runs() {
         // Range sensors and a person.
         seen_here_and_there(&scenario(6.0));
-        // A lidar.
-        let world = concat!(env!("CARGO_MANIFEST_DIR"), "/../../benches/peer/worlds/b16.yaml");
+        // A lidar and other robots.
+        let world = concat!(env!("CARGO_MANIFEST_DIR"), "/../../benches/peer/worlds/r10.yaml");
         let lidar = Scenario::load(world).expect("the peer world loads");
         let lidar = lidar.with_overrides(["duration=2".parse().expect("valid")]).expect("valid");
         seen_here_and_there(&lidar);

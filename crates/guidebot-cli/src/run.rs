@@ -47,12 +47,15 @@ pub struct Tick<'a> {
     pub people: &'a [[f32; 2]],
     /// The lidar's ranges, m, from its first ray to its last (empty without a lidar).
     pub lidar: &'a [f32],
+    /// Where the robots after the first really were (empty with one robot).
+    pub others: &'a [Pose2],
     /// Contacts that began during the tick.
     pub collisions: u32,
 }
 
 impl<'a> Tick<'a> {
-    /// The tick `index` of a trace (which must have it) of a run with this control period.
+    /// The tick `index` of a trace (which must have it) of a run with this control period; the
+    /// trace follows the first robot only, so `others` is empty.
     pub fn of(trace: &'a Trace, index: usize, control_period: f32) -> Self {
         let period_ns = (f64::from(control_period) * 1e9).round() as u64;
         Self {
@@ -74,6 +77,7 @@ impl<'a> Tick<'a> {
             encoders: trace.encoders[index],
             people: trace.people_at(index),
             lidar: &trace.lidar[index * trace.lidar_beams..][..trace.lidar_beams],
+            others: &[],
             collisions: trace.collisions[index],
         }
     }
@@ -111,6 +115,7 @@ pub fn run(
     if !wants_ticks {
         simulation = simulation.without_trace();
     }
+    let mut others = Vec::with_capacity(scenario.robots.len());
     while simulation.step().is_some() {
         interrupt.check()?;
         // Each tick is reported as it happens, while it is still in the cache: the log then
@@ -118,7 +123,9 @@ pub fn run(
         // (The trace stays empty when no listener wants ticks.)
         let trace = simulation.trace();
         if let Some(index) = trace.len().checked_sub(1) {
-            let tick = Tick::of(trace, index, scenario.control_period);
+            others.clear();
+            others.extend(simulation.other_robot_poses());
+            let tick = Tick { others: &others, ..Tick::of(trace, index, scenario.control_period) };
             for listener in listeners.iter_mut().filter(|l| l.wants_ticks()) {
                 listener.tick(&tick)?;
             }

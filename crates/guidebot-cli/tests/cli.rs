@@ -322,6 +322,45 @@ fn a_lidar_worlds_log_has_a_scan_per_tick() {
 }
 
 #[test]
+fn a_world_of_robots_logs_the_others_where_they_are() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benches/peer/worlds/r10.yaml");
+    let world = world.to_str().expect("a UTF-8 path");
+    let args = ["run", world, "--json", "--out", "run.mcap", "--set", "duration=2"];
+    let out = guidebot(&args, dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let summary_json: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(summary_json["robots"], 10);
+    let ticks = summary_json["ticks"].as_u64().expect("ticks") as usize;
+    let bytes = std::fs::read(dir.path().join("run.mcap")).expect("the log");
+    let by_topic = messages(&bytes);
+    assert_eq!(by_topic["/scene/robots"].len(), ticks);
+    let at = |i: usize| {
+        let update = SceneUpdate::decode(&by_topic["/scene/robots"][i].1[..]).expect("decodes");
+        let ids: Vec<String> = update.entities.iter().map(|e| e.id.clone()).collect();
+        let expected: Vec<String> = (1..10).map(|i| format!("robot-{i}")).collect();
+        assert_eq!(ids, expected);
+        update
+            .entities
+            .iter()
+            .map(|e| {
+                assert_eq!(e.frame_id, "world");
+                let disc = e.cylinders.first().expect("a disc robot");
+                let p = disc.pose.and_then(|p| p.position).expect("placed");
+                (p.x, p.y)
+            })
+            .collect::<Vec<_>>()
+    };
+    let (first, last) = (at(0), at(ticks - 1));
+    for (robot, (a, b)) in first.iter().zip(&last).enumerate() {
+        let moved = (b.0 - a.0).hypot(b.1 - a.1);
+        assert!(moved > 0.5, "robot {} moved only {moved} m in 2 s", robot + 1);
+    }
+    let distinct = first.windows(2).all(|w| (w[0].0 - w[1].0).hypot(w[0].1 - w[1].1) > 0.3);
+    assert!(distinct, "each robot on its own lane: {first:?}");
+}
+
+#[test]
 fn the_same_run_writes_the_same_bytes() {
     let dir = tempfile::tempdir().expect("temp dir");
     for name in ["a.mcap", "b.mcap"] {

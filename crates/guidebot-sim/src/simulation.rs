@@ -248,6 +248,11 @@ impl Simulation {
         (0..self.robots.len()).map(|i| self.robot_pose(i)).collect()
     }
 
+    /// Where the robots after the first really are, in the scenario's order; allocates nothing.
+    pub fn other_robot_poses(&self) -> impl ExactSizeIterator<Item = Pose2> + '_ {
+        (1..self.robots.len()).map(|i| self.robot_pose(i))
+    }
+
     fn robot_pose(&self, i: usize) -> Pose2 {
         let pose = self.world.bodies[self.robots[i].body].position();
         Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle())

@@ -39,6 +39,8 @@ pub const TF: &str = "/tf";
 pub const SCENE: &str = "/scene";
 /// Topic of the people, sent every tick of a scenario with people.
 pub const SCENE_PEOPLE: &str = "/scene/people";
+/// Topic of the robots after the first, sent every tick of a world with several.
+pub const SCENE_ROBOTS: &str = "/scene/robots";
 /// Topic of the true pose.
 pub const POSE_TRUE: &str = "/pose/true";
 /// Topic of the navigator's pose estimate.
@@ -64,6 +66,7 @@ pub struct McapLog {
     tf: Topic<FrameTransform>,
     scene: Topic<SceneUpdate>,
     people: Topic<SceneUpdate>,
+    robots: Topic<SceneUpdate>,
     pose_true: Topic<PoseInFrame>,
     pose_estimate: Topic<PoseInFrame>,
     nav_state: Arc<RawChannel>,
@@ -153,6 +156,7 @@ impl McapLog {
             tf: Topic::new(&context, TF).map_err(output)?,
             scene: Topic::new(&context, SCENE).map_err(output)?,
             people: Topic::new(&context, SCENE_PEOPLE).map_err(output)?,
+            robots: Topic::new(&context, SCENE_ROBOTS).map_err(output)?,
             pose_true: Topic::new(&context, POSE_TRUE).map_err(output)?,
             pose_estimate: Topic::new(&context, POSE_ESTIMATE).map_err(output)?,
             nav_state,
@@ -221,6 +225,9 @@ impl McapLog {
         }
         if self.world.has_people() {
             self.people.log(buffer, self.world.people(at, tick.people), ns)?;
+        }
+        if self.world.has_other_robots() {
+            self.robots.log(buffer, self.world.other_robots(at, tick.others), ns)?;
         }
         for (message, q) in
             [(&mut self.true_pose, tick.true_pose), (&mut self.estimated_pose, tick.estimated_pose)]

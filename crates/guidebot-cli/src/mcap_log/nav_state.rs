@@ -343,6 +343,7 @@ mod tests {
             encoders: EncoderCounts::new(10234, 10480),
             people,
             lidar: &[],
+            others: &[],
             collisions: 0,
         }
     }

@@ -10,10 +10,12 @@
 use foxglove::messages::line_primitive::Type as LineType;
 use foxglove::messages::{
     ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, KeyValuePair, LinePrimitive, Point3,
-    SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp, TriangleListPrimitive,
+    Pose, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp,
+    TriangleListPrimitive,
 };
+use guidebot_core::Pose2;
 use guidebot_sim::world::Point;
-use guidebot_sim::{Obstacle, Scenario};
+use guidebot_sim::{BodyShape, Obstacle, Scenario};
 
 use super::convert::{pose, rgba, vec3};
 
@@ -42,6 +44,8 @@ const TEXT: Color = rgba(1.0, 1.0, 1.0, 1.0);
 pub(crate) struct Scene {
     world: SceneUpdate,
     people: SceneUpdate,
+    /// The robots after the first, sent every tick of a world with several.
+    robots: SceneUpdate,
 }
 
 impl Scene {
@@ -78,9 +82,9 @@ impl Scene {
             config.goal_radius,
             GOAL,
         ));
-        let mut robot = robot(scenario);
-        robot.lines.push(reach);
-        fixed.push(robot);
+        let mut first = robot(scenario);
+        first.lines.push(reach);
+        fixed.push(first);
         let people = scenario
             .people
             .iter()
@@ -103,10 +107,48 @@ impl Scene {
                 }
             })
             .collect();
+        let robots = (1..=scenario.robots.len())
+            .map(|i| SceneEntity {
+                id: format!("robot-{i}"),
+                frame_id: WORLD.into(),
+                frame_locked: false,
+                metadata: meta("robot", &format!("robots[{}]", i - 1)),
+                ..robot(scenario)
+            })
+            .collect();
         Self {
             world: SceneUpdate { deletions: Vec::new(), entities: fixed },
             people: SceneUpdate { deletions: Vec::new(), entities: people },
+            robots: SceneUpdate { deletions: Vec::new(), entities: robots },
         }
+    }
+
+    /// Whether there are robots after the first to send.
+    pub(crate) fn has_other_robots(&self) -> bool {
+        !self.robots.entities.is_empty()
+    }
+
+    /// The robots after the first where they are now, stamped `at`: each entity's primitives
+    /// are placed as they are in the first robot's frame, turned and moved to its pose.
+    pub(crate) fn other_robots(&mut self, at: Timestamp, poses: &[Pose2]) -> &SceneUpdate {
+        for (e, p) in self.robots.entities.iter_mut().zip(poses) {
+            e.timestamp = Some(at);
+            let place = |primitive: Option<&mut Pose>, z: f64| {
+                if let Some(primitive) = primitive {
+                    *primitive = pose(p.x, p.y, z, p.heading);
+                }
+            };
+            for cube in &mut e.cubes {
+                place(cube.pose.as_mut(), ROBOT_HEIGHT / 2.0);
+            }
+            for cylinder in &mut e.cylinders {
+                place(cylinder.pose.as_mut(), ROBOT_HEIGHT / 2.0);
+            }
+            for arrow in &mut e.arrows {
+                place(arrow.pose.as_mut(), ROBOT_HEIGHT + 0.02);
+            }
+        }
+        &self.robots
     }
 
     /// The fixed world, stamped `at`.
@@ -260,7 +302,7 @@ fn marker(
 }
 
 /// The robot's footprint and heading, locked to its own frame so it moves with `/tf`
-/// (the caller adds its sensors' reach).
+/// (the caller adds its sensors' reach, or moves it to another robot's pose).
 fn robot(scenario: &Scenario) -> SceneEntity {
     let body = &scenario.body;
     let arrow_length = f64::from(body.length) * 0.8;
@@ -269,7 +311,22 @@ fn robot(scenario: &Scenario) -> SceneEntity {
         frame_id: BASE_LINK.into(),
         frame_locked: true,
         metadata: meta("robot", "robot"),
-        cubes: vec![cube([0.0, 0.0], [body.length, body.width], 0.0, ROBOT_HEIGHT, ROBOT)],
+        cubes: match body.shape {
+            BodyShape::Box => {
+                vec![cube([0.0, 0.0], [body.length, body.width], 0.0, ROBOT_HEIGHT, ROBOT)]
+            }
+            BodyShape::Disc => Vec::new(),
+        },
+        cylinders: match body.shape {
+            BodyShape::Box => Vec::new(),
+            BodyShape::Disc => vec![CylinderPrimitive {
+                pose: Some(pose(0.0, 0.0, ROBOT_HEIGHT / 2.0, 0.0)),
+                size: Some(vec3(f64::from(body.width), f64::from(body.width), ROBOT_HEIGHT)),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(ROBOT),
+            }],
+        },
         arrows: vec![ArrowPrimitive {
             pose: Some(pose(0.0, 0.0, ROBOT_HEIGHT + 0.02, 0.0)),
             shaft_length: arrow_length * 0.7,
