@@ -193,6 +193,15 @@ fn every_problem_is_reported() {
 }
 
 #[test]
+fn another_robots_goal_and_start_are_checked_too() {
+    let robots = "[[robots]]\nstart = { x = 7.0, y = 3.0 }\ngoal = [2.0, 2.1]\n";
+    let text = format!("{GOOD}\n{robots}");
+    let e = Scenario::from_toml(&text, "bad.toml").expect_err("two problems").to_string();
+    expect(&e, 24, "robots[0].goal", "is inside or within");
+    expect(&e, 23, "robots[0].start", "lies outside the hall");
+}
+
+#[test]
 fn every_config_problem_is_reported() {
     let text = format!("{GOOD}\n[config]\nalpha = 3.0\ncruise_speed = -1.0\n");
     let e = Scenario::from_toml(&text, "bad.toml").expect_err("two problems");

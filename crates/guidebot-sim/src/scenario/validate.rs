@@ -276,6 +276,12 @@ fn check_placement(c: &mut Checks, s: &Scenario) {
         .map(|(i, w)| (format!("route.waypoints[{i}]"), *w))
         .collect();
     targets.push(("route.goal".into(), s.goal));
+    for (i, robot) in s.robots.iter().enumerate() {
+        let at = format!("robots[{i}]");
+        let waypoints = robot.waypoints.iter().enumerate();
+        targets.extend(waypoints.map(|(j, w)| (format!("{at}.waypoints[{j}]"), *w)));
+        targets.push((format!("{at}.goal"), robot.goal));
+    }
     for (field, point) in &targets {
         if let Some(hall) = &s.hall {
             c.require(hall.contains(*point), field.clone(), "lies outside the hall");
@@ -327,6 +333,9 @@ fn check_placement(c: &mut Checks, s: &Scenario) {
         }
     }
     if let Some(hall) = &s.hall {
-        c.require(hall.contains([s.start.x, s.start.y]), "start", "lies outside the hall");
+        for (field, start) in &starts {
+            let at = [start.translation.x, start.translation.y];
+            c.require(hall.contains(at), field.clone(), "lies outside the hall");
+        }
     }
 }
