@@ -31,16 +31,32 @@ fn setup(behavior: Behavior) -> (Navigator, SensorFrame) {
     (nav, frame)
 }
 
+/// The encoder counts of tick `k`: the wheels turn 7 ticks forward, then back, so the pose
+/// estimate stays put and the navigator stays in its behavior however many steps criterion
+/// takes (driving on, the bench robot reached its goal within 40,000 steps, and the samples
+/// then timed mostly at-goal ticks).
+fn encoders(k: u32) -> EncoderCounts {
+    let forward = (k % 2) as i32 * 7;
+    EncoderCounts::new(forward, forward + 1)
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("navigator_step");
     for behavior in [Behavior::GoToGoal, Behavior::FollowWallRight] {
         let (nav, mut frame) = setup(behavior);
+        // As many steps as criterion's longest sample, and the behavior holds.
+        let mut check = nav.clone();
+        for k in 0..1_000_000 {
+            frame.encoders = Some(encoders(k));
+            check.step(&frame, 0.01);
+        }
+        assert_eq!(check.mode().behavior(), behavior, "the bench stays in {behavior}");
         group.bench_function(behavior.name(), |b| {
             let mut nav = nav.clone();
-            let mut ticks = 0i32;
+            let mut k = 0u32;
             b.iter(|| {
-                ticks = ticks.wrapping_add(7);
-                frame.encoders = Some(EncoderCounts::new(ticks, ticks + 1));
+                k = k.wrapping_add(1);
+                frame.encoders = Some(encoders(k));
                 black_box(nav.step(black_box(&frame), 0.01))
             });
         });

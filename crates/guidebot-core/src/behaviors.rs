@@ -5,7 +5,9 @@
 //! none depends on where the robot is in the world — the reference MATLAB code mixed the world
 //! position into a direction and got a different answer in a different place.
 
-use crate::geometry::{Pose2, Side, Vec2, cross, length, normalize_or_zero, rotate};
+use crate::geometry::{
+    Pose2, Side, Vec2, cross, length, normalize_or_zero, normalize_with_norm, rotate,
+};
 use crate::sensors::{Ray, Scan, SensorGeometry};
 
 /// Go-to-goal (eq. 5): the vector from the robot to the goal, in the robot frame.
@@ -38,26 +40,35 @@ pub(crate) fn avoid_term(ray: &Ray, reading: Option<f32>) -> Vec2 {
 /// The two points nearest the robot centre among those offered.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct NearestTwo {
-    points: [Option<(f32, Vec2)>; 2],
+    /// How many points are held (0, 1 or 2).
+    len: u8,
+    /// Their squared distances from the robot centre, nearest first.
+    d: [f32; 2],
+    /// The points, nearest first.
+    points: [Vec2; 2],
 }
 
 impl NearestTwo {
     pub(crate) fn offer(&mut self, point: Vec2) {
-        let d = point.norm_squared();
-        match self.points {
-            [None, _] => self.points[0] = Some((d, point)),
-            [Some(a), _] if d < a.0 => self.points = [Some((d, point)), Some(a)],
-            [Some(_), None] => self.points[1] = Some((d, point)),
-            [Some(_), Some(b)] if d < b.0 => self.points[1] = Some((d, point)),
-            _ => {}
+        self.offer_with(point.norm_squared(), point);
+    }
+
+    /// [`offer`](Self::offer) with the point's squared norm already computed.
+    #[inline]
+    fn offer_with(&mut self, d: f32, point: Vec2) {
+        if self.len == 0 {
+            (self.len, self.d[0], self.points[0]) = (1, d, point);
+        } else if d < self.d[0] {
+            self.d = [d, self.d[0]];
+            self.points = [point, self.points[0]];
+            self.len = 2;
+        } else if self.len == 1 || d < self.d[1] {
+            (self.len, self.d[1], self.points[1]) = (2, d, point);
         }
     }
 
     pub(crate) fn pair(&self) -> Option<(Vec2, Vec2)> {
-        match self.points {
-            [Some(a), Some(b)] => Some((a.1, b.1)),
-            _ => None,
-        }
+        (self.len == 2).then_some((self.points[0], self.points[1]))
     }
 }
 
@@ -76,13 +87,22 @@ pub fn blended(go_to_goal: Vec2, avoid: Vec2, alpha: f32) -> Vec2 {
 /// sensors looking out of that side. Ultrasonic cones are too wide to place a point on a wall.
 /// `None` if fewer than two such sensors look that way.
 pub fn wall_points(sensors: &SensorGeometry, scan: &Scan, side: Side) -> Option<(Vec2, Vec2)> {
+    nearest_wall_points(sensors, scan, side).pair()
+}
+
+/// The nearest two points offered by the rays that read the walls on `side`, in frame order.
+pub(crate) fn nearest_wall_points(sensors: &SensorGeometry, scan: &Scan, side: Side) -> NearestTwo {
+    let (rays, readings) = (sensors.rays(), scan.readings());
     let mut nearest = NearestTwo::default();
-    for (ray, point) in sensors.rays().iter().zip(scan.points(sensors)) {
-        if ray.follows_walls(side) {
-            nearest.offer(point);
+    let mut wall_rays = sensors.wall_rays(side);
+    while wall_rays != 0 {
+        let i = wall_rays.trailing_zeros() as usize;
+        wall_rays &= wall_rays - 1;
+        if let (Some(ray), Some(reading)) = (rays.get(i), readings.get(i)) {
+            nearest.offer(ray.point_at(reading.unwrap_or(ray.max_range)));
         }
     }
-    nearest.pair()
+    nearest
 }
 
 /// Follow-wall (eqs. 8-12 as corrected in DESIGN.md), keeping the wall on `side` at
@@ -94,14 +114,17 @@ pub fn wall_points(sensors: &SensorGeometry, scan: &Scan, side: Side) -> Option<
 /// to the wall; nearer, `p'` points away from it; farther, towards it.
 pub fn follow_wall(p1: Vec2, p2: Vec2, side: Side, wall_distance: f32) -> Vec2 {
     let mut tangent = p2 - p1;
-    if length(tangent) < 1.0e-6 {
+    let mut tangent_length = length(tangent);
+    if tangent_length < 1.0e-6 {
         // Both points coincide: take the wall as perpendicular to the line of sight.
         tangent = rotate(p1, -side.sign() * core::f32::consts::FRAC_PI_2);
+        tangent_length = length(tangent);
     }
     if cross(tangent, p1) * side.sign() < 0.0 {
+        // `length` depends only on the magnitudes of the components: unchanged.
         tangent = -tangent;
     }
-    let t_hat = normalize_or_zero(tangent);
+    let t_hat = normalize_with_norm(tangent, tangent_length);
     let perpendicular = p1 - t_hat * p1.dot(&t_hat);
     let p_hat = normalize_or_zero(perpendicular);
     let offset = perpendicular - p_hat * wall_distance;
@@ -128,6 +151,43 @@ pub fn sliding(go_to_goal: Vec2, avoid: Vec2, follow_wall: Vec2) -> Option<(f32,
 mod tests {
     use super::*;
     use crate::sensors::{SensorFrame, SensorLayout};
+
+    /// `NearestTwo::offer` as first written, on a pair of options.
+    fn offer_reference(points: &mut [Option<(f32, Vec2)>; 2], point: Vec2) {
+        let d = point.norm_squared();
+        match *points {
+            [None, _] => points[0] = Some((d, point)),
+            [Some(a), _] if d < a.0 => *points = [Some((d, point)), Some(a)],
+            [Some(_), None] => points[1] = Some((d, point)),
+            [Some(_), Some(b)] if d < b.0 => points[1] = Some((d, point)),
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn nearest_two_matches_the_options_it_replaced() {
+        let values: heapless::Vec<f32, 320> = crate::math::awkward_f32s().collect();
+        // Runs of up to 8 offers, from points built of the awkward values (ties included).
+        for start in 0..values.len() {
+            let mut nearest = NearestTwo::default();
+            let mut reference = [None; 2];
+            for k in 0..8 {
+                let x = values[(start + 3 * k) % values.len()];
+                let y = values[(start * 7 + k) % values.len()];
+                let point = if k % 3 == 2 { Vec2::new(y, x) } else { Vec2::new(x, y) };
+                nearest.offer(point);
+                offer_reference(&mut reference, point);
+                let expected = match reference {
+                    [Some(a), Some(b)] => Some((a.1, b.1)),
+                    _ => None,
+                };
+                let bits = |p: Option<(Vec2, Vec2)>| {
+                    p.map(|(a, b)| [a.x, a.y, b.x, b.y].map(f32::to_bits))
+                };
+                assert_eq!(bits(nearest.pair()), bits(expected), "{start} {k}");
+            }
+        }
+    }
 
     #[test]
     fn gtg_points_at_goal_in_robot_frame() {

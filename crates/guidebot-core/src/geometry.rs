@@ -47,30 +47,50 @@ pub fn angle_between(from: f32, to: f32) -> f32 {
 
 /// Rotates a vector counter-clockwise by `angle` radians.
 pub fn rotate(v: Vec2, angle: f32) -> Vec2 {
-    let (s, c) = (math::sin(angle), math::cos(angle));
+    let (s, c) = math::sin_cos(angle);
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// The unit vector pointing along `angle`.
 pub fn unit(angle: f32) -> Vec2 {
-    Vec2::new(math::cos(angle), math::sin(angle))
+    let (s, c) = math::sin_cos(angle);
+    Vec2::new(c, s)
 }
 
 /// The direction of a vector, or `None` for a zero or non-finite one.
 pub fn heading_of(v: Vec2) -> Option<f32> {
-    let norm = length(v);
-    (norm > 1.0e-9 && norm.is_finite()).then(|| math::atan2(v.y, v.x))
+    heading_with_norm(v, length(v))
+}
+
+/// [`heading_of`] for a vector whose [`length`] is already known.
+#[inline]
+pub(crate) fn heading_with_norm(v: Vec2, norm: f32) -> Option<f32> {
+    direction_defined(norm).then(|| math::atan2(v.y, v.x))
+}
+
+/// Whether a vector of length `norm` has a direction: not (nearly) zero, and finite.
+#[inline]
+pub(crate) fn direction_defined(norm: f32) -> bool {
+    norm > 1.0e-9 && norm.is_finite()
 }
 
 /// Euclidean length, computed without overflow.
+///
+/// A function of the components' magnitudes alone, bit for bit: `length(-v)` and the length
+/// of `v` with its components swapped are exactly `length(v)`.
 pub fn length(v: Vec2) -> f32 {
     math::hypot(v.x, v.y)
 }
 
 /// `v / |v|`, or zero when `v` is (nearly) zero or not finite.
 pub fn normalize_or_zero(v: Vec2) -> Vec2 {
-    let norm = length(v);
-    if norm > 1.0e-9 && norm.is_finite() { v / norm } else { Vec2::zeros() }
+    normalize_with_norm(v, length(v))
+}
+
+/// [`normalize_or_zero`] for a vector whose [`length`] is already known.
+#[inline]
+pub(crate) fn normalize_with_norm(v: Vec2, norm: f32) -> Vec2 {
+    if direction_defined(norm) { v / norm } else { Vec2::zeros() }
 }
 
 /// The z component of the 3D cross product `a x b`: positive when `b` lies to the left of `a`.
@@ -219,6 +239,36 @@ mod tests {
         assert!((c.x - iso.translation.x).abs() < 1e-6);
         assert!((c.y - iso.translation.y).abs() < 1e-6);
         assert!(angle_between(c.heading, iso.rotation.angle()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn length_depends_only_on_the_magnitudes() {
+        for x in math::awkward_f32s() {
+            for y in math::awkward_f32s() {
+                let l = length(Vec2::new(x, y)).to_bits();
+                assert_eq!(length(Vec2::new(-x, -y)).to_bits(), l, "{x} {y}");
+                assert_eq!(length(Vec2::new(-x, y)).to_bits(), l, "{x} {y}");
+                assert_eq!(length(Vec2::new(y, x)).to_bits(), l, "{x} {y}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_normalized_vector_has_a_direction_when_its_source_had() {
+        // What lets the heading hold skip the length of a vector it has just normalized.
+        for x in math::awkward_f32s() {
+            for y in math::awkward_f32s() {
+                let v = Vec2::new(x, y);
+                let norm = length(v);
+                let along = normalize_with_norm(v, norm);
+                let shortcut = direction_defined(norm).then(|| math::atan2(along.y, along.x));
+                assert_eq!(
+                    heading_of(along).map(f32::to_bits),
+                    shortcut.map(f32::to_bits),
+                    "{v:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -69,8 +69,9 @@ impl CompassOffset {
             && heading.is_finite()
         {
             let d = angle_between(compass, heading);
-            *sin += crate::math::sin(d);
-            *cos += crate::math::cos(d);
+            let (s, c) = crate::math::sin_cos(d);
+            *sin += s;
+            *cos += c;
             *count += 1;
         }
     }

@@ -21,7 +21,8 @@ impl Unicycle {
 
     /// The pose rate `(ẋ, ẏ, φ̇)` at `heading` (eq. 1).
     pub fn pose_rate(&self, heading: f32) -> (Vec2, f32) {
-        (Vec2::new(self.v * math::cos(heading), self.v * math::sin(heading)), self.omega)
+        let (sin, cos) = math::sin_cos(heading);
+        (Vec2::new(self.v * cos, self.v * sin), self.omega)
     }
 }
 
@@ -114,7 +115,18 @@ impl MotorLimits {
     /// Forces one wheel set-point into the allowed set: clamps to the top speed, and snaps a
     /// magnitude under the stall speed to the stall speed (if at least half of it) or to zero.
     pub fn enforce(&self, speed: f32) -> f32 {
-        let (max, stall) = (self.max(), self.stall());
+        Self::enforce_within(speed, self.max(), self.stall())
+    }
+
+    /// The top and stall speeds as [`enforce`](Self::enforce) uses them.
+    #[inline]
+    pub(crate) fn bounds(&self) -> (f32, f32) {
+        (self.max(), self.stall())
+    }
+
+    /// [`enforce`](Self::enforce) with the [`bounds`](Self::bounds) already computed.
+    #[inline]
+    pub(crate) fn enforce_within(speed: f32, max: f32, stall: f32) -> f32 {
         if !speed.is_finite() {
             return 0.0;
         }
@@ -133,12 +145,18 @@ impl MotorLimits {
     /// stall band it jumps up to the stall speed when heading for a faster target of the same
     /// sign, and drops to zero when heading for zero or the other direction.
     pub fn enforce_towards(&self, speed: f32, target: f32) -> f32 {
-        let stall = self.stall();
+        Self::enforce_towards_within(speed, target, self.max(), self.stall())
+    }
+
+    /// [`enforce_towards`](Self::enforce_towards) with the [`bounds`](Self::bounds) already
+    /// computed.
+    #[inline]
+    pub(crate) fn enforce_towards_within(speed: f32, target: f32, max: f32, stall: f32) -> f32 {
         if speed.is_finite() && speed != 0.0 && speed.abs() < stall {
             let rising = target.is_finite() && target * speed > 0.0 && target.abs() >= stall;
             return if rising { stall.copysign(speed) } else { 0.0 };
         }
-        self.enforce(speed)
+        Self::enforce_within(speed, max, stall)
     }
 
     /// Wheel speeds the motors can follow that come nearest to `u`, keeping the turn first.
@@ -169,8 +187,8 @@ impl MotorLimits {
         }
         match nearest_feasible_mean(mean, half_diff, max, stall) {
             Some(m) => WheelSpeeds {
-                left: self.enforce(m - half_diff),
-                right: self.enforce(m + half_diff),
+                left: Self::enforce_within(m - half_diff, max, stall),
+                right: Self::enforce_within(m + half_diff, max, stall),
             },
             None => WheelSpeeds::ZERO,
         }
@@ -192,20 +210,20 @@ fn nearest_feasible_mean(mean: f32, half_diff: f32, max: f32, stall: f32) -> Opt
     let d = half_diff;
     let ends =
         [-d, d, stall - d, stall + d, -stall - d, -stall + d, max - d, max + d, -max - d, -max + d];
-    let mut best: Option<f32> = None;
-    for &m in ends.iter().filter(|&&m| feasible(m)) {
+    // The best so far and its distance from `mean`. Nearer wins, then smaller in magnitude,
+    // then earlier; feasibility, the dearer test, is only asked of an end that would win.
+    let mut best: Option<(f32, f32)> = None;
+    for &m in &ends {
+        let dm = (m - mean).abs();
         let better = match best {
             None => true,
-            Some(b) => {
-                let (dm, db) = ((m - mean).abs(), (b - mean).abs());
-                dm < db || (dm == db && m.abs() < b.abs())
-            }
+            Some((b, db)) => dm < db || (dm == db && m.abs() < b.abs()),
         };
-        if better {
-            best = Some(m);
+        if better && feasible(m) {
+            best = Some((m, dm));
         }
     }
-    best
+    best.map(|(m, _)| m)
 }
 
 #[cfg(test)]
@@ -214,6 +232,67 @@ mod tests {
 
     const DRIVE: DiffDrive = DiffDrive { wheel_radius: 0.05, axle_length: 0.30 };
     const LIMITS: MotorLimits = MotorLimits { max_speed: 9.0, stall_speed: 0.7 };
+
+    /// `nearest_feasible_mean` as first written: every end tested for feasibility, in order.
+    fn nearest_feasible_mean_reference(
+        mean: f32,
+        half_diff: f32,
+        max: f32,
+        stall: f32,
+    ) -> Option<f32> {
+        let allowed =
+            |w: f32| w.abs() <= SLACK || (w.abs() >= stall - SLACK && w.abs() <= max + SLACK);
+        let moving = |m: f32| (m + half_diff).abs() > SLACK || (m - half_diff).abs() > SLACK;
+        let feasible = |m: f32| allowed(m + half_diff) && allowed(m - half_diff) && moving(m);
+        if feasible(mean) {
+            return Some(mean);
+        }
+        let d = half_diff;
+        let ends = [
+            -d,
+            d,
+            stall - d,
+            stall + d,
+            -stall - d,
+            -stall + d,
+            max - d,
+            max + d,
+            -max - d,
+            -max + d,
+        ];
+        let mut best: Option<f32> = None;
+        for &m in ends.iter().filter(|&&m| feasible(m)) {
+            let better = match best {
+                None => true,
+                Some(b) => {
+                    let (dm, db) = ((m - mean).abs(), (b - mean).abs());
+                    dm < db || (dm == db && m.abs() < b.abs())
+                }
+            };
+            if better {
+                best = Some(m);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn nearest_feasible_mean_matches_testing_every_end() {
+        let grid = (-300..=300).map(|i| i as f32 * 0.04);
+        let values: heapless::Vec<f32, 1200> = grid
+            .chain(crate::math::awkward_f32s().filter(|x| x.is_finite()))
+            .chain([0.7, -0.7, 0.7 - SLACK, 9.0 + SLACK, 4.5, -4.5, 8.3, 9.7])
+            .collect();
+        for (max, stall) in [(9.0, 0.7), (9.0, 0.0), (1.0, 0.3), (3.0, 3.0)] {
+            for &mean in &values {
+                for &half_diff in values.iter().filter(|d| d.abs() <= max) {
+                    let new = nearest_feasible_mean(mean, half_diff, max, stall);
+                    let old = nearest_feasible_mean_reference(mean, half_diff, max, stall);
+                    assert_eq!(new.map(f32::to_bits), old.map(f32::to_bits), "{mean} {half_diff}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn eq18_and_eq2_are_inverses() {

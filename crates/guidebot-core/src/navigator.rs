@@ -5,9 +5,11 @@
 //! compensation -> wheel command.
 
 use crate::automaton::{Behavior, Events, Mode, Supervisor, Transition};
-use crate::behaviors::{blended, follow_wall, go_to_goal, sliding};
+use crate::behaviors::{blended, follow_wall, go_to_goal, sliding, wall_points};
 use crate::config::{Config, ConfigError};
-use crate::geometry::{Pose2, Side, Vec2, length};
+use crate::geometry::{
+    Pose2, Side, Vec2, heading_of, heading_with_norm, length, normalize_with_norm,
+};
 use crate::heading::{CompassOffset, HeadingFusion};
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::odometry::{Odometry, WheelTravel};
@@ -246,9 +248,27 @@ impl Navigator {
         let final_goal = self.target + 1 == self.route.len();
 
         let gtg = go_to_goal(&pose, goal);
-        let survey = Survey::new(&self.sensors, &scan, gtg, self.config.lane_width / 2.0);
+        // |u_GTG|, computed once: the lane, the guards and the tracker all ask for it.
+        let gtg_norm = length(gtg);
+        let lane = normalize_with_norm(gtg, gtg_norm);
+        let half_width = self.config.lane_width / 2.0;
+        let survey = Survey::without_walls(&self.sensors, &scan, lane, half_width);
         let ao = survey.avoid();
-        let walls = self.observe(&survey, gtg, ao, dist, final_goal, &mut events);
+        // The goal's bearing, only if the clear-shot guard looks at it (the lane is free that
+        // far); go-to-goal computes it below if not.
+        let lane_open = survey.lane_nearest >= self.config.clear_distance.min(gtg_norm);
+        let gtg_bearing = lane_open.then(|| heading_with_norm(gtg, gtg_norm));
+        let mut walls = self.observe(
+            &scan,
+            &survey,
+            gtg,
+            gtg_norm,
+            gtg_bearing,
+            ao,
+            dist,
+            final_goal,
+            &mut events,
+        );
         let transition = self.supervisor.update(&mut events, dist);
 
         let cruise = self.config.cruise_speed;
@@ -256,25 +276,41 @@ impl Navigator {
         // ultrasonic sensor alone does, say), back away from the nearest point seen at all.
         let away = if ao != Vec2::zeros() { ao } else { survey.nearest_point.map_or(gtg, |p| -p) };
         let plan = match *self.supervisor.mode() {
-            Mode::GoToGoal => Some((gtg, cruise, false)),
-            Mode::Blended => Some((blended(gtg, ao, self.config.alpha), cruise, false)),
-            Mode::AvoidObstacles => Some((away, cruise, false)),
-            Mode::FollowWall(wall) => Some((walls.for_side(wall.side), cruise, false)),
+            Mode::GoToGoal => {
+                let bearing = gtg_bearing.unwrap_or_else(|| heading_with_norm(gtg, gtg_norm));
+                Some((gtg, Some(bearing), cruise, false))
+            }
+            Mode::Blended => Some((blended(gtg, ao, self.config.alpha), None, cruise, false)),
+            Mode::AvoidObstacles => Some((away, None, cruise, false)),
+            Mode::FollowWall(wall) => {
+                let u = walls.for_side(&self.sensors, &scan, wall.side, self.config.wall_distance);
+                Some((u, None, cruise, false))
+            }
             // Too close: back out if the way out is behind.
-            Mode::Unsafe(_) => Some((away, self.config.unsafe_speed, false)),
+            Mode::Unsafe(_) => Some((away, None, self.config.unsafe_speed, false)),
             // Far too close: turn in place to face away, and only then crawl away.
             Mode::DoubleUnsafe(_) => {
                 let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
-                Some((away, if facing_away { self.config.unsafe_speed } else { 0.0 }, false))
+                let speed = if facing_away { self.config.unsafe_speed } else { 0.0 };
+                Some((away, None, speed, false))
             }
             Mode::AtGoal => None,
         };
         let out = match plan {
-            Some((direction, speed, reverse)) => {
+            Some((direction, bearing, speed, reverse)) => {
                 let speed =
                     if final_goal { speed.min(self.config.approach_gain * dist) } else { speed };
                 let heading = pose.heading;
-                self.tracker.track(&self.config, heading, direction, speed, reverse, measured, dt)
+                let bearing = bearing.unwrap_or_else(|| heading_of(direction));
+                self.tracker.track_bearing(
+                    &self.config,
+                    heading,
+                    bearing,
+                    speed,
+                    reverse,
+                    measured,
+                    dt,
+                )
             }
             None => self.tracker.stop(&self.config, pose.heading, dt),
         };
@@ -365,11 +401,15 @@ impl Navigator {
         Some(raw + self.compass.fix(raw, heading))
     }
 
-    /// Raises this tick's obstacle events and computes the follow-wall vectors they need.
+    /// Raises this tick's obstacle events and makes ready the follow-wall vectors they need.
+    #[allow(clippy::too_many_arguments)]
     fn observe(
         &self,
+        scan: &Scan,
         survey: &Survey,
         gtg: Vec2,
+        gtg_norm: f32,
+        gtg_bearing: Option<Option<f32>>,
         ao: Vec2,
         dist: f32,
         final_goal: bool,
@@ -381,12 +421,11 @@ impl Navigator {
         events.set(Events::AT_OBSTACLE, nearest.any_below(&c.at_obstacle));
         events.set(Events::UNSAFE, nearest.any_below(&c.unsafe_range));
         events.set(Events::DOUBLE_UNSAFE, nearest.any_below(&c.double_unsafe_range));
-        let (clear, blocked) = lane_guards(survey.lane_nearest, gtg, c);
+        let (clear, blocked) = lane_guards(survey.lane_nearest, gtg_norm, gtg_bearing, c);
         events.set(Events::CLEAR_SHOT, clear);
         events.set(Events::BLOCKED, blocked);
         events.set(Events::PROGRESS, self.supervisor.progress(dist, c.progress_margin));
 
-        let mut walls = WallVectors::default();
         let following = match self.supervisor.mode() {
             Mode::FollowWall(wall) => Some(wall.side),
             _ => None,
@@ -395,25 +434,24 @@ impl Navigator {
             events.set(Events::WALL_UNSEEN, survey.seen_on(side).is_none());
         }
         if !(events.contains(Events::AT_OBSTACLE) || following.is_some()) {
-            return walls;
+            return WallVectors::NONE;
         }
-        for side in [Side::Left, Side::Right] {
-            if let Some((p1, p2)) = survey.wall_points(side) {
-                walls.set(side, follow_wall(p1, p2, side, c.wall_distance));
-            }
-        }
+        // Seen this tick; each side's vector is computed when first asked for.
+        let mut walls = WallVectors::SEEN;
         if following.is_some() || !events.contains(Events::BLOCKED) {
             return walls;
         }
         // A side that sees nothing has no wall to follow, only max-range placeholders.
         let (near_left, near_right) = (survey.seen_on(Side::Left), survey.seen_on(Side::Right));
-        let slides = |side: Side, seen: Option<f32>| {
-            seen.is_some()
-                && matches!(sliding(gtg, ao, walls.for_side(side)), Some((a, b)) if a > 0.0 && b > 0.0)
+        let (s, d) = (&self.sensors, c.wall_distance);
+        let (wall_left, wall_right) =
+            (walls.for_side(s, scan, Side::Left, d), walls.for_side(s, scan, Side::Right, d));
+        let slides = |seen: Option<f32>, wall: Vec2| {
+            seen.is_some() && matches!(sliding(gtg, ao, wall), Some((a, b)) if a > 0.0 && b > 0.0)
         };
-        let (left, right) = (slides(Side::Left, near_left), slides(Side::Right, near_right));
+        let (left, right) = (slides(near_left, wall_left), slides(near_right, wall_right));
         let singular =
-            sliding(gtg, ao, walls.left).is_none() && sliding(gtg, ao, walls.right).is_none();
+            sliding(gtg, ao, wall_left).is_none() && sliding(gtg, ao, wall_right).is_none();
         let nearer = match (near_left, near_right) {
             (Some(l), Some(r)) => Some(if l <= r { Side::Left } else { Side::Right }),
             (Some(_), None) => Some(Side::Left),
@@ -436,31 +474,48 @@ impl Navigator {
     }
 }
 
-/// The follow-wall vectors for both sides (zero where a side has no sensors).
-#[derive(Debug, Clone, Copy, Default)]
+/// This tick's follow-wall vectors for both sides, computed on first use: a tick that follows
+/// a wall needs only that side's, and most ticks near an obstacle need none.
+#[derive(Debug, Clone, Copy)]
 struct WallVectors {
-    left: Vec2,
-    right: Vec2,
+    /// Whether the walls were looked at this tick; if not, every vector is zero.
+    seen: bool,
+    left: Option<Vec2>,
+    right: Option<Vec2>,
 }
 
 impl WallVectors {
-    fn set(&mut self, side: Side, v: Vec2) {
-        match side {
-            Side::Left => self.left = v,
-            Side::Right => self.right = v,
-        }
-    }
+    /// Not looked at this tick: zero on both sides.
+    const NONE: Self = Self { seen: false, left: None, right: None };
+    /// Looked at this tick, nothing computed yet.
+    const SEEN: Self = Self { seen: true, left: None, right: None };
 
-    fn for_side(&self, side: Side) -> Vec2 {
-        match side {
-            Side::Left => self.left,
-            Side::Right => self.right,
+    /// The follow-wall vector for `side` (zero where the side has no wall points).
+    fn for_side(
+        &mut self,
+        sensors: &SensorGeometry,
+        scan: &Scan,
+        side: Side,
+        wall_distance: f32,
+    ) -> Vec2 {
+        if !self.seen {
+            return Vec2::zeros();
         }
+        let slot = match side {
+            Side::Left => &mut self.left,
+            Side::Right => &mut self.right,
+        };
+        *slot.get_or_insert_with(|| {
+            wall_points(sensors, scan, side)
+                .map_or(Vec2::zeros(), |(p1, p2)| follow_wall(p1, p2, side, wall_distance))
+        })
     }
 }
 
 /// Whether the lane towards the goal is clear, and whether it is blocked, given the nearest
-/// point seen in it (`lane_width` wide, from the robot centre towards the goal).
+/// point seen in it (`lane_width` wide, from the robot centre towards the goal), the goal's
+/// distance `dist` and its bearing (inner `None` for a goal under the robot; outer `None` when
+/// the lane is not open as far as `clear_distance`, so the bearing was not needed).
 ///
 /// A seen point in the lane nearer than `clear_distance` spoils the clear shot, one nearer
 /// than `blocked_distance` blocks the goal (both capped at the goal's distance). The shot is
@@ -468,11 +523,17 @@ impl WallVectors {
 /// look. DESIGN.md states the clear shot as `u_GTG · u_AO > 0`; with sensors that look ahead,
 /// a wall running alongside the lane pulls `u_AO` backwards and that test calls a free lane
 /// blocked, so the lane itself is tested.
-fn lane_guards(lane_nearest: f32, gtg: Vec2, c: &Config) -> (bool, bool) {
-    let dist = length(gtg);
+fn lane_guards(
+    lane_nearest: f32,
+    dist: f32,
+    bearing: Option<Option<f32>>,
+    c: &Config,
+) -> (bool, bool) {
     let (clear_to, blocked_to) = (c.clear_distance.min(dist), c.blocked_distance.min(dist));
-    let in_view = crate::geometry::heading_of(gtg).is_some_and(|b| b.abs() <= c.clear_bearing);
-    (in_view && lane_nearest >= clear_to, lane_nearest < blocked_to)
+    // `bearing` is `Some` exactly when the lane is open as far as `clear_to`.
+    let in_view = |bearing: Option<f32>| bearing.is_some_and(|b| b.abs() <= c.clear_bearing);
+    let clear = lane_nearest >= clear_to && bearing.is_some_and(in_view);
+    (clear, lane_nearest < blocked_to)
 }
 
 fn check_start(pose: &Pose2) -> Result<(), ConfigError> {

@@ -128,8 +128,9 @@ impl Odometry {
         }
         let chord = ds * math::sinc(dphi / 2.0);
         let mid = self.pose.heading + dphi / 2.0;
-        self.pose.x += chord * math::cos(mid);
-        self.pose.y += chord * math::sin(mid);
+        let (sin, cos) = math::sin_cos(mid);
+        self.pose.x += chord * cos;
+        self.pose.y += chord * sin;
         self.pose.heading = wrap_angle(self.pose.heading + dphi);
     }
 }

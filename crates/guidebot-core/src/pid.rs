@@ -45,15 +45,35 @@ pub struct PidOutput {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pid {
     gains: PidGains,
+    /// The output limit as used: finite and non-negative.
+    limit: f32,
+    /// The integral limit as used: finite, non-negative, at most `limit`.
+    integral_limit: f32,
+    /// The derivative filter's time constant as used: finite and non-negative.
+    derivative_filter: f32,
     integral: f32,
     derivative: f32,
     last_measurement: Option<f32>,
 }
 
+/// `x` if finite, else zero.
+const fn finite_or_zero(x: f32) -> f32 {
+    if x.is_finite() { x } else { 0.0 }
+}
+
 impl Pid {
     /// A controller at rest with the given gains.
     pub const fn new(gains: PidGains) -> Self {
-        Self { gains, integral: 0.0, derivative: 0.0, last_measurement: None }
+        let limit = finite_or_zero(gains.output_limit).abs();
+        Self {
+            gains,
+            limit,
+            integral_limit: finite_or_zero(gains.integral_limit).abs().min(limit),
+            derivative_filter: finite_or_zero(gains.derivative_filter).max(0.0),
+            integral: 0.0,
+            derivative: 0.0,
+            last_measurement: None,
+        }
     }
 
     /// The gains in use.
@@ -78,14 +98,24 @@ impl Pid {
     /// so a heading crossing ±π is a small step, not a 2π jump.
     pub fn update_angle(&mut self, setpoint: f32, measurement: f32, dt: f32) -> PidOutput {
         let measurement = wrap_angle(measurement);
+        self.update_angle_error(angle_between(measurement, setpoint), measurement, dt)
+    }
+
+    /// [`update_angle`](Self::update_angle) for a `measurement` already wrapped, given its
+    /// `error`, `angle_between(measurement, setpoint)`.
+    pub(crate) fn update_angle_error(
+        &mut self,
+        error: f32,
+        measurement: f32,
+        dt: f32,
+    ) -> PidOutput {
         let change = self.last_measurement.map(|last| angle_between(last, measurement));
-        self.step(angle_between(measurement, setpoint), measurement, change, dt)
+        self.step(error, measurement, change, dt)
     }
 
     fn step(&mut self, error: f32, measurement: f32, change: Option<f32>, dt: f32) -> PidOutput {
-        let g = self.gains;
-        let limit = math::finite_or(g.output_limit, 0.0).abs();
-        let i_limit = math::finite_or(g.integral_limit, 0.0).abs().min(limit);
+        let g = &self.gains;
+        let (limit, i_limit) = (self.limit, self.integral_limit);
         if !error.is_finite() || !measurement.is_finite() {
             return self.output(0.0, limit);
         }
@@ -94,7 +124,7 @@ impl Pid {
         if dt_ok {
             if let Some(change) = change.filter(|c| c.is_finite()) {
                 let raw = -g.kd * change / dt;
-                let tau = math::finite_or(g.derivative_filter, 0.0).max(0.0);
+                let tau = self.derivative_filter;
                 self.derivative += dt / (tau + dt) * (raw - self.derivative);
                 self.derivative = math::clamp(self.derivative, -limit, limit);
             }

@@ -273,7 +273,8 @@ impl Ray {
     pub fn reading(&self, raw: f32) -> Option<f32> {
         // `new` keeps min_range >= 0 and max_range finite, so this also rejects NaN, ±inf
         // and negative readings.
-        (raw >= self.min_range && raw <= self.max_range).then_some(raw)
+        // `&` rather than `&&`: both comparisons are cheap, a branch is not.
+        ((raw >= self.min_range) & (raw <= self.max_range)).then_some(raw)
     }
 
     /// The point at `range` along the ray, in the robot frame.
@@ -294,7 +295,21 @@ impl Ray {
 pub struct SensorGeometry {
     rays: heapless::Vec<Ray, MAX_RANGE_SENSORS>,
     ultrasonic_pairs: [Option<(usize, usize)>; 2],
+    /// For each ray, the slot (0 left, 1 right) of the side whose walls it reads, or
+    /// [`NO_WALL`] if it reads none (see [`Ray::follows_walls`]).
+    wall_slots: [u8; MAX_RANGE_SENSORS],
+    /// For each side (left, right), a bit per ray that reads that side's walls.
+    wall_rays: [u32; 2],
+    /// For each side (left, right) with an ultrasonic pair, a bit per ray that looks straight
+    /// out of that side and is not one of the pair: the rays that confirm the pair's wall.
+    confirmers: [u32; 2],
 }
+
+/// The wall slot of a ray that reads no wall.
+const NO_WALL: u8 = 2;
+
+// A `u32` holds a bit per ray.
+const _: () = assert!(MAX_RANGE_SENSORS <= 32);
 
 impl SensorGeometry {
     /// Prepares a layout.
@@ -317,7 +332,52 @@ impl SensorGeometry {
         }
         let pair = |side| ultrasonic_pair(&rays, side);
         let ultrasonic_pairs = [pair(Side::Left), pair(Side::Right)];
-        Self { rays, ultrasonic_pairs }
+        let mut wall_slots = [NO_WALL; MAX_RANGE_SENSORS];
+        let mut wall_rays = [0; 2];
+        for (i, (slot, ray)) in wall_slots.iter_mut().zip(&rays).enumerate() {
+            *slot = match ray.side {
+                Some(Side::Left) if ray.follows_walls(Side::Left) => 0,
+                Some(Side::Right) if ray.follows_walls(Side::Right) => 1,
+                _ => NO_WALL,
+            };
+            if let Some(bits) = wall_rays.get_mut(usize::from(*slot)) {
+                *bits |= 1 << i;
+            }
+        }
+        let confirmers = [(Side::Left, ultrasonic_pairs[0]), (Side::Right, ultrasonic_pairs[1])];
+        let confirmers = confirmers.map(|(side, pair)| {
+            let Some((front, rear)) = pair else { return 0 };
+            let mut bits = 0;
+            for (i, ray) in rays.iter().enumerate() {
+                if i != front && i != rear && ray.sideways && ray.side == Some(side) {
+                    bits |= 1 << i;
+                }
+            }
+            bits
+        });
+        Self { rays, ultrasonic_pairs, wall_slots, wall_rays, confirmers }
+    }
+
+    /// A bit per ray (bit `i` for ray `i`) that reads the walls on `side`.
+    pub(crate) fn wall_rays(&self, side: Side) -> u32 {
+        match side {
+            Side::Left => self.wall_rays[0],
+            Side::Right => self.wall_rays[1],
+        }
+    }
+
+    /// A bit per ray (bit `i` for ray `i`) that looks straight out of `side` and is not one of
+    /// its [`ultrasonic_pair`](Self::ultrasonic_pair); zero if the side has no pair.
+    pub(crate) fn confirmers(&self, side: Side) -> u32 {
+        match side {
+            Side::Left => self.confirmers[0],
+            Side::Right => self.confirmers[1],
+        }
+    }
+
+    /// Per ray, in frame order: 0 if it reads the left wall, 1 the right, 2 neither.
+    pub(crate) fn wall_slots(&self) -> &[u8] {
+        &self.wall_slots[..self.rays.len()]
     }
 
     /// The rays in frame order.
@@ -408,6 +468,7 @@ pub struct Scan {
 
 impl Scan {
     /// Validates the frame's ranges against the sensors.
+    #[inline]
     pub fn new(sensors: &SensorGeometry, frame: &SensorFrame) -> Self {
         let mut readings = [None; MAX_RANGE_SENSORS];
         for ((slot, ray), &raw) in readings.iter_mut().zip(sensors.rays()).zip(&frame.ranges) {

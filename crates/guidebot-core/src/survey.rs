@@ -1,7 +1,7 @@
 //! One pass over a tick's scan gathering everything the events and behaviors need, so the
 //! control loop walks the sensors once rather than once per question.
 
-use crate::behaviors::{NearestTwo, avoid_term};
+use crate::behaviors::{NearestTwo, avoid_term, nearest_wall_points};
 use crate::geometry::{Side, Vec2, cross, normalize_or_zero};
 use crate::sensors::{GroupRanges, Scan, SensorGeometry, SensorGroup};
 
@@ -23,6 +23,14 @@ pub struct Survey {
     pub lane_nearest: f32,
 }
 
+const fn group_slot(group: SensorGroup) -> usize {
+    match group {
+        SensorGroup::Front => 0,
+        SensorGroup::Corner => 1,
+        SensorGroup::Side => 2,
+    }
+}
+
 const fn slot(side: Side) -> usize {
     match side {
         Side::Left => 0,
@@ -34,55 +42,65 @@ impl Survey {
     /// Surveys the scan; the lane runs from the robot centre along `lane` (any length) and is
     /// `2 · half_width` wide.
     pub fn new(sensors: &SensorGeometry, scan: &Scan, lane: Vec2, half_width: f32) -> Self {
-        let along = normalize_or_zero(lane);
-        let mut s = Survey {
-            nearest: GroupRanges {
-                front: f32::INFINITY,
-                corner: f32::INFINITY,
-                side: f32::INFINITY,
-            },
-            avoid_sum: Vec2::zeros(),
-            nearest_point: None,
-            side_seen: [None; 2],
-            walls: [NearestTwo::default(); 2],
-            lane_nearest: f32::INFINITY,
-        };
+        let mut survey = Self::without_walls(sensors, scan, normalize_or_zero(lane), half_width);
+        survey.walls =
+            [Side::Left, Side::Right].map(|side| nearest_wall_points(sensors, scan, side));
+        survey
+    }
+
+    /// [`new`](Self::new) given the lane's direction already normalized (unit or zero), and
+    /// without the wall points: [`wall_points`](Self::wall_points) answers `None` for both
+    /// sides. The navigator gathers them only on the ticks that need them.
+    pub(crate) fn without_walls(
+        sensors: &SensorGeometry,
+        scan: &Scan,
+        along: Vec2,
+        half_width: f32,
+    ) -> Self {
+        // Locals rather than the struct's fields, so the loop keeps them in registers.
+        let mut nearest = [f32::INFINITY; 3];
+        let mut avoid_sum = Vec2::zeros();
+        let mut nearest_point = None;
         let mut nearest_point_d = f32::INFINITY;
-        for (ray, reading) in sensors.rays().iter().zip(scan.readings()) {
-            let point = ray.point_at(reading.unwrap_or(ray.max_range));
-            let wall_side = match ray.side {
-                Some(side) if ray.follows_walls(side) => Some(slot(side)),
-                _ => None,
-            };
-            if let Some(i) = wall_side {
-                s.walls[i].offer(point);
-            }
+        let mut side_seen = [None; 2];
+        let mut lane_nearest = f32::INFINITY;
+        let (rays, readings) = (sensors.rays(), scan.readings());
+        let n = rays.len().min(readings.len());
+        let (rays, readings, wall_slots) = (&rays[..n], &readings[..n], &sensors.wall_slots()[..n]);
+        for i in 0..n {
+            let (ray, reading) = (&rays[i], &readings[i]);
             let Some(range) = *reading else { continue };
-            let group = match ray.group {
-                SensorGroup::Front => &mut s.nearest.front,
-                SensorGroup::Corner => &mut s.nearest.corner,
-                SensorGroup::Side => &mut s.nearest.side,
-            };
+            let point = ray.point_at(range);
+            let d = point.norm_squared();
+            let group = &mut nearest[group_slot(ray.group)];
             if range < *group {
                 *group = range;
             }
-            s.avoid_sum += avoid_term(ray, *reading);
-            let d = point.norm_squared();
+            avoid_sum += avoid_term(ray, *reading);
             if d < nearest_point_d {
                 nearest_point_d = d;
-                s.nearest_point = Some(point);
+                nearest_point = Some(point);
             }
-            if let Some(i) = wall_side
-                && s.side_seen[i].is_none_or(|seen| d < seen)
+            // The side's slot for a wall-following ray, past both slots if not.
+            if let Some(seen) = side_seen.get_mut(usize::from(wall_slots[i]))
+                && seen.is_none_or(|seen| d < seen)
             {
-                s.side_seen[i] = Some(d);
+                *seen = Some(d);
             }
             let ahead = point.dot(&along);
-            if ahead > 0.0 && ahead < s.lane_nearest && cross(along, point).abs() < half_width {
-                s.lane_nearest = ahead;
+            if ahead > 0.0 && ahead < lane_nearest && cross(along, point).abs() < half_width {
+                lane_nearest = ahead;
             }
         }
-        s
+        let [front, corner, side] = nearest;
+        Survey {
+            nearest: GroupRanges { front, corner, side },
+            avoid_sum,
+            nearest_point,
+            side_seen,
+            walls: [NearestTwo::default(); 2],
+            lane_nearest,
+        }
     }
 
     /// The avoid-obstacles vector (eq. 6): unit or zero.

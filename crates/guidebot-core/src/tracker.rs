@@ -5,9 +5,10 @@
 
 use crate::config::Config;
 use crate::geometry::{
-    Side, Vec2, angle_between, cross, heading_of, normalize_or_zero, wrap_angle,
+    Side, Vec2, angle_between, cross, direction_defined, heading_of, length, normalize_with_norm,
+    wrap_angle,
 };
-use crate::kinematics::{Unicycle, WheelSpeeds};
+use crate::kinematics::{MotorLimits, Unicycle, WheelSpeeds};
 use crate::math;
 use crate::odometry::WheelTravel;
 use crate::pid::{Pid, PidOutput};
@@ -68,16 +69,33 @@ impl Tracker {
         measured: Option<WheelSpeeds>,
         dt: f32,
     ) -> TrackerOutput {
+        self.track_bearing(config, heading, heading_of(direction), speed, reverse, measured, dt)
+    }
+
+    /// [`track`](Self::track) given the direction's bearing in the robot frame
+    /// ([`heading_of`] the direction) rather than the direction itself.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn track_bearing(
+        &mut self,
+        config: &Config,
+        heading: f32,
+        bearing: Option<f32>,
+        speed: f32,
+        reverse: bool,
+        measured: Option<WheelSpeeds>,
+        dt: f32,
+    ) -> TrackerOutput {
         let heading = wrap_angle(heading);
-        let relative = heading_of(direction).unwrap_or(0.0);
+        let relative = bearing.unwrap_or(0.0);
         let backwards = reverse && math::cos(relative) < 0.0;
         let aim = if backwards { relative + core::f32::consts::PI } else { relative };
         let desired_heading = wrap_angle(heading + aim);
-        let heading_pid = self.heading_pid.update_angle(desired_heading, heading, dt);
         let heading_error = angle_between(heading, desired_heading);
+        // `update_angle(desired_heading, heading)`, sharing the error.
+        let heading_pid = self.heading_pid.update_angle_error(heading_error, heading, dt);
         let speed = math::clamp(speed, 0.0, config.cruise_speed.max(0.0));
         let along = speed * math::cos(heading_error).max(0.0);
-        let v = match heading_of(direction) {
+        let v = match bearing {
             None => 0.0,
             Some(_) if backwards => -along,
             Some(_) => along,
@@ -118,13 +136,13 @@ impl Tracker {
         measured: Option<WheelSpeeds>,
         dt: f32,
     ) -> (WheelSpeeds, PidOutput) {
-        let limits = config.motors;
+        let (max, stall) = config.motors.bounds();
         self.ramped = if config.mitigations.ramp {
             let stepped =
                 Ramp { max_rate: config.wheel_acceleration }.step_wheels(self.ramped, target, dt);
             WheelSpeeds::new(
-                limits.enforce_towards(stepped.left, target.left),
-                limits.enforce_towards(stepped.right, target.right),
+                MotorLimits::enforce_towards_within(stepped.left, target.left, max, stall),
+                MotorLimits::enforce_towards_within(stepped.right, target.right, max, stall),
             )
         } else {
             target
@@ -143,8 +161,10 @@ impl Tracker {
             }
         };
         let half = crooked.output / 2.0;
-        let wheels =
-            WheelSpeeds::new(limits.enforce(base.left - half), limits.enforce(base.right + half));
+        let wheels = WheelSpeeds::new(
+            MotorLimits::enforce_within(base.left - half, max, stall),
+            MotorLimits::enforce_within(base.right + half, max, stall),
+        );
         (wheels, crooked)
     }
 }
@@ -273,20 +293,24 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
         return None;
     }
     let (pf, pr) = (rays[front].point_at(df), rays[rear].point_at(dr));
-    let along = normalize_or_zero(pf - pr);
+    let norm = length(pf - pr);
+    let along = normalize_with_norm(pf - pr, norm);
     let mut confirmed = false;
-    for (i, (ray, reading)) in rays.iter().zip(readings).enumerate() {
-        if i == front || i == rear || !ray.sideways || ray.side != Some(side) {
-            continue;
-        }
-        if let Some(r) = reading {
+    // The rays looking straight out of `side`, other than the pair, in frame order.
+    let mut confirmers = sensors.confirmers(side);
+    while confirmers != 0 {
+        let i = confirmers.trailing_zeros() as usize;
+        confirmers &= confirmers - 1;
+        if let (Some(ray), Some(Some(r))) = (rays.get(i), readings.get(i)) {
             if cross(along, ray.point_at(*r) - pr).abs() > STRAIGHTNESS {
                 return None;
             }
             confirmed = true;
         }
     }
-    if confirmed { heading_of(along) } else { None }
+    // `heading_of(along)`: a vector normalized by its length has a direction whenever that
+    // length allowed the normalization, so the length of `along` need not be taken.
+    (confirmed && direction_defined(norm)).then(|| math::atan2(along.y, along.x))
 }
 
 #[cfg(test)]
