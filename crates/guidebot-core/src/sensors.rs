@@ -146,10 +146,47 @@ impl SensorSpec {
 
 /// The robot's range sensors, in the order their readings appear in a [`SensorFrame`].
 #[derive(Debug, Clone, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "serde", serde(transparent))]
 pub struct SensorLayout {
     sensors: heapless::Vec<SensorSpec, MAX_RANGE_SENSORS>,
+}
+
+/// A list of sensors; one too many for the layout is an error that says how many fit.
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for SensorLayout {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Sensors;
+
+        impl<'de> serde::de::Visitor<'de> for Sensors {
+            type Value = SensorLayout;
+
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                write!(f, "a list of at most {MAX_RANGE_SENSORS} sensors")
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                let mut layout = SensorLayout::new();
+                while let Some(sensor) = seq.next_element()? {
+                    if layout.push(sensor).is_err() {
+                        let n = MAX_RANGE_SENSORS
+                            + 1
+                            + core::iter::from_fn(|| {
+                                seq.next_element::<serde::de::IgnoredAny>().ok().flatten()
+                            })
+                            .count();
+                        return Err(serde::de::Error::invalid_length(n, &self));
+                    }
+                }
+                Ok(layout)
+            }
+        }
+
+        deserializer.deserialize_seq(Sensors)
+    }
 }
 
 impl SensorLayout {

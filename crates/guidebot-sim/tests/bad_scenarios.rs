@@ -202,6 +202,17 @@ fn another_robots_goal_and_start_are_checked_too() {
 }
 
 #[test]
+fn too_many_sensors() {
+    let sensor = r#"{ pose = { x = 0.2, y = 0.0, heading = 0.0 }, min_range = 0.1, max_range = 1.0, group = "front", weight = 1.0, kind = "laser", cone = 0.0 }"#;
+    let sensors = vec![sensor; 30].join(", ");
+    let text = format!("{GOOD}\n[config]\nsensors = [{sensors}]\n");
+    let e = Scenario::from_toml(&text, "bad.toml").expect_err("too many").to_string();
+    expect(&e, 23, "config.sensors", "invalid length 30, expected a list of at most 24 sensors");
+    let text = format!("{GOOD}\n[config]\nsensors = [{}]\n", vec![sensor; 24].join(", "));
+    Scenario::from_toml(&text, "good.toml").unwrap_or_else(|e| panic!("24 fit: {e}"));
+}
+
+#[test]
 fn every_config_problem_is_reported() {
     let text = format!("{GOOD}\n[config]\nalpha = 3.0\ncruise_speed = -1.0\n");
     let e = Scenario::from_toml(&text, "bad.toml").expect_err("two problems");
