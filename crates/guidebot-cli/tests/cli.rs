@@ -291,17 +291,23 @@ fn the_log_has_every_channel_a_message_per_tick_and_an_index() {
     );
 }
 
-#[test]
-fn a_lidar_worlds_log_has_a_scan_per_tick() {
+/// Runs one of the IR-SIM peer worlds for `seconds` with a log: its JSON summary and the log.
+fn run_peer_world(world: &str, seconds: f32) -> (Value, Vec<u8>) {
     let dir = tempfile::tempdir().expect("temp dir");
-    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benches/peer/worlds/b16.yaml");
-    let world = world.to_str().expect("a UTF-8 path");
-    let args = ["run", world, "--json", "--out", "run.mcap", "--set", "duration=3"];
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benches/peer/worlds").join(world);
+    let duration = format!("duration={seconds}");
+    let world = path.to_str().expect("a UTF-8 path");
+    let args = ["run", world, "--json", "--out", "run.mcap", "--set", &duration];
     let out = guidebot(&args, dir.path());
     assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
-    let summary_json: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    let summary: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    (summary, std::fs::read(dir.path().join("run.mcap")).expect("the log"))
+}
+
+#[test]
+fn a_lidar_worlds_log_has_a_scan_per_tick() {
+    let (summary_json, bytes) = run_peer_world("b16.yaml", 3.0);
     let ticks = summary_json["ticks"].as_u64().expect("ticks") as usize;
-    let bytes = std::fs::read(dir.path().join("run.mcap")).expect("the log");
     let summary = Summary::read(&bytes).expect("readable").expect("a summary section");
     let lidar = summary.channels.values().find(|c| c.topic == "/lidar").expect("a lidar topic");
     assert_eq!(lidar.schema.as_ref().map(|s| s.name.as_str()), Some("foxglove.LaserScan"));
@@ -323,16 +329,9 @@ fn a_lidar_worlds_log_has_a_scan_per_tick() {
 
 #[test]
 fn a_world_of_robots_logs_the_others_where_they_are() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benches/peer/worlds/r10.yaml");
-    let world = world.to_str().expect("a UTF-8 path");
-    let args = ["run", world, "--json", "--out", "run.mcap", "--set", "duration=2"];
-    let out = guidebot(&args, dir.path());
-    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
-    let summary_json: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    let (summary_json, bytes) = run_peer_world("r10.yaml", 2.0);
     assert_eq!(summary_json["robots"], 10);
     let ticks = summary_json["ticks"].as_u64().expect("ticks") as usize;
-    let bytes = std::fs::read(dir.path().join("run.mcap")).expect("the log");
     let by_topic = messages(&bytes);
     assert_eq!(by_topic["/scene/robots"].len(), ticks);
     let at = |i: usize| {
