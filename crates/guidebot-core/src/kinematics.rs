@@ -165,6 +165,7 @@ impl MotorLimits {
     /// than the stall speed is raised to it when the request is mostly a turn. The forward
     /// part is then moved to the nearest value for which both wheels are allowed: down when
     /// the faster wheel would exceed the top speed, up (or to a pivot) when a wheel would stall.
+    #[inline]
     pub fn realize(&self, drive: &DiffDrive, u: Unicycle) -> WheelSpeeds {
         let (max, stall) = (self.max(), self.stall());
         let ok = drive.wheel_radius.is_finite()

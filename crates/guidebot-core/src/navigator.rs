@@ -253,46 +253,43 @@ impl Navigator {
         let lane = normalize_with_norm(gtg, gtg_norm);
         let half_width = self.config.lane_width / 2.0;
         let survey = Survey::without_walls(&self.sensors, &scan, lane, half_width);
-        let ao = survey.avoid();
         // The goal's bearing, only if the clear-shot guard looks at it (the lane is free that
         // far); go-to-goal computes it below if not.
         let lane_open = survey.lane_nearest >= self.config.clear_distance.min(gtg_norm);
         let gtg_bearing = lane_open.then(|| heading_with_norm(gtg, gtg_norm));
-        let mut walls = self.observe(
-            &scan,
-            &survey,
-            gtg,
-            gtg_norm,
-            gtg_bearing,
-            ao,
-            dist,
-            final_goal,
-            &mut events,
-        );
+        let mut walls =
+            self.observe(&scan, &survey, gtg, gtg_norm, gtg_bearing, dist, final_goal, &mut events);
         let transition = self.supervisor.update(&mut events, dist);
 
         let cruise = self.config.cruise_speed;
         // The avoid vector weighs only some sensors; when none of those sees anything (an
         // ultrasonic sensor alone does, say), back away from the nearest point seen at all.
-        let away = if ao != Vec2::zeros() { ao } else { survey.nearest_point.map_or(gtg, |p| -p) };
+        // Only the avoiding modes and the sliding test use u_AO: go-to-goal and follow-wall
+        // ticks skip its normalization.
+        let away = || {
+            let ao = survey.avoid();
+            if ao != Vec2::zeros() { ao } else { survey.nearest_point.map_or(gtg, |p| -p) }
+        };
         let plan = match *self.supervisor.mode() {
             Mode::GoToGoal => {
                 let bearing = gtg_bearing.unwrap_or_else(|| heading_with_norm(gtg, gtg_norm));
                 Some((gtg, Some(bearing), cruise, false))
             }
-            Mode::Blended => Some((blended(gtg, ao, self.config.alpha), None, cruise, false)),
-            Mode::AvoidObstacles => Some((away, None, cruise, false)),
+            Mode::Blended => {
+                Some((blended(gtg, survey.avoid(), self.config.alpha), None, cruise, false))
+            }
+            Mode::AvoidObstacles => Some((away(), None, cruise, false)),
             Mode::FollowWall(wall) => {
                 let u = walls.for_side(&self.sensors, &scan, wall.side, self.config.wall_distance);
                 Some((u, None, cruise, false))
             }
             // Too close: back out if the way out is behind.
-            Mode::Unsafe(_) => Some((away, None, self.config.unsafe_speed, false)),
+            Mode::Unsafe(_) => Some((away(), None, self.config.unsafe_speed, false)),
             // Far too close: turn in place to face away, and only then crawl away.
             Mode::DoubleUnsafe(_) => {
                 let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
                 let speed = if facing_away { self.config.unsafe_speed } else { 0.0 };
-                Some((away, None, speed, false))
+                Some((away(), None, speed, false))
             }
             Mode::AtGoal => None,
         };
@@ -410,7 +407,6 @@ impl Navigator {
         gtg: Vec2,
         gtg_norm: f32,
         gtg_bearing: Option<Option<f32>>,
-        ao: Vec2,
         dist: f32,
         final_goal: bool,
         events: &mut Events,
@@ -443,7 +439,7 @@ impl Navigator {
         }
         // A side that sees nothing has no wall to follow, only max-range placeholders.
         let (near_left, near_right) = (survey.seen_on(Side::Left), survey.seen_on(Side::Right));
-        let (s, d) = (&self.sensors, c.wall_distance);
+        let (s, d, ao) = (&self.sensors, c.wall_distance, survey.avoid());
         let (wall_left, wall_right) =
             (walls.for_side(s, scan, Side::Left, d), walls.for_side(s, scan, Side::Right, d));
         let slides = |seen: Option<f32>, wall: Vec2| {

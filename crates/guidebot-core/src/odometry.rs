@@ -40,7 +40,9 @@ pub struct Odometry {
     pose: Pose2,
     last: Option<EncoderCounts>,
     metres_per_tick: f32,
-    radians_per_tick: f32,
+    /// Wheel radians per metre of travel, `radians_per_tick / metres_per_tick`: divided once
+    /// here rather than every tick.
+    radians_per_metre: f32,
     axle_length: f32,
     max_step_ticks: u32,
     glitches: u32,
@@ -51,11 +53,12 @@ impl Odometry {
     /// wheel revolution.
     pub fn new(pose: Pose2, drive: &DiffDrive, ticks_per_rev: f32) -> Self {
         let radians_per_tick = TAU / ticks_per_rev;
+        let metres_per_tick = radians_per_tick * drive.wheel_radius;
         Self {
             pose,
             last: None,
-            metres_per_tick: radians_per_tick * drive.wheel_radius,
-            radians_per_tick,
+            metres_per_tick,
+            radians_per_metre: radians_per_tick / metres_per_tick,
             axle_length: drive.axle_length,
             // Half a wheel turn between two 10 ms ticks would be ~300 rad/s: a counter glitch.
             max_step_ticks: (ticks_per_rev / 2.0) as u32,
@@ -111,7 +114,7 @@ impl Odometry {
         if !(dt > 0.0 && dt.is_finite()) {
             return None;
         }
-        let per_metre = self.radians_per_tick / self.metres_per_tick;
+        let per_metre = self.radians_per_metre;
         Some(WheelSpeeds::new(travel.left * per_metre / dt, travel.right * per_metre / dt))
     }
 

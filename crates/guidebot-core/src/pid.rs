@@ -113,6 +113,7 @@ impl Pid {
         self.step(error, measurement, change, dt)
     }
 
+    #[inline]
     fn step(&mut self, error: f32, measurement: f32, change: Option<f32>, dt: f32) -> PidOutput {
         let g = &self.gains;
         let (limit, i_limit) = (self.limit, self.integral_limit);
@@ -126,6 +127,12 @@ impl Pid {
                 let raw = -g.kd * change / dt;
                 let tau = self.derivative_filter;
                 self.derivative += dt / (tau + dt) * (raw - self.derivative);
+                // A filter fed a constant measurement decays into subnormal numbers and stays
+                // there (each step rounds to nothing), and many CPUs take a slow path on every
+                // operation with one, every tick: flush it to zero.
+                if self.derivative.abs() < f32::MIN_POSITIVE {
+                    self.derivative = 0.0;
+                }
                 self.derivative = math::clamp(self.derivative, -limit, limit);
             }
             let unclamped = proportional + self.integral + self.derivative;
@@ -155,6 +162,19 @@ impl Pid {
 mod tests {
     use super::*;
     use core::f32::consts::PI;
+
+    #[test]
+    fn a_settled_derivative_filter_reaches_zero_not_a_subnormal() {
+        let mut pid = Pid::new(PidGains { derivative_filter: 0.03, ..gains(1.0, 0.0, 0.15) });
+        pid.update(0.0, 0.5, 0.01);
+        pid.update(0.0, 0.0, 0.01);
+        assert!(pid.derivative != 0.0, "the measurement's step is in the filter");
+        for _ in 0..2000 {
+            pid.update(0.0, 0.0, 0.01);
+            assert!(pid.derivative == 0.0 || pid.derivative.is_normal(), "{:e}", pid.derivative);
+        }
+        assert_eq!(pid.derivative, 0.0);
+    }
 
     fn gains(kp: f32, ki: f32, kd: f32) -> PidGains {
         PidGains { kp, ki, kd, output_limit: 10.0, integral_limit: 2.0, derivative_filter: 0.0 }

@@ -98,7 +98,7 @@ impl Survey {
             avoid_sum,
             nearest_point,
             side_seen,
-            walls: [NearestTwo::default(); 2],
+            walls: [NearestTwo::EMPTY; 2],
             lane_nearest,
         }
     }

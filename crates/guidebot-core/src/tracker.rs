@@ -75,6 +75,9 @@ impl Tracker {
     /// [`track`](Self::track) given the direction's bearing in the robot frame
     /// ([`heading_of`] the direction) rather than the direction itself.
     #[allow(clippy::too_many_arguments)]
+    // Inlined into `Navigator::step`, with `drive`, `MotorLimits::realize` and `Pid::step`,
+    // so their outputs stay in registers: a few ns a tick.
+    #[inline]
     pub(crate) fn track_bearing(
         &mut self,
         config: &Config,
@@ -129,6 +132,7 @@ impl Tracker {
     }
 
     /// Ramp, then crooked-drive compensation, then the final motor-limit clamp.
+    #[inline]
     fn drive(
         &mut self,
         config: &Config,
