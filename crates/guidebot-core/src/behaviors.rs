@@ -49,10 +49,6 @@ pub(crate) struct NearestTwo {
 }
 
 impl NearestTwo {
-    /// No points yet. A constant, so a survey writes zeros rather than copying a default
-    /// (and its padding) through the stack, which stalled the store that follows.
-    pub(crate) const EMPTY: Self = Self { len: 0, d: [0.0; 2], points: [Vec2::new(0.0, 0.0); 2] };
-
     pub(crate) fn offer(&mut self, point: Vec2) {
         self.offer_with(point.norm_squared(), point);
     }

@@ -252,7 +252,7 @@ impl Navigator {
         let gtg_norm = length(gtg);
         let lane = normalize_with_norm(gtg, gtg_norm);
         let half_width = self.config.lane_width / 2.0;
-        let survey = Survey::without_walls(&self.sensors, &scan, lane, half_width);
+        let survey = Survey::along(&self.sensors, &scan, lane, half_width);
         // The goal's bearing, only if the clear-shot guard looks at it (the lane is free that
         // far); go-to-goal computes it below if not.
         let lane_open = survey.lane_nearest >= self.config.clear_distance.min(gtg_norm);

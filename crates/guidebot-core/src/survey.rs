@@ -1,7 +1,7 @@
 //! One pass over a tick's scan gathering everything the events and behaviors need, so the
 //! control loop walks the sensors once rather than once per question.
 
-use crate::behaviors::{NearestTwo, avoid_term, nearest_wall_points};
+use crate::behaviors::avoid_term;
 use crate::geometry::{Side, Vec2, cross, normalize_or_zero};
 use crate::sensors::{GroupRanges, Scan, SensorGeometry, SensorGroup};
 
@@ -17,8 +17,6 @@ pub struct Survey {
     /// Squared distance of the nearest point seen by each side's wall-following sensors
     /// (left, right).
     pub side_seen: [Option<f32>; 2],
-    /// The two nearest wall points of each side (seen, or a silent sensor's max-range point).
-    walls: [NearestTwo; 2],
     /// Distance along the lane to the nearest seen point inside it, m (infinite if none).
     pub lane_nearest: f32,
 }
@@ -40,18 +38,14 @@ const fn slot(side: Side) -> usize {
 
 impl Survey {
     /// Surveys the scan; the lane runs from the robot centre along `lane` (any length) and is
-    /// `2 · half_width` wide.
+    /// `2 · half_width` wide. (The wall points are not gathered here: the navigator asks for
+    /// them, [`wall_points`](crate::behaviors::wall_points), only on the ticks that need them.)
     pub fn new(sensors: &SensorGeometry, scan: &Scan, lane: Vec2, half_width: f32) -> Self {
-        let mut survey = Self::without_walls(sensors, scan, normalize_or_zero(lane), half_width);
-        survey.walls =
-            [Side::Left, Side::Right].map(|side| nearest_wall_points(sensors, scan, side));
-        survey
+        Self::along(sensors, scan, normalize_or_zero(lane), half_width)
     }
 
-    /// [`new`](Self::new) given the lane's direction already normalized (unit or zero), and
-    /// without the wall points: [`wall_points`](Self::wall_points) answers `None` for both
-    /// sides. The navigator gathers them only on the ticks that need them.
-    pub(crate) fn without_walls(
+    /// [`new`](Self::new) given the lane's direction already normalized (unit or zero).
+    pub(crate) fn along(
         sensors: &SensorGeometry,
         scan: &Scan,
         along: Vec2,
@@ -98,7 +92,6 @@ impl Survey {
             avoid_sum,
             nearest_point,
             side_seen,
-            walls: [NearestTwo::EMPTY; 2],
             lane_nearest,
         }
     }
@@ -106,11 +99,6 @@ impl Survey {
     /// The avoid-obstacles vector (eq. 6): unit or zero.
     pub fn avoid(&self) -> Vec2 {
         normalize_or_zero(self.avoid_sum)
-    }
-
-    /// The two wall points of `side`, as [`wall_points`](crate::behaviors::wall_points).
-    pub fn wall_points(&self, side: Side) -> Option<(Vec2, Vec2)> {
-        self.walls[slot(side)].pair()
     }
 
     /// Squared distance of the nearest point seen on `side` by the wall-following sensors.
@@ -122,7 +110,7 @@ impl Survey {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::behaviors::{avoid_obstacles, wall_points};
+    use crate::behaviors::avoid_obstacles;
     use crate::sensors::{SensorFrame, SensorLayout};
 
     #[test]
@@ -136,9 +124,6 @@ mod tests {
         let survey = Survey::new(&sensors, &scan, Vec2::new(1.0, 0.0), 0.28);
         assert_eq!(survey.nearest, scan.nearest_by_group(&sensors));
         assert!((survey.avoid() - avoid_obstacles(&sensors, &scan)).norm() < 1e-6);
-        for side in [Side::Left, Side::Right] {
-            assert_eq!(survey.wall_points(side), wall_points(&sensors, &scan, side));
-        }
         // The front sensor at -5° sees a point 0.7 m ahead, inside the lane.
         assert!((survey.lane_nearest - (0.2 + 0.5 * 5f32.to_radians().cos())).abs() < 1e-4);
         assert!(survey.seen_on(Side::Left).is_some() && survey.seen_on(Side::Right).is_some());
