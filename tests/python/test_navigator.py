@@ -123,8 +123,8 @@ def test_bad_input_raises() -> None:
     with pytest.raises(guidebot.ConfigError, match="^route: must hold at least one point$") as info:
         Navigator(route=[])
     assert info.value.field == "route"
-    with pytest.raises(guidebot.ConfigError, match="at most 16 points"):
-        Navigator(route=[(1.0, 0.0)] * 17)
+    with pytest.raises(guidebot.ConfigError, match="at most 64 points"):
+        Navigator(route=[(1.0, 0.0)] * 65)
     with pytest.raises(guidebot.ConfigError, match="^route: every point must be finite$"):
         Navigator(route=[(math.inf, 0.0)])
     with pytest.raises(guidebot.ConfigError, match="^start: pose must be finite$"):

@@ -110,6 +110,41 @@ pub enum Mode {
     DoubleUnsafe(Option<WallState>),
     /// The final goal is reached: wheels stopped.
     AtGoal,
+    /// The navigator gave up on the goal: wheels stopped, and where and why kept.
+    Blocked(Blockage),
+}
+
+/// Why the navigator gave up on its goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum BlockReason {
+    /// The obstacle in the way was followed round on both sides back to where it was met, with
+    /// no way towards the goal found (Bug1's test): the goal cannot be reached from here.
+    Unreachable,
+    /// Hemmed in: no way on was found for the whole escape time.
+    Boxed,
+}
+
+impl BlockReason {
+    /// A short kebab-case name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            BlockReason::Unreachable => "unreachable",
+            BlockReason::Boxed => "boxed",
+        }
+    }
+}
+
+/// Where and why the navigator gave up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blockage {
+    /// Why.
+    pub reason: BlockReason,
+    /// The pose estimate's position when it gave up, world frame, m.
+    pub position: crate::geometry::Vec2,
+    /// Index in the route of the point it could not reach.
+    pub target: usize,
 }
 
 /// The behavior a [`Mode`] runs, without its memory: for logs, metrics and tests.
@@ -133,11 +168,13 @@ pub enum Behavior {
     DoubleUnsafe,
     /// See [`Mode::AtGoal`].
     AtGoal,
+    /// See [`Mode::Blocked`].
+    Blocked,
 }
 
 impl Behavior {
     /// Every behavior, in [`index`](Self::index) order.
-    pub const ALL: [Behavior; 8] = [
+    pub const ALL: [Behavior; 9] = [
         Behavior::GoToGoal,
         Behavior::Blended,
         Behavior::AvoidObstacles,
@@ -146,6 +183,7 @@ impl Behavior {
         Behavior::Unsafe,
         Behavior::DoubleUnsafe,
         Behavior::AtGoal,
+        Behavior::Blocked,
     ];
 
     /// A dense index, for per-behavior tallies.
@@ -169,6 +207,7 @@ impl Behavior {
             Behavior::Unsafe => "unsafe",
             Behavior::DoubleUnsafe => "double-unsafe",
             Behavior::AtGoal => "at-goal",
+            Behavior::Blocked => "blocked",
         }
     }
 }
@@ -208,6 +247,7 @@ impl Mode {
             Mode::Unsafe(_) => Behavior::Unsafe,
             Mode::DoubleUnsafe(_) => Behavior::DoubleUnsafe,
             Mode::AtGoal => Behavior::AtGoal,
+            Mode::Blocked(_) => Behavior::Blocked,
         }
     }
 }
@@ -230,6 +270,9 @@ pub struct Transition {
 /// (or avoided when neither side slides), an obstacle that does not is blended past, and free
 /// space is go-to-goal.
 pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
+    if let Mode::Blocked(_) = mode {
+        return *mode;
+    }
     if events.contains(Events::AT_GOAL) || *mode == Mode::AtGoal {
         return Mode::AtGoal;
     }

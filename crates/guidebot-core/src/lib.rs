@@ -48,7 +48,7 @@ pub mod sensors;
 pub mod survey;
 pub mod tracker;
 
-pub use automaton::{Behavior, Events, Mode, Transition};
+pub use automaton::{Behavior, BlockReason, Blockage, Events, Mode, Transition};
 pub use config::{Config, ConfigError, Mitigations};
 pub use geometry::{Pose2, Side, Vec2, wrap_angle};
 pub use kinematics::{DiffDrive, MotorLimits, Unicycle, WheelSpeeds};

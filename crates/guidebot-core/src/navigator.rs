@@ -4,7 +4,7 @@
 //! the active behavior's vector -> tracker (eqs. 16-18) -> motor limits -> ramp -> crooked-drive
 //! compensation -> wheel command.
 
-use crate::automaton::{Behavior, Events, Mode, Supervisor, Transition};
+use crate::automaton::{Behavior, Blockage, Events, Mode, Supervisor, Transition};
 use crate::behaviors::{blended, follow_wall, go_to_goal, sliding, wall_points};
 use crate::config::{Config, ConfigError};
 use crate::geometry::{
@@ -19,7 +19,7 @@ use crate::survey::Survey;
 use crate::tracker::{HeadingHold, Tracker};
 
 /// How many points a route can hold (waypoints plus the final goal).
-pub const MAX_WAYPOINTS: usize = 16;
+pub const MAX_WAYPOINTS: usize = 64;
 
 /// Longest control period the navigator integrates over, s; a longer `dt` is clamped.
 pub const MAX_DT: f32 = 1.0;
@@ -199,6 +199,14 @@ impl Navigator {
         *self.supervisor.mode() == Mode::AtGoal
     }
 
+    /// Where and why the navigator gave up on its goal, if it has.
+    pub fn blockage(&self) -> Option<Blockage> {
+        match self.supervisor.mode() {
+            Mode::Blocked(blockage) => Some(*blockage),
+            _ => None,
+        }
+    }
+
     /// Replaces the route and starts it from its first point (the pose estimate is kept).
     pub fn set_route(&mut self, route: Route) -> Result<(), ConfigError> {
         check_route(&route)?;
@@ -291,7 +299,7 @@ impl Navigator {
                 let speed = if facing_away { self.config.unsafe_speed } else { 0.0 };
                 Some((away(), None, speed, false))
             }
-            Mode::AtGoal => None,
+            Mode::AtGoal | Mode::Blocked(_) => None,
         };
         let out = match plan {
             Some((direction, bearing, speed, reverse)) => {

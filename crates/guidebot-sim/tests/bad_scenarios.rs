@@ -168,9 +168,9 @@ fn identified_motor_needs_its_sample_time() {
 
 #[test]
 fn too_many_waypoints() {
-    let many = (0..20).map(|i| format!("[{}.0, 1.0]", i % 4)).collect::<Vec<_>>().join(", ");
+    let many = (0..70).map(|i| format!("[{}.0, 1.0]", i % 4)).collect::<Vec<_>>().join(", ");
     let e = error_for("waypoints = [[1.0, 1.0]]", &format!("waypoints = [{many}]"));
-    expect(&e, 10, "route.waypoints", "at most 15 waypoints");
+    expect(&e, 10, "route.waypoints", "at most 63 waypoints");
 }
 
 #[test]

@@ -36,6 +36,7 @@ pub(super) fn behavior_colour(behavior: Behavior) -> RGBColor {
         Behavior::Unsafe => RGBColor(214, 39, 40),
         Behavior::DoubleUnsafe => RGBColor(120, 20, 20),
         Behavior::AtGoal => RGBColor(40, 40, 40),
+        Behavior::Blocked => RGBColor(200, 0, 0),
     }
 }
 
