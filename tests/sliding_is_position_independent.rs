@@ -6,10 +6,12 @@ use guidebot::core::behaviors::sliding;
 use guidebot::core::geometry::rotate;
 use guidebot::{Events, Navigator, Pose2, Route, SensorFrame, Vec2};
 
-/// An obstacle ahead and to the right of a robot whose goal is 3 m straight ahead.
+/// A wide obstacle ahead of a robot whose goal is 3 m straight ahead, nearer on the right:
+/// every front and corner sensor sees it, so no gap opens towards the goal.
 fn scene() -> SensorFrame {
     let mut frame = SensorFrame::empty();
-    for (i, r) in [(5, 0.55), (6, 0.45), (7, 0.40), (8, 0.42), (9, 0.5)] {
+    let readings = [(2, 0.75), (3, 0.6), (4, 0.55), (5, 0.5), (6, 0.45), (7, 0.40), (8, 0.42)];
+    for (i, r) in readings.into_iter().chain([(9, 0.5)]) {
         frame.ranges[i] = r;
     }
     frame

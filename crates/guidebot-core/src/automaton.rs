@@ -3,48 +3,60 @@
 
 use bitflags::bitflags;
 
-use crate::geometry::Side;
+use crate::geometry::{Side, Vec2};
 
 bitflags! {
     /// The events that fired in one tick.
     #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
     #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-    pub struct Events: u16 {
+    pub struct Events: u32 {
         /// AGE (eq. 13): within `d_0` of the final goal.
         const AT_GOAL = 1 << 0;
-        /// AOE: some sensor reads nearer than its group's at-obstacle range.
+        /// AOE: something is nearer the footprint than its zone's at-obstacle range.
         const AT_OBSTACLE = 1 << 1;
-        /// PE (eq. 14): while following a wall, the goal is `ε` nearer than when it began.
+        /// PE (eq. 14, read as TangentBug does): while following a boundary, the free way
+        /// towards the goal reaches a point `ε` nearer the goal than any point of the
+        /// boundary followed so far.
         const PROGRESS = 1 << 2;
-        /// SE (eq. 15) for the left wall: following it heads between go-to-goal and avoid.
+        /// SE (eq. 15): the boundary ahead is to be followed on the left.
         const SLIDING_LEFT = 1 << 3;
-        /// SE (eq. 15) for the right wall.
+        /// SE (eq. 15): the boundary ahead is to be followed on the right.
         const SLIDING_RIGHT = 1 << 4;
-        /// UE: some sensor reads nearer than its group's unsafe range.
+        /// UE: something is nearer the footprint than its zone's unsafe range.
         const UNSAFE = 1 << 5;
-        /// DUE: some sensor reads nearer than its group's double-unsafe range.
+        /// DUE: something is nearer the footprint than its zone's double-unsafe range.
         const DOUBLE_UNSAFE = 1 << 6;
-        /// Guard, not one of the paper's six: nothing is seen in the lane towards the goal
-        /// for `clear_distance`, so leaving the wall will not drive back into it.
+        /// Guard: the lane towards the goal is free for `clear_distance` (or to the goal) and,
+        /// while following, the goal lies on the free side of the boundary, so leaving will
+        /// not drive back into it.
         const CLEAR_SHOT = 1 << 7;
         /// An intermediary waypoint was passed this tick.
         const WAYPOINT = 1 << 8;
-        /// Guard: an obstacle is seen in the lane towards the goal within `blocked_distance`,
-        /// so going on means going round it. Nearer than the clear-shot distance, so entering
+        /// Guard: an obstacle is in the lane towards the goal within `blocked_distance`, so
+        /// going on means going round it. Nearer than the clear-shot distance, so entering
         /// and leaving follow-wall have a margin between them.
         const BLOCKED = 1 << 9;
-        /// While following a wall: no sensor on the followed side reads anything this tick.
+        /// While following: nothing of the boundary is remembered near enough this tick.
         const WALL_UNSEEN = 1 << 10;
-        /// While following a wall: it has gone unseen for `wall_lost_ticks` ticks running.
+        /// While following: the boundary has gone unseen for `wall_lost_ticks` ticks running.
         const WALL_LOST = 1 << 11;
         /// Held at rest at the start while the compass offset is averaged.
         const CALIBRATING = 1 << 12;
+        /// While following: back where the boundary was met, having gone round it without a
+        /// leave (Bug1's test).
+        const LOOPED = 1 << 13;
+        /// No net progress for `stall_time`: the robot is stuck or dithering.
+        const STUCK = 1 << 14;
+        /// The escape manoeuvre is done.
+        const ESCAPED = 1 << 15;
+        /// Escapes have not got the robot anywhere for long enough: it gives up.
+        const GIVE_UP = 1 << 16;
     }
 }
 
 impl Events {
     /// The kebab-case name of every event, in bit order.
-    pub const NAMES: [(Events, &'static str); 13] = [
+    pub const NAMES: [(Events, &'static str); 17] = [
         (Events::AT_GOAL, "at-goal"),
         (Events::AT_OBSTACLE, "at-obstacle"),
         (Events::PROGRESS, "progress"),
@@ -58,6 +70,10 @@ impl Events {
         (Events::WALL_UNSEEN, "wall-unseen"),
         (Events::WALL_LOST, "wall-lost"),
         (Events::CALIBRATING, "calibrating"),
+        (Events::LOOPED, "looped"),
+        (Events::STUCK, "stuck"),
+        (Events::ESCAPED, "escaped"),
+        (Events::GIVE_UP, "give-up"),
     ];
 
     /// The kebab-case names of the events set, in bit order (`at-obstacle`, `blocked`, ...).
@@ -74,22 +90,96 @@ impl Events {
     }
 }
 
-/// What the automaton remembers while following a wall.
+/// What the automaton remembers while following a boundary: the Bug algorithms' bookkeeping.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallState {
-    /// Which side the wall is on, chosen on entry and kept until the wall is left.
+    /// Which side the boundary is on, chosen on entry and kept until it is left.
     pub side: Side,
-    /// `d_p` of eq. 14: the best distance to goal when following began, m.
-    pub progress_dist: f32,
-    /// Ticks in a row the followed side has seen nothing.
+    /// Where following began (the hit point), odometry frame, m; moved on after each full
+    /// turn along the boundary that did not end there.
+    pub hit: Vec2,
+    /// `d_followed`: the least distance to the goal of any point of the boundary seen while
+    /// following it, m. Leaving needs a free way to a point `ε` nearer than this.
+    pub followed_dist: f32,
+    /// Distance to the goal when following began, m.
+    pub start_dist: f32,
+    /// Distance driven since the hit point, m.
+    pub travelled: f32,
+    /// How far the robot has turned since the hit point, rad (counter-clockwise positive):
+    /// about a full turn when it has gone round an obstacle.
+    pub turning: f32,
+    /// Whether the robot has been far enough from the hit point that coming back to it means
+    /// it went round.
+    pub away: bool,
+    /// Whether this is the other way round, taken after going round twice without a leave.
+    pub turned: bool,
+    /// Whether `followed_dist` was relaxed after going round once without a leave.
+    pub relaxed: bool,
+    /// The nearest to the goal a leave could have got since the anchor, m.
+    pub best_reach: f32,
+    /// Ticks in a row the followed side has shown nothing near.
     pub unseen_ticks: u32,
 }
 
 impl WallState {
-    /// A wall just entered on `side` with progress measured from `progress_dist`.
-    pub const fn new(side: Side, progress_dist: f32) -> Self {
-        Self { side, progress_dist, unseen_ticks: 0 }
+    /// A boundary met at `hit` on `side`, with `followed_dist` the goal distance of the point
+    /// that blocked the way.
+    pub const fn new(side: Side, hit: Vec2, followed_dist: f32) -> Self {
+        Self {
+            side,
+            hit,
+            followed_dist,
+            start_dist: followed_dist,
+            travelled: 0.0,
+            turning: 0.0,
+            away: false,
+            turned: false,
+            relaxed: false,
+            best_reach: f32::INFINITY,
+            unseen_ticks: 0,
+        }
     }
+
+    /// The same boundary followed the other way from `here`, after going round it once.
+    pub const fn turned_back(self, here: Vec2) -> Self {
+        Self {
+            side: self.side.opposite(),
+            hit: here,
+            travelled: 0.0,
+            turning: 0.0,
+            away: false,
+            turned: true,
+            best_reach: f32::INFINITY,
+            unseen_ticks: 0,
+            ..self
+        }
+    }
+}
+
+/// The stages of the escape manoeuvre, run when the robot makes no net progress.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EscapeStage {
+    /// Turning in place to face the most open direction.
+    Turn,
+    /// Driving that way for a short distance.
+    Drive,
+    /// Backing off a little along what is known to be free behind.
+    Back,
+}
+
+/// What the escape manoeuvre remembers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EscapeState {
+    /// Where it is in the manoeuvre.
+    pub stage: EscapeStage,
+    /// The heading to face, odometry frame, rad.
+    pub heading: f32,
+    /// Distance driven in this stage, m.
+    pub travelled: f32,
+    /// Time in this stage, s.
+    pub elapsed: f32,
+    /// The boundary being followed when the robot got stuck, if any, to go back to.
+    pub wall: Option<WallState>,
 }
 
 /// The automaton's state; variants carry what that state needs to remember.
@@ -99,7 +189,7 @@ pub enum Mode {
     GoToGoal,
     /// Towards the goal, bent away from a nearby obstacle (eq. 7).
     Blended,
-    /// Away from obstacles (eq. 6), when the goal lies behind them and no wall can be followed.
+    /// Away from obstacles (eq. 6), when the goal lies behind them and no side can be followed.
     AvoidObstacles,
     /// Around an obstacle, keeping it on one side (eqs. 8-12).
     FollowWall(WallState),
@@ -108,6 +198,8 @@ pub enum Mode {
     Unsafe(Option<WallState>),
     /// Far too close: stop and turn in place away from it (remembering the wall, as above).
     DoubleUnsafe(Option<WallState>),
+    /// No net progress: a defined manoeuvre to get going again.
+    Escape(EscapeState),
     /// The final goal is reached: wheels stopped.
     AtGoal,
     /// The navigator gave up on the goal: wheels stopped, and where and why kept.
@@ -142,7 +234,7 @@ pub struct Blockage {
     /// Why.
     pub reason: BlockReason,
     /// The pose estimate's position when it gave up, world frame, m.
-    pub position: crate::geometry::Vec2,
+    pub position: Vec2,
     /// Index in the route of the point it could not reach.
     pub target: usize,
 }
@@ -166,6 +258,8 @@ pub enum Behavior {
     Unsafe,
     /// See [`Mode::DoubleUnsafe`].
     DoubleUnsafe,
+    /// See [`Mode::Escape`].
+    Escape,
     /// See [`Mode::AtGoal`].
     AtGoal,
     /// See [`Mode::Blocked`].
@@ -174,7 +268,7 @@ pub enum Behavior {
 
 impl Behavior {
     /// Every behavior, in [`index`](Self::index) order.
-    pub const ALL: [Behavior; 9] = [
+    pub const ALL: [Behavior; 10] = [
         Behavior::GoToGoal,
         Behavior::Blended,
         Behavior::AvoidObstacles,
@@ -182,6 +276,7 @@ impl Behavior {
         Behavior::FollowWallRight,
         Behavior::Unsafe,
         Behavior::DoubleUnsafe,
+        Behavior::Escape,
         Behavior::AtGoal,
         Behavior::Blocked,
     ];
@@ -206,6 +301,7 @@ impl Behavior {
             Behavior::FollowWallRight => "follow-wall-right",
             Behavior::Unsafe => "unsafe",
             Behavior::DoubleUnsafe => "double-unsafe",
+            Behavior::Escape => "escape",
             Behavior::AtGoal => "at-goal",
             Behavior::Blocked => "blocked",
         }
@@ -224,16 +320,24 @@ impl Mode {
         match self {
             Mode::FollowWall(wall) => Some(*wall),
             Mode::Unsafe(wall) | Mode::DoubleUnsafe(wall) => *wall,
+            Mode::Escape(escape) => escape.wall,
             _ => None,
         }
     }
 
-    fn wall_mut(&mut self) -> Option<&mut WallState> {
+    /// The remembered wall, mutably.
+    pub fn wall_mut(&mut self) -> Option<&mut WallState> {
         match self {
             Mode::FollowWall(wall) => Some(wall),
             Mode::Unsafe(wall) | Mode::DoubleUnsafe(wall) => wall.as_mut(),
+            Mode::Escape(escape) => escape.wall.as_mut(),
             _ => None,
         }
+    }
+
+    /// Whether the mode has finished with the route: at the goal, or given up.
+    pub const fn is_final(&self) -> bool {
+        matches!(self, Mode::AtGoal | Mode::Blocked(_))
     }
 
     /// The behavior this mode runs.
@@ -246,6 +350,7 @@ impl Mode {
             Mode::FollowWall(WallState { side: Side::Right, .. }) => Behavior::FollowWallRight,
             Mode::Unsafe(_) => Behavior::Unsafe,
             Mode::DoubleUnsafe(_) => Behavior::DoubleUnsafe,
+            Mode::Escape(_) => Behavior::Escape,
             Mode::AtGoal => Behavior::AtGoal,
             Mode::Blocked(_) => Behavior::Blocked,
         }
@@ -261,20 +366,47 @@ pub struct Transition {
     pub to: Behavior,
 }
 
+/// What a transition needs besides the events: the states it may enter, prepared by the
+/// navigator only when the events call for them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Entries {
+    /// The boundary to follow if one is entered (its side is the sliding event's).
+    pub wall: WallState,
+    /// The escape to run if the robot is stuck.
+    pub escape: EscapeState,
+    /// What to report if the navigator gives up.
+    pub blockage: Blockage,
+}
+
 /// The transition table: the mode that follows `mode` given this tick's events.
 ///
-/// `entry_progress` is the `d_p` recorded if a wall is entered. In priority order:
-/// at-goal; double-unsafe; unsafe (both remember a wall being followed); then, when following
-/// a wall (or safe again after one), leave it on progress with a clear shot, or when the wall
-/// has been lost; otherwise an obstacle that blocks the goal is followed on the sliding side
-/// (or avoided when neither side slides), an obstacle that does not is blended past, and free
-/// space is go-to-goal.
-pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
-    if let Mode::Blocked(_) = mode {
+/// In priority order: blocked and at-goal are final; then give-up; an escape runs until it is
+/// done, and stuck starts one; then double-unsafe and unsafe (both remember a wall being
+/// followed).
+/// When following a wall (or after an interruption of it), leave it on progress with a clear
+/// shot or once it is lost, and when it was gone round without a leave follow it the other
+/// way, or give up (unreachable) if that was the second way round. Otherwise an obstacle that
+/// blocks the goal is followed on the sliding side (avoided when no side slides), one that
+/// does not is blended past, and free space is go-to-goal.
+pub fn transition(mode: &Mode, events: Events, entries: &Entries) -> Mode {
+    if mode.is_final() {
         return *mode;
     }
-    if events.contains(Events::AT_GOAL) || *mode == Mode::AtGoal {
+    if events.contains(Events::AT_GOAL) {
         return Mode::AtGoal;
+    }
+    if events.contains(Events::GIVE_UP) {
+        return Mode::Blocked(entries.blockage);
+    }
+    // An escape runs to its end: the motion guard keeps it clear of what is near, and what
+    // is near is what it escapes from.
+    if let Mode::Escape(escape) = mode
+        && !events.contains(Events::ESCAPED)
+    {
+        return Mode::Escape(*escape);
+    }
+    if events.contains(Events::STUCK) && !matches!(mode, Mode::Escape(_)) {
+        return Mode::Escape(EscapeState { wall: mode.wall(), ..entries.escape });
     }
     if events.contains(Events::DOUBLE_UNSAFE) {
         return Mode::DoubleUnsafe(mode.wall());
@@ -283,19 +415,24 @@ pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
         return Mode::Unsafe(mode.wall());
     }
     let obstacle = events.contains(Events::AT_OBSTACLE);
-    let leave_wall = (events.contains(Events::PROGRESS) && events.contains(Events::CLEAR_SHOT))
-        || events.contains(Events::WALL_LOST);
+    let free = if obstacle { Mode::Blended } else { Mode::GoToGoal };
     match mode.wall() {
-        Some(wall) => {
-            if leave_wall {
-                if obstacle { Mode::Blended } else { Mode::GoToGoal }
+        Some(wall) if events.contains(Events::LOOPED) => {
+            if wall.turned {
+                let reason = BlockReason::Unreachable;
+                Mode::Blocked(Blockage { reason, ..entries.blockage })
             } else {
-                Mode::FollowWall(wall)
+                Mode::FollowWall(wall.turned_back(entries.wall.hit))
             }
         }
-        _ if !obstacle => Mode::GoToGoal,
-        _ if !events.contains(Events::BLOCKED) => Mode::Blended,
-        _ => {
+        Some(wall) => {
+            let leave = (events.contains(Events::PROGRESS) && events.contains(Events::CLEAR_SHOT))
+                || events.contains(Events::WALL_LOST);
+            if leave { free } else { Mode::FollowWall(wall) }
+        }
+        None if !obstacle => Mode::GoToGoal,
+        None if !events.contains(Events::BLOCKED) => Mode::Blended,
+        None => {
             let side = if events.contains(Events::SLIDING_LEFT) {
                 Some(Side::Left)
             } else if events.contains(Events::SLIDING_RIGHT) {
@@ -304,7 +441,7 @@ pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
                 None
             };
             match side {
-                Some(side) => Mode::FollowWall(WallState::new(side, entry_progress)),
+                Some(side) => Mode::FollowWall(WallState { side, ..entries.wall }),
                 None => Mode::AvoidObstacles,
             }
         }
@@ -314,7 +451,7 @@ pub fn transition(mode: &Mode, events: Events, entry_progress: f32) -> Mode {
 /// Runs the transition table with the Zeno guard and keeps the tallies.
 ///
 /// A mode is held for at least `min_dwell` ticks before a transition, except into unsafe,
-/// double-unsafe or at-goal, which are never delayed. A followed wall unseen for
+/// double-unsafe, escape or a final mode, which are never delayed. A followed wall unseen for
 /// `wall_lost_ticks` ticks in a row raises [`Events::WALL_LOST`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Supervisor {
@@ -323,21 +460,12 @@ pub struct Supervisor {
     min_dwell: u32,
     wall_lost_ticks: u32,
     switches: u32,
-    /// The best distance to the current goal seen so far, m.
-    best_dist: f32,
 }
 
 impl Supervisor {
     /// A supervisor starting in go-to-goal.
     pub const fn new(min_dwell: u32, wall_lost_ticks: u32) -> Self {
-        Self {
-            mode: Mode::GoToGoal,
-            ticks_in_mode: 0,
-            min_dwell,
-            wall_lost_ticks,
-            switches: 0,
-            best_dist: f32::INFINITY,
-        }
+        Self { mode: Mode::GoToGoal, ticks_in_mode: 0, min_dwell, wall_lost_ticks, switches: 0 }
     }
 
     /// The current mode.
@@ -345,37 +473,31 @@ impl Supervisor {
         &self.mode
     }
 
+    /// The current mode, mutably: for the navigator's bookkeeping of the state it carries.
+    pub fn mode_mut(&mut self) -> &mut Mode {
+        &mut self.mode
+    }
+
+    /// Ticks spent in the current mode.
+    pub const fn ticks_in_mode(&self) -> u32 {
+        self.ticks_in_mode
+    }
+
     /// Behavior changes so far.
     pub const fn switches(&self) -> u32 {
         self.switches
     }
 
-    /// Whether the progress event (eq. 14) holds at distance `dist_to_goal` with margin
-    /// `epsilon`; only ever while following a wall.
-    ///
-    /// `d_p` is the best distance to this goal seen before the wall was entered, so a robot
-    /// can only leave a wall nearer the goal than it has ever been: it cannot circle an
-    /// obstacle forever between two leave points (the Bug algorithms' argument).
-    pub fn progress(&self, dist_to_goal: f32, epsilon: f32) -> bool {
-        self.mode.wall().is_some_and(|wall| dist_to_goal <= wall.progress_dist - epsilon)
-    }
-
-    /// Forgets the progress record of the old goal when the target changes to a new one
-    /// `dist_to_goal` m away; a wall being followed measures progress from here on.
-    pub fn retarget(&mut self, dist_to_goal: f32) {
-        self.best_dist = dist_to_goal;
-        if let Some(wall) = self.mode.wall_mut() {
-            wall.progress_dist = dist_to_goal;
-        }
+    /// Starts the route again from go-to-goal (the tallies are kept).
+    pub fn restart(&mut self) {
+        self.mode = Mode::GoToGoal;
+        self.ticks_in_mode = 0;
     }
 
     /// Advances one tick with this tick's events (adding [`Events::WALL_LOST`] when due);
     /// returns the transition taken, if any.
-    pub fn update(&mut self, events: &mut Events, dist_to_goal: f32) -> Option<Transition> {
+    pub fn update(&mut self, events: &mut Events, entries: &Entries) -> Option<Transition> {
         self.ticks_in_mode = self.ticks_in_mode.saturating_add(1);
-        if dist_to_goal < self.best_dist {
-            self.best_dist = dist_to_goal;
-        }
         if let Mode::FollowWall(wall) = &mut self.mode {
             wall.unseen_ticks = if events.contains(Events::WALL_UNSEEN) {
                 wall.unseen_ticks.saturating_add(1)
@@ -386,12 +508,25 @@ impl Supervisor {
                 events.insert(Events::WALL_LOST);
             }
         }
-        let next = transition(&self.mode, *events, self.best_dist);
+        let next = transition(&self.mode, *events, entries);
         let (from, to) = (self.mode.behavior(), next.behavior());
-        if from == to {
+        if next == self.mode {
             return None;
         }
-        let urgent = matches!(next, Mode::Unsafe(_) | Mode::DoubleUnsafe(_) | Mode::AtGoal);
+        let urgent = matches!(
+            next,
+            Mode::Unsafe(_)
+                | Mode::DoubleUnsafe(_)
+                | Mode::Escape(_)
+                | Mode::AtGoal
+                | Mode::Blocked(_)
+        ) || matches!(self.mode, Mode::Escape(_));
+        // A change within one behavior (the wall followed the other way round keeps its
+        // behavior only if the side is the same) is not a switch and not held back.
+        if from == to {
+            self.mode = next;
+            return None;
+        }
         if !urgent && self.ticks_in_mode < self.min_dwell {
             return None;
         }
@@ -409,12 +544,39 @@ mod tests {
     const WALL_AHEAD: Events =
         Events::AT_OBSTACLE.union(Events::SLIDING_RIGHT).union(Events::BLOCKED);
 
+    fn wall(side: Side) -> WallState {
+        WallState::new(side, Vec2::new(1.0, 2.0), 5.0)
+    }
+
+    fn entries() -> Entries {
+        Entries {
+            wall: wall(Side::Left),
+            escape: EscapeState {
+                stage: EscapeStage::Turn,
+                heading: 0.5,
+                travelled: 0.0,
+                elapsed: 0.0,
+                wall: None,
+            },
+            blockage: Blockage {
+                reason: BlockReason::Boxed,
+                position: Vec2::new(3.0, 4.0),
+                target: 0,
+            },
+        }
+    }
+
     #[test]
     fn table() {
         use Mode::*;
-        let fw = |side| FollowWall(WallState::new(side, 5.0));
+        let fw = |side| FollowWall(wall(side));
         let blocked = Events::AT_OBSTACLE | Events::BLOCKED;
-        let cases: [(Mode, Events, Mode); 18] = [
+        let escape = Escape(entries().escape);
+        let escape_wall = Escape(EscapeState { wall: Some(wall(Side::Left)), ..entries().escape });
+        let turned = FollowWall(wall(Side::Left).turned_back(Vec2::new(1.0, 2.0)));
+        let unreachable =
+            Blocked(Blockage { reason: BlockReason::Unreachable, ..entries().blockage });
+        let cases: [(Mode, Events, Mode); 30] = [
             (GoToGoal, Events::empty(), GoToGoal),
             (GoToGoal, Events::AT_GOAL | Events::UNSAFE, AtGoal),
             (GoToGoal, Events::AT_OBSTACLE | Events::CLEAR_SHOT, Blended),
@@ -425,17 +587,31 @@ mod tests {
             (fw(Side::Right), Events::WALL_LOST | Events::AT_OBSTACLE, Blended),
             (fw(Side::Right), Events::WALL_LOST, GoToGoal),
             (Blended, Events::UNSAFE | Events::DOUBLE_UNSAFE, DoubleUnsafe(None)),
-            (fw(Side::Left), Events::UNSAFE, Unsafe(Some(WallState::new(Side::Left, 5.0)))),
-            (Unsafe(Some(WallState::new(Side::Left, 5.0))), Events::AT_OBSTACLE, fw(Side::Left)),
+            (fw(Side::Left), Events::UNSAFE, Unsafe(Some(wall(Side::Left)))),
+            (Unsafe(Some(wall(Side::Left))), Events::AT_OBSTACLE, fw(Side::Left)),
             (Unsafe(None), Events::AT_OBSTACLE | Events::CLEAR_SHOT, Blended),
             (fw(Side::Left), Events::AT_OBSTACLE | Events::SLIDING_RIGHT, fw(Side::Left)),
             (fw(Side::Left), Events::PROGRESS, fw(Side::Left)),
             (fw(Side::Left), Events::PROGRESS | Events::CLEAR_SHOT, GoToGoal),
             (fw(Side::Left), Events::PROGRESS | Events::CLEAR_SHOT | Events::AT_OBSTACLE, Blended),
+            // Gone round without a leave: the other way, then give up.
+            (fw(Side::Left), Events::LOOPED, turned),
+            (turned, Events::LOOPED | Events::PROGRESS, unreachable),
+            // Stuck: escape, remembering the wall; the escape runs to its end.
+            (Blended, Events::STUCK | Events::UNSAFE, escape),
+            (fw(Side::Left), Events::STUCK, escape_wall),
+            (escape, Events::DOUBLE_UNSAFE | Events::STUCK, escape),
+            (escape, Events::ESCAPED | Events::UNSAFE, Unsafe(None)),
+            (escape_wall, Events::ESCAPED | Events::AT_OBSTACLE, fw(Side::Left)),
+            (escape, Events::ESCAPED, GoToGoal),
+            (escape, Events::GIVE_UP, Blocked(entries().blockage)),
+            (Blended, Events::GIVE_UP | Events::DOUBLE_UNSAFE, Blocked(entries().blockage)),
             (AtGoal, Events::empty(), AtGoal),
+            (AtGoal, Events::GIVE_UP, AtGoal),
+            (unreachable, Events::AT_GOAL, unreachable),
         ];
         for (from, events, to) in cases {
-            assert_eq!(transition(&from, events, 5.0), to, "{from:?} + {events:?}");
+            assert_eq!(transition(&from, events, &entries()), to, "{from:?} + {events:?}");
         }
     }
 
@@ -461,62 +637,44 @@ mod tests {
     #[test]
     fn dwell_holds_ordinary_switches_but_not_unsafe() {
         let mut s = Supervisor::new(3, 100);
-        assert!(s.update(&mut WALL_AHEAD.clone(), 4.0).is_none(), "held for dwell");
-        assert!(s.update(&mut WALL_AHEAD.clone(), 4.0).is_none());
-        let t = s.update(&mut WALL_AHEAD.clone(), 4.0).expect("dwell elapsed");
+        assert!(s.update(&mut WALL_AHEAD.clone(), &entries()).is_none(), "held for dwell");
+        assert!(s.update(&mut WALL_AHEAD.clone(), &entries()).is_none());
+        let t = s.update(&mut WALL_AHEAD.clone(), &entries()).expect("dwell elapsed");
         assert_eq!(t, Transition { from: Behavior::GoToGoal, to: Behavior::FollowWallRight });
-        let t = s.update(&mut Events::UNSAFE.clone(), 4.0).expect("unsafe is never delayed");
+        let t = s.update(&mut Events::UNSAFE.clone(), &entries()).expect("never delayed");
         assert_eq!(t.to, Behavior::Unsafe);
         assert_eq!(s.switches(), 2);
     }
 
     #[test]
-    fn progress_is_measured_from_the_best_distance() {
-        let mut s = Supervisor::new(0, 100);
-        s.update(&mut WALL_AHEAD.clone(), 4.0);
-        assert!(!s.progress(3.95, 0.1));
-        assert!(s.progress(3.9, 0.1));
-        // Leave the wall at 3.5 m, come back to it at 3.8 m: progress is still counted from 3.5.
-        s.update(&mut (Events::PROGRESS | Events::CLEAR_SHOT), 3.5);
-        assert_eq!(s.mode().behavior(), Behavior::GoToGoal);
-        s.update(&mut WALL_AHEAD.clone(), 3.8);
-        assert!(!s.progress(3.5, 0.1));
-        assert!(s.progress(3.4, 0.1));
-    }
-
-    #[test]
-    fn retarget_resets_progress() {
-        let mut s = Supervisor::new(0, 100);
-        s.update(&mut WALL_AHEAD.clone(), 4.0);
-        s.retarget(7.0);
-        assert!(!s.progress(6.95, 0.1));
-        assert!(s.progress(6.9, 0.1));
-    }
-
-    #[test]
-    fn at_goal_is_absorbing() {
+    fn final_modes_are_absorbing() {
         let mut s = Supervisor::new(3, 100);
-        s.update(&mut Events::AT_GOAL.clone(), 0.0);
-        assert!(s.update(&mut Events::UNSAFE.clone(), 0.0).is_none());
+        s.update(&mut Events::AT_GOAL.clone(), &entries());
+        assert!(s.update(&mut Events::UNSAFE.clone(), &entries()).is_none());
         assert_eq!(s.mode().behavior(), Behavior::AtGoal);
+        let mut s = Supervisor::new(3, 100);
+        s.update(&mut Events::GIVE_UP.clone(), &entries());
+        assert!(s.update(&mut Events::AT_GOAL.clone(), &entries()).is_none());
+        assert_eq!(s.mode().behavior(), Behavior::Blocked);
+        assert!(s.mode().is_final());
     }
 
     #[test]
     fn a_wall_unseen_long_enough_is_lost() {
         let mut s = Supervisor::new(0, 3);
-        s.update(&mut WALL_AHEAD.clone(), 4.0);
+        s.update(&mut WALL_AHEAD.clone(), &entries());
         for _ in 0..2 {
             let mut e = Events::WALL_UNSEEN;
-            assert!(s.update(&mut e, 4.0).is_none());
+            assert!(s.update(&mut e, &entries()).is_none());
             assert!(!e.contains(Events::WALL_LOST));
         }
         // Seen again: the count starts over.
-        s.update(&mut Events::empty(), 4.0);
+        s.update(&mut Events::empty(), &entries());
         for _ in 0..2 {
-            s.update(&mut Events::WALL_UNSEEN.clone(), 4.0);
+            s.update(&mut Events::WALL_UNSEEN.clone(), &entries());
         }
         let mut e = Events::WALL_UNSEEN;
-        let t = s.update(&mut e, 4.0).expect("lost");
+        let t = s.update(&mut e, &entries()).expect("lost");
         assert!(e.contains(Events::WALL_LOST));
         assert_eq!(t.to, Behavior::GoToGoal);
     }

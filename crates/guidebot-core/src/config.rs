@@ -2,6 +2,7 @@
 
 use core::fmt;
 
+use crate::footprint::Footprint;
 use crate::kinematics::{DiffDrive, MotorLimits};
 use crate::pid::PidGains;
 use crate::sensors::{GroupRanges, IrCurve, SensorKind, SensorLayout, SensorSpec};
@@ -34,6 +35,8 @@ pub struct Config {
     pub motors: MotorLimits,
     /// The range sensors, in frame order.
     pub sensors: SensorLayout,
+    /// The robot's outline, from which clearances are measured.
+    pub footprint: Footprint,
     /// Forward speed when the way is clear, m/s.
     pub cruise_speed: f32,
     /// Near the final goal the speed is at most `approach_gain · distance`, 1/s.
@@ -44,12 +47,21 @@ pub struct Config {
     pub goal_radius: f32,
     /// An intermediary waypoint counts as passed within this distance, m.
     pub pass_radius: f32,
-    /// `SR_AOE`: readings nearer than this raise at-obstacle, m per sensor group.
+    /// `SR_AOE`: an obstacle nearer the footprint than this raises at-obstacle, m per zone
+    /// (`front`: in the path ahead; `corner`: ahead, outside the path; `side`: beside the body).
     pub at_obstacle: GroupRanges,
-    /// `SR_UE`: readings nearer than this raise unsafe, m per sensor group.
+    /// `SR_UE`: an obstacle nearer than this raises unsafe, m per zone.
     pub unsafe_range: GroupRanges,
-    /// `SR_DUE`: readings nearer than this raise double-unsafe, m per sensor group.
+    /// `SR_DUE`: an obstacle nearer than this raises double-unsafe, m per zone.
     pub double_unsafe_range: GroupRanges,
+    /// Each of the three events above ends only once everything is this much farther than the
+    /// range that raised it, m: a reading at a threshold cannot flip the mode each tick.
+    pub hysteresis: f32,
+    /// Obstacles nearer the footprint than this push the avoid vector (eq. 6), the more the
+    /// nearer, m.
+    pub avoid_range: f32,
+    /// How long a remembered obstacle point is kept when not seen again, s.
+    pub memory_time: f32,
     /// `d_FW` (eqs. 11-12): distance kept from a followed wall, from the robot centre, m.
     pub wall_distance: f32,
     /// `α` (eq. 7): weight of go-to-goal in the blended behavior, 0-1.
@@ -64,9 +76,20 @@ pub struct Config {
     /// The goal is a clear shot when no obstacle is seen in the lane nearer than this (or
     /// than the goal), m from the robot centre.
     pub clear_distance: f32,
-    /// ...and the goal lies within this of straight ahead, where the front sensors can see
-    /// the lane: a lane nobody looks along is not clear, only unseen, rad.
-    pub clear_bearing: f32,
+    /// When leaving a followed boundary, the free way towards the goal counts this far at
+    /// most: the reach of the sensors, m.
+    pub leave_horizon: f32,
+    /// Back within this of where a boundary was met, having gone round it, m.
+    pub loop_radius: f32,
+    /// No net progress (moving `stall_distance`, or that much nearer the goal) for this long
+    /// starts the escape manoeuvre, s.
+    pub stall_time: f32,
+    /// The distance that counts as progress for the stall watchdog, m.
+    pub stall_distance: f32,
+    /// How far the escape manoeuvre drives towards the most open direction, m.
+    pub escape_distance: f32,
+    /// Escapes in a row that get the robot nowhere before it reports itself boxed in.
+    pub max_escapes: u32,
     /// The goal is blocked (the obstacle is followed, not blended past) when an obstacle is
     /// seen in the lane nearer than this (and than the goal), m from the robot centre.
     pub blocked_distance: f32,
@@ -107,21 +130,30 @@ impl Config {
             ticks_per_rev: 8400.0,
             motors: MotorLimits { max_speed: 9.0, stall_speed: 0.7 },
             sensors: SensorLayout::paper_robot(),
+            footprint: Footprint::PAPER_ROBOT,
             cruise_speed: 0.35,
             approach_gain: 1.0,
             unsafe_speed: 0.08,
             goal_radius: 0.05,
             pass_radius: 0.25,
             at_obstacle: GroupRanges { front: 0.60, corner: 0.45, side: 0.25 },
-            unsafe_range: GroupRanges { front: 0.35, corner: 0.28, side: 0.15 },
-            double_unsafe_range: GroupRanges { front: 0.22, corner: 0.22, side: 0.11 },
+            unsafe_range: GroupRanges { front: 0.22, corner: 0.12, side: 0.08 },
+            double_unsafe_range: GroupRanges { front: 0.10, corner: 0.06, side: 0.04 },
+            hysteresis: 0.05,
+            avoid_range: 0.5,
+            memory_time: 4.0,
             wall_distance: 0.45,
             alpha: 0.3,
             progress_margin: 0.10,
             min_dwell: 3,
             lane_width: 0.56,
             clear_distance: 1.0,
-            clear_bearing: 0.5,
+            leave_horizon: 1.5,
+            loop_radius: 0.6,
+            stall_time: 5.0,
+            stall_distance: 0.25,
+            escape_distance: 0.4,
+            max_escapes: 4,
             blocked_distance: 0.8,
             wall_lost_ticks: 150,
             wheel_acceleration: 20.0,
@@ -198,6 +230,7 @@ impl Config {
             infrared(&|k| non_negative(k.peak_range)),
             NON_NEGATIVE,
         );
+        c.check("footprint", self.footprint.is_valid(), "every extent must be a positive number");
         c.positive("cruise_speed", self.cruise_speed);
         c.positive("approach_gain", self.approach_gain);
         c.non_negative("unsafe_speed", self.unsafe_speed);
@@ -228,16 +261,24 @@ impl Config {
             nested(self.double_unsafe_range, self.unsafe_range),
             "must not exceed unsafe_range",
         );
+        c.non_negative("hysteresis", self.hysteresis);
+        c.positive("avoid_range", self.avoid_range);
+        c.check(
+            "memory_time",
+            self.memory_time.is_finite() && (0.0..=600.0).contains(&self.memory_time),
+            "must be between 0 and 600 s",
+        );
         c.positive("wall_distance", self.wall_distance);
         c.check("alpha", (0.0..=1.0).contains(&self.alpha), "must be between 0 and 1");
         c.non_negative("progress_margin", self.progress_margin);
         c.positive("lane_width", self.lane_width);
         c.positive("clear_distance", self.clear_distance);
-        c.check(
-            "clear_bearing",
-            (0.0..=core::f32::consts::PI).contains(&self.clear_bearing),
-            "must be between 0 and π",
-        );
+        c.positive("leave_horizon", self.leave_horizon);
+        c.positive("loop_radius", self.loop_radius);
+        c.positive("stall_time", self.stall_time);
+        c.positive("stall_distance", self.stall_distance);
+        c.positive("escape_distance", self.escape_distance);
+        c.check("max_escapes", self.max_escapes >= 1, "must be at least 1");
         c.positive("blocked_distance", self.blocked_distance);
         c.check(
             "blocked_distance",

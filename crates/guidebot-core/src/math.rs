@@ -16,6 +16,22 @@ pub(crate) fn sin_cos(x: f32) -> (f32, f32) {
     libm::sincosf(x)
 }
 
+pub(crate) fn floor(x: f32) -> f32 {
+    libm::floorf(x)
+}
+
+pub(crate) fn round(x: f32) -> f32 {
+    libm::roundf(x)
+}
+
+pub(crate) fn tan(x: f32) -> f32 {
+    libm::tanf(x)
+}
+
+pub(crate) fn atan(x: f32) -> f32 {
+    libm::atanf(x)
+}
+
 pub(crate) fn atan2(y: f32, x: f32) -> f32 {
     libm::atan2f(y, x)
 }

@@ -1,22 +1,34 @@
-//! The navigator: the whole per-tick pipeline a robot runs, over a fixed-capacity route.
+//! The navigator: the whole per-tick pipeline a robot runs, over a fixed-capacity route, in
+//! the three phases of the paper's architecture (figs. 10 and 15):
 //!
-//! odometry (eq. 3) + heading fusion -> sensor points -> events -> automaton transition ->
-//! the active behavior's vector -> tracker (eqs. 16-18) -> motor limits -> ramp -> crooked-drive
-//! compensation -> wheel command.
+//! - **estimate**: odometry (eq. 3) with the heading fused from the compass or a wall, and
+//!   the obstacle memory brought up to date with this tick's readings;
+//! - **decide**: the events (eqs. 13-15, with the Bug algorithms' leave and loop tests and
+//!   the stall watchdog) and the automaton's transition;
+//! - **act**: the active behavior's vector, the motion guard, the tracker (eqs. 16-18), motor
+//!   limits, ramp and crooked-drive compensation, giving the wheel command.
 
-use crate::automaton::{Behavior, Blockage, Events, Mode, Supervisor, Transition};
-use crate::behaviors::{blended, follow_wall, go_to_goal, sliding, wall_points};
+use crate::automaton::{
+    Behavior, BlockReason, Blockage, Entries, EscapeStage, EscapeState, Events, Mode, Supervisor,
+    Transition, WallState,
+};
+use crate::behaviors::go_to_goal;
 use crate::config::{Config, ConfigError};
+use crate::footprint::PATH_MARGIN;
+use crate::free_space::FreeSpace;
 use crate::geometry::{
-    Pose2, Side, Vec2, heading_of, heading_with_norm, length, normalize_with_norm,
+    Pose2, Side, Vec2, angle_between, heading_of, length, normalize_or_zero, rotate, unit,
+    wrap_angle,
 };
 use crate::heading::{CompassOffset, HeadingFusion};
 use crate::kinematics::{Unicycle, WheelSpeeds};
+use crate::memory::ObstacleMemory;
 use crate::odometry::{Odometry, WheelTravel};
+use crate::perception::Surroundings;
 use crate::pid::PidOutput;
-use crate::sensors::{Scan, SensorFrame, SensorGeometry};
-use crate::survey::Survey;
-use crate::tracker::{HeadingHold, Tracker};
+use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
+use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput};
+use crate::watchdog::Watchdog;
 
 /// How many points a route can hold (waypoints plus the final goal).
 pub const MAX_WAYPOINTS: usize = 64;
@@ -26,6 +38,71 @@ pub const MAX_DT: f32 = 1.0;
 
 /// In double-unsafe, the robot crawls away only once it faces within this of away, rad.
 const DOUBLE_UNSAFE_ALIGNED: f32 = 0.3;
+
+/// Turning along a followed boundary that counts as having gone round it, rad (a little under
+/// a full turn, for the turns a robot cuts when it meets and leaves a boundary).
+const FULL_TURN: f32 = 5.8;
+
+/// After going round a boundary once, d_followed is relaxed to the best leave seen on the way
+/// round plus ε and this, m: the leave is taken at (about) that point the next time round.
+const LOOP_SLACK: f32 = 0.05;
+
+/// Following a boundary the first way round that leads this much farther from the goal than
+/// where it was met turns back to try the other way, m.
+const DETOUR: f32 = 3.0;
+
+/// A boundary met again within this of where it was left is followed on, on the same side,
+/// with what was learnt of it, m: a leave that turned out wrong does not start over.
+const RESUME_DISTANCE: f32 = 1.0;
+
+/// The followed boundary counts as seen while its nearest point is within this, m.
+const WALL_SEEN_RANGE: f32 = 1.2;
+
+/// When the two sides' boundaries lead about equally towards the goal (their directions'
+/// dot products with it within this), the side with more room towards the goal is followed.
+const SIDE_PREFERENCE: f32 = 0.25;
+
+/// How far round from the goal's direction the room on each side is measured, rad.
+const ROOM_ANGLE: f32 = 1.0;
+
+/// Margin kept between the body and anything when turning in place, m.
+const TURN_MARGIN: f32 = 0.02;
+
+/// The motion guard stops the robot this far short of what is ahead, m...
+const STOP_GAP: f32 = 0.03;
+
+/// ...and lets it drive at this many m/s per metre of room beyond that, 1/s.
+const APPROACH_RATE: f32 = 1.2;
+
+/// Obstacles beside the path ahead slow the robot as if they were this much farther, m.
+const CORNER_ALLOWANCE: f32 = 0.15;
+
+/// Backing off in an escape: the speed, m/s, and the most it backs before turning, m.
+const BACK_SPEED: f32 = 0.06;
+const BACK_DISTANCE: f32 = 0.2;
+
+/// An escape stage that has not finished within this is over, s.
+const ESCAPE_STAGE_TIME: f32 = 5.0;
+
+/// An escape's turn is done within this of the heading it wants, rad.
+const ESCAPE_ALIGNED: f32 = 0.2;
+
+/// Directions the escape compares, evenly round the robot.
+const ESCAPE_DIRECTIONS: usize = 12;
+
+/// Gaps are looked for this many histogram bins either side of the goal's direction (70°).
+const GAP_SPAN: usize = 14;
+
+/// Heading for the goal through gaps that has taken the robot this much farther from the goal
+/// than it has been since it began is a local minimum: the obstacle is followed instead, m.
+const MINIMUM_SLACK: f32 = 0.5;
+
+/// A leave from a boundary may head this many bins either side of the goal's direction (90°).
+const LEAVE_SPAN: usize = 18;
+
+/// A leave may not head within this of straight at the followed boundary (cos 30°): where
+/// memory has nothing, that is where the boundary goes on unseen.
+const LEAVE_NOT_AT_BOUNDARY: f32 = 0.87;
 
 /// The points to visit, in order: intermediary waypoints, then the final goal (world frame, m).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -131,8 +208,63 @@ pub struct Navigator {
     tracker: Tracker,
     hold: HeadingHold,
     compass: CompassOffset,
+    memory: ObstacleMemory,
+    watchdog: Watchdog,
+    /// The boundary last left and where it was left: met again nearby, it is followed on.
+    left_wall: Option<(WallState, Vec2)>,
+    /// Where the robot was last tick, odometry frame.
+    last_position: Vec2,
+    /// Its heading estimate then, rad.
+    last_heading: f32,
+    /// The navigator's clock, ms (wraps after 49 days; only differences are used).
+    clock_ms: u32,
+    /// The part of a millisecond the clock has not counted yet, s.
+    clock_rest: f32,
     ticks: u32,
     last_heading_error: f32,
+    /// The side of the goal's direction (+1 counter-clockwise) the last gap was found on:
+    /// between two equal gaps, the robot keeps to one.
+    gap_side: f32,
+    /// The least distance to the goal since the robot last began heading for it, m.
+    mtg_best: f32,
+}
+
+/// The estimate phase's result: where the robot believes it is and what its wheels did.
+#[derive(Debug, Clone, Copy)]
+struct Estimate {
+    pose: Pose2,
+    /// Wheel speeds measured by the encoders over the last tick.
+    measured: Option<WheelSpeeds>,
+    /// Distance driven this tick by the estimate, m.
+    moved: f32,
+    /// How far the heading estimate turned this tick, rad (counter-clockwise positive).
+    turned: f32,
+}
+
+/// The decide phase's result: the events, the transition and the goal they were decided for.
+#[derive(Debug, Clone, Copy)]
+struct Decision {
+    events: Events,
+    transition: Option<Transition>,
+    /// Go-to-goal (eq. 5), robot frame.
+    gtg: Vec2,
+    /// The free direction nearest the goal's, unit (robot frame), if any.
+    gap: Option<Vec2>,
+    dist: f32,
+    final_goal: bool,
+    /// What the motion guard allows this tick.
+    limits: MotionLimits,
+}
+
+/// The act phase's plan for the tracker.
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    /// Which way to go, rad in the robot frame; `None` holds the heading.
+    bearing: Option<f32>,
+    /// How fast, m/s.
+    speed: f32,
+    /// Whether a direction behind is to be backed along.
+    reverse: bool,
 }
 
 impl Navigator {
@@ -144,6 +276,7 @@ impl Navigator {
         check_start(&start)?;
         check_route(&route)?;
         let odometry = Odometry::new(start, &config.drive, config.ticks_per_rev);
+        let first = route.points().first().copied().unwrap_or(start.position());
         Ok(Self {
             sensors: SensorGeometry::new(&config.sensors),
             supervisor: Supervisor::new(config.min_dwell, config.wall_lost_ticks),
@@ -154,8 +287,17 @@ impl Navigator {
             odometry,
             hold: HeadingHold::default(),
             compass: CompassOffset::default(),
+            memory: ObstacleMemory::new(),
+            watchdog: Watchdog::new(start.position(), length(first - start.position())),
+            left_wall: None,
+            last_position: start.position(),
+            last_heading: start.heading,
+            clock_ms: 0,
+            clock_rest: 0.0,
             ticks: 0,
             last_heading_error: 0.0,
+            gap_side: 1.0,
+            mtg_best: f32::INFINITY,
         })
     }
 
@@ -194,6 +336,11 @@ impl Navigator {
         self.odometry.glitches()
     }
 
+    /// The obstacle points remembered now, odometry frame.
+    pub fn memory(&self) -> &ObstacleMemory {
+        &self.memory
+    }
+
     /// Whether the final goal has been reached.
     pub fn is_finished(&self) -> bool {
         *self.supervisor.mode() == Mode::AtGoal
@@ -207,24 +354,35 @@ impl Navigator {
         }
     }
 
-    /// Replaces the route and starts it from its first point (the pose estimate is kept).
+    /// Replaces the route and starts it from its first point (the pose estimate and what the
+    /// robot remembers of its surroundings are kept).
     pub fn set_route(&mut self, route: Route) -> Result<(), ConfigError> {
         check_route(&route)?;
         self.route = route;
         self.target = 0;
-        self.supervisor = Supervisor::new(self.config.min_dwell, self.config.wall_lost_ticks);
+        self.supervisor.restart();
         self.hold = HeadingHold::default();
+        self.left_wall = None;
+        let (_, dist) = self.target_and_distance(&self.odometry.pose());
+        self.watchdog.retarget(self.odometry.pose().position(), dist);
         Ok(())
     }
 
     /// Overrides the pose estimate (e.g. from a beacon at the goal) and calibrates the
     /// compass offset again (the robot is held at rest for `compass_calibration_ticks`).
+    /// The obstacle memory, kept in the old estimate's frame, is forgotten.
     pub fn set_pose(&mut self, pose: Pose2) -> Result<(), ConfigError> {
         check_start(&pose)?;
         self.odometry.set_pose(pose);
         self.compass = CompassOffset::default();
         self.ticks = 0;
         self.hold = HeadingHold::default();
+        self.memory.clear();
+        self.left_wall = None;
+        self.last_position = pose.position();
+        self.last_heading = pose.heading;
+        let (_, dist) = self.target_and_distance(&pose);
+        self.watchdog.retarget(pose.position(), dist);
         Ok(())
     }
 
@@ -232,103 +390,35 @@ impl Navigator {
     /// tick, s. Never panics; every output is finite and within the motor limits.
     pub fn step(&mut self, frame: &SensorFrame, dt: f32) -> Command {
         let dt = if dt.is_finite() && dt > 0.0 { dt.min(MAX_DT) } else { 0.0 };
+        let scan = Scan::new(&self.sensors, frame);
         let travel = frame.encoders.and_then(|counts| self.odometry.update(counts));
         let measured = travel.and_then(|travel| self.odometry.wheel_speeds(travel, dt));
-        let scan = Scan::new(&self.sensors, frame);
         self.ticks = self.ticks.saturating_add(1);
+        self.advance_clock(dt);
         if self.calibrating() {
             if let Some(compass) = frame.compass {
                 self.compass.collect(compass, self.odometry.pose().heading);
             }
             return self.hold_still(measured, dt);
         }
-        self.fuse_heading(frame, &scan, travel, dt);
-        let pose = self.odometry.pose();
-
-        let mut events = Events::empty();
-        let (mut goal, mut dist) = self.target_and_distance(&pose);
-        if self.target + 1 < self.route.len() && dist <= self.config.pass_radius {
-            self.target += 1;
-            events |= Events::WAYPOINT;
-            (goal, dist) = self.target_and_distance(&pose);
-            self.supervisor.retarget(dist);
-        }
-        let final_goal = self.target + 1 == self.route.len();
-
-        let gtg = go_to_goal(&pose, goal);
-        // |u_GTG|, computed once: the lane, the guards and the tracker all ask for it.
-        let gtg_norm = length(gtg);
-        let lane = normalize_with_norm(gtg, gtg_norm);
-        let half_width = self.config.lane_width / 2.0;
-        let survey = Survey::along(&self.sensors, &scan, lane, half_width);
-        // The goal's bearing, only if the clear-shot guard looks at it (the lane is free that
-        // far); go-to-goal computes it below if not.
-        let lane_open = survey.lane_nearest >= self.config.clear_distance.min(gtg_norm);
-        let gtg_bearing = lane_open.then(|| heading_with_norm(gtg, gtg_norm));
-        let mut walls =
-            self.observe(&scan, &survey, gtg, gtg_norm, gtg_bearing, dist, final_goal, &mut events);
-        let transition = self.supervisor.update(&mut events, dist);
-
-        let cruise = self.config.cruise_speed;
-        // The avoid vector weighs only some sensors; when none of those sees anything (an
-        // ultrasonic sensor alone does, say), back away from the nearest point seen at all.
-        // Only the avoiding modes and the sliding test use u_AO: go-to-goal and follow-wall
-        // ticks skip its normalization.
-        let away = || {
-            let ao = survey.avoid();
-            if ao != Vec2::zeros() { ao } else { survey.nearest_point.map_or(gtg, |p| -p) }
-        };
-        let plan = match *self.supervisor.mode() {
-            Mode::GoToGoal => {
-                let bearing = gtg_bearing.unwrap_or_else(|| heading_with_norm(gtg, gtg_norm));
-                Some((gtg, Some(bearing), cruise, false))
-            }
-            Mode::Blended => {
-                Some((blended(gtg, survey.avoid(), self.config.alpha), None, cruise, false))
-            }
-            Mode::AvoidObstacles => Some((away(), None, cruise, false)),
-            Mode::FollowWall(wall) => {
-                let u = walls.for_side(&self.sensors, &scan, wall.side, self.config.wall_distance);
-                Some((u, None, cruise, false))
-            }
-            // Too close: back out if the way out is behind.
-            Mode::Unsafe(_) => Some((away(), None, self.config.unsafe_speed, false)),
-            // Far too close: turn in place to face away, and only then crawl away.
-            Mode::DoubleUnsafe(_) => {
-                let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
-                let speed = if facing_away { self.config.unsafe_speed } else { 0.0 };
-                Some((away(), None, speed, false))
-            }
-            Mode::AtGoal | Mode::Blocked(_) => None,
-        };
-        let out = match plan {
-            Some((direction, bearing, speed, reverse)) => {
-                let speed =
-                    if final_goal { speed.min(self.config.approach_gain * dist) } else { speed };
-                let heading = pose.heading;
-                let bearing = bearing.unwrap_or_else(|| heading_of(direction));
-                self.tracker.track_bearing(
-                    &self.config,
-                    heading,
-                    bearing,
-                    speed,
-                    reverse,
-                    measured,
-                    dt,
-                )
-            }
-            None => self.tracker.stop(&self.config, pose.heading, dt),
-        };
+        let estimate = self.estimate(frame, &scan, travel, measured, dt);
+        let around = Surroundings::new(
+            &self.memory,
+            &estimate.pose,
+            &self.config.footprint,
+            self.config.avoid_range,
+        );
+        let decision = self.decide(&estimate, &around, dt);
+        let out = self.act(&estimate, &around, &decision, dt);
         self.last_heading_error = out.heading_error;
-
         Command {
             wheels: out.wheels,
             behavior: self.supervisor.mode().behavior(),
-            events,
-            transition,
-            pose,
+            events: decision.events,
+            transition: decision.transition,
+            pose: estimate.pose,
             target: self.target,
-            dist_to_goal: dist,
+            dist_to_goal: decision.dist,
             desired_heading: out.desired_heading,
             heading_error: out.heading_error,
             requested: out.requested,
@@ -336,6 +426,388 @@ impl Navigator {
             heading_pid: out.heading_pid,
             crooked_pid: out.crooked_pid,
         }
+    }
+
+    /// Estimate: the pose (odometry and heading fusion) and the obstacle memory.
+    fn estimate(
+        &mut self,
+        frame: &SensorFrame,
+        scan: &Scan,
+        travel: Option<WheelTravel>,
+        measured: Option<WheelSpeeds>,
+        dt: f32,
+    ) -> Estimate {
+        self.fuse_heading(frame, scan, travel, dt);
+        let pose = self.odometry.pose();
+        let keep_ms = (self.config.memory_time * 1000.0) as u32;
+        self.memory.update(&self.sensors, scan, &pose, self.clock_ms, keep_ms);
+        let moved = length(pose.position() - self.last_position);
+        let turned = angle_between(self.last_heading, pose.heading);
+        self.last_position = pose.position();
+        self.last_heading = pose.heading;
+        Estimate { pose, measured, moved: if moved.is_finite() { moved } else { 0.0 }, turned }
+    }
+
+    /// Decide: this tick's events and the automaton's transition.
+    fn decide(&mut self, estimate: &Estimate, around: &Surroundings, dt: f32) -> Decision {
+        let pose = &estimate.pose;
+        let mut events = Events::empty();
+        let (mut goal, mut dist) = self.target_and_distance(pose);
+        if self.target + 1 < self.route.len() && dist <= self.config.pass_radius {
+            self.target += 1;
+            events |= Events::WAYPOINT;
+            (goal, dist) = self.target_and_distance(pose);
+            self.retarget(pose, dist);
+        }
+        let final_goal = self.target + 1 == self.route.len();
+        let gtg = go_to_goal(pose, goal);
+        let goal_dir = normalize_or_zero(gtg);
+        let c = &self.config;
+        let lane = c.lane_width / 2.0;
+        let free_goal = if goal_dir == Vec2::zeros() {
+            f32::INFINITY
+        } else {
+            around.free_along(goal_dir, lane)
+        };
+
+        let mode = *self.supervisor.mode();
+        let nearest = &around.nearest;
+        let h = c.hysteresis;
+        let widen = |r: GroupRanges, on: bool| {
+            if on {
+                GroupRanges { front: r.front + h, corner: r.corner + h, side: r.side + h }
+            } else {
+                r
+            }
+        };
+        let near_obstacle = !matches!(mode, Mode::GoToGoal);
+        let unsafe_now = matches!(mode, Mode::Unsafe(_) | Mode::DoubleUnsafe(_));
+        let double_now = matches!(mode, Mode::DoubleUnsafe(_));
+        events.set(Events::AT_GOAL, final_goal && dist <= c.goal_radius);
+        events.set(Events::AT_OBSTACLE, nearest.any_below(&widen(c.at_obstacle, near_obstacle)));
+        events.set(Events::UNSAFE, nearest.any_below(&widen(c.unsafe_range, unsafe_now)));
+        events.set(
+            Events::DOUBLE_UNSAFE,
+            nearest.any_below(&widen(c.double_unsafe_range, double_now)),
+        );
+        let clear = free_goal >= c.clear_distance.min(dist);
+        events.set(Events::CLEAR_SHOT, clear);
+
+        // The free-space histogram, only where something is near enough to matter.
+        let following = matches!(mode, Mode::FollowWall(_));
+        let space = (!clear || following || events.contains(Events::AT_OBSTACLE))
+            .then(|| FreeSpace::new(around.points(), lane));
+        let goal_bin = FreeSpace::bin_of(heading_of(gtg).unwrap_or(0.0));
+        // The gap to steer through: the free direction nearest the goal's that a sensor looks
+        // along. Memory knows nothing of the other directions: they are free only in the
+        // sense that nothing was seen there, so they are gaps only while the goal itself lies
+        // where no sensor looks (turning towards one will show what is there).
+        let sensors = &self.sensors;
+        let blind = !sensors.senses(goal_bin);
+        let gap_bin = space.as_ref().and_then(|space| {
+            let needed = c.blocked_distance.min(dist);
+            let candidates = || FreeSpace::around(goal_bin, GAP_SPAN, self.gap_side);
+            let known = |bin: usize| space.free(bin).min(sensors.sensed_range(bin));
+            candidates()
+                .find(|&bin| known(bin) >= needed)
+                .or_else(|| candidates().find(|&bin| blind && space.free(bin) >= needed))
+        });
+        let gap = if clear {
+            Some(goal_dir)
+        } else {
+            gap_bin.map(|bin| {
+                let angle = FreeSpace::angle_of(bin);
+                let offset = angle_between(FreeSpace::angle_of(goal_bin), angle);
+                if offset != 0.0 {
+                    self.gap_side = offset.signum();
+                }
+                unit(angle)
+            })
+        };
+        let blocked_exactly = free_goal < c.blocked_distance.min(dist);
+        let no_gap = space.is_some() && gap_bin.is_none();
+        // TangentBug's switch to boundary following: steering through gaps has led the robot
+        // away from the goal, into a local minimum of the distance to it.
+        let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
+        if heading_to_goal {
+            self.mtg_best = self.mtg_best.min(dist);
+        } else {
+            self.mtg_best = dist;
+        }
+        let minimum = heading_to_goal && dist > self.mtg_best + MINIMUM_SLACK;
+        let blocked = (blocked_exactly && no_gap) || (minimum && !clear);
+        events.set(Events::BLOCKED, blocked);
+
+        if let (Mode::FollowWall(wall), Some(space)) = (mode, &space) {
+            let boundary = around.boundary(wall.side, &c.footprint);
+            let seen = boundary.filter(|b| b.distance() < WALL_SEEN_RANGE);
+            events.set(Events::WALL_UNSEEN, seen.is_none());
+            let here = pose.position();
+            let mut wall = wall;
+            wall.travelled += estimate.moved;
+            let from_hit = (here - wall.hit).norm_squared();
+            let loop_radius = c.loop_radius;
+            if from_hit > 4.0 * loop_radius * loop_radius {
+                wall.away = true;
+            }
+            if let Some(b) = seen {
+                let foot = pose.to_world(b.foot);
+                wall.followed_dist = wall.followed_dist.min(length(goal - foot));
+            }
+            let sensors = &self.sensors;
+            let leave = best_leave(space, sensors, gtg, dist, free_goal, seen.map(|b| b.foot), c);
+            if let Some(reach) = leave {
+                wall.best_reach = wall.best_reach.min(reach);
+            }
+            wall.turning += estimate.turned;
+            if wall.turning.abs() > FULL_TURN {
+                // Round once: a full turn's worth of turning along the boundary since the
+                // anchor (where it was met, at first).
+                if wall.away && from_hit < loop_radius * loop_radius {
+                    if wall.relaxed {
+                        events.insert(Events::LOOPED);
+                    } else {
+                        // Bug1: having gone round without a leave, leave at the best point
+                        // seen on the way round — wherever d_followed came from (another
+                        // obstacle of a cluster, say), the next time round that point will do.
+                        wall.followed_dist = wall.best_reach + c.progress_margin + LOOP_SLACK;
+                        wall.relaxed = true;
+                    }
+                }
+                // Not back where it began: the boundary is another one (the follower went on
+                // from one obstacle to the next). Count the turns from here.
+                wall.hit = here;
+                wall.turning = 0.0;
+                wall.away = false;
+                wall.best_reach = f32::INFINITY;
+            }
+            // A first way round that leads far from the goal is given up for the other way,
+            // as the Bug variants that bound their search do.
+            if !wall.turned && dist > wall.start_dist + DETOUR {
+                events.insert(Events::LOOPED);
+            }
+            // TangentBug's progress (eq. 14): a free way leads to a point ε nearer the goal
+            // than any point of the boundary followed so far.
+            let progress =
+                leave.is_some_and(|reach| reach < wall.followed_dist - c.progress_margin);
+            events.set(Events::PROGRESS, progress);
+            events.set(Events::CLEAR_SHOT, leave.is_some());
+            if let Some(w) = self.supervisor.mode_mut().wall_mut() {
+                *w = wall;
+            }
+        }
+
+        let here = pose.position();
+        let mut entry = WallState::new(Side::Left, here, dist);
+        let may_enter_wall = mode.wall().is_none()
+            && events.contains(Events::AT_OBSTACLE)
+            && events.contains(Events::BLOCKED);
+        if may_enter_wall {
+            let resumed = self
+                .left_wall
+                .filter(|(_, at)| (here - at).norm_squared() < RESUME_DISTANCE * RESUME_DISTANCE);
+            let side = match resumed {
+                Some((wall, _)) => {
+                    // A leave that came to nothing: go on round the same way, with what was
+                    // learnt of the boundary so far.
+                    entry = WallState {
+                        followed_dist: wall.followed_dist.min(entry.followed_dist),
+                        unseen_ticks: 0,
+                        ..wall
+                    };
+                    Some(wall.side)
+                }
+                None => {
+                    let side = choose_side(around, c, goal_dir);
+                    // d_followed starts at the goal distance of the nearest point of the
+                    // boundary about to be followed (not of whatever blocked the lane: that
+                    // may be another obstacle beyond it).
+                    let foot = side.and_then(|side| around.boundary(side, &c.footprint));
+                    if let Some(b) = foot {
+                        entry.followed_dist = length(goal - pose.to_world(b.foot)).min(dist);
+                    }
+                    side
+                }
+            };
+            if let Some(side) = side {
+                events.insert(Events::sliding(side));
+            }
+        }
+
+        let verdict =
+            self.watchdog.observe(here, dist, dt, c.stall_time, c.stall_distance, c.max_escapes);
+        if verdict.give_up {
+            events.insert(Events::GIVE_UP);
+        } else if verdict.stuck && !matches!(mode, Mode::Escape(_)) {
+            events.insert(Events::STUCK);
+        }
+        let limits = motion_limits(around, c);
+        if let Mode::Escape(escape) = mode {
+            let (next, done) =
+                self.advance_escape(escape, pose, around, &limits, goal_dir, estimate.moved, dt);
+            if let Mode::Escape(e) = self.supervisor.mode_mut() {
+                *e = next;
+            }
+            events.set(Events::ESCAPED, done);
+        }
+        let escape = if events.contains(Events::STUCK) {
+            plan_escape(around, &limits, &self.config, pose, goal_dir)
+        } else {
+            EscapeState {
+                stage: EscapeStage::Turn,
+                heading: pose.heading,
+                travelled: 0.0,
+                elapsed: 0.0,
+                wall: None,
+            }
+        };
+        let blockage = Blockage { reason: BlockReason::Boxed, position: here, target: self.target };
+        let entries = Entries { wall: entry, escape, blockage };
+        let before = *self.supervisor.mode();
+        let transition = self.supervisor.update(&mut events, &entries);
+        let after = *self.supervisor.mode();
+        if matches!(after, Mode::Escape(_)) && !matches!(before, Mode::Escape(_)) {
+            self.watchdog.escape_started(here, dist);
+        }
+        if let (Mode::FollowWall(wall), Mode::GoToGoal | Mode::Blended) = (before, after) {
+            self.left_wall = Some((wall, here));
+        }
+        Decision { events, transition, gtg, gap, dist, final_goal, limits }
+    }
+
+    /// Act: the active behavior's vector through the motion guard and the tracker.
+    fn act(
+        &mut self,
+        estimate: &Estimate,
+        around: &Surroundings,
+        decision: &Decision,
+        dt: f32,
+    ) -> TrackerOutput {
+        let c = &self.config;
+        let pose = &estimate.pose;
+        let goal_dir = normalize_or_zero(decision.gtg);
+        let cruise = c.cruise_speed;
+        let away = || {
+            if around.avoid != Vec2::zeros() { around.avoid } else { goal_dir }
+        };
+        let towards = |direction: Vec2, speed: f32| Plan {
+            bearing: heading_of(direction),
+            speed,
+            reverse: false,
+        };
+        let plan = match *self.supervisor.mode() {
+            Mode::GoToGoal => towards(decision.gtg, cruise),
+            // Eq. 7, with the avoid vector kept to its part across the gap: it may steer the
+            // robot off an obstacle beside the way, but never turn it back from the gap.
+            Mode::Blended => {
+                let gap = decision.gap.unwrap_or(goal_dir);
+                let across = around.avoid - gap * around.avoid.dot(&gap);
+                towards(gap * c.alpha + across * (1.0 - c.alpha), cruise)
+            }
+            Mode::AvoidObstacles => towards(away(), cruise),
+            Mode::FollowWall(wall) => towards(follow(around, c, wall.side), cruise),
+            Mode::Unsafe(_) => towards(away(), c.unsafe_speed),
+            // Far too close: turn in place to face away, and only then crawl away.
+            Mode::DoubleUnsafe(_) => {
+                let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
+                towards(away(), if facing_away { c.unsafe_speed } else { 0.0 })
+            }
+            Mode::Escape(escape) => {
+                let bearing = Some(angle_between(pose.heading, escape.heading));
+                match escape.stage {
+                    EscapeStage::Turn => Plan { bearing, speed: 0.0, reverse: false },
+                    EscapeStage::Drive => {
+                        Plan { bearing, speed: 2.0 * c.unsafe_speed, reverse: false }
+                    }
+                    EscapeStage::Back => Plan {
+                        bearing: Some(core::f32::consts::PI),
+                        speed: BACK_SPEED,
+                        reverse: true,
+                    },
+                }
+            }
+            Mode::AtGoal | Mode::Blocked(_) => {
+                return self.tracker.stop(&self.config, pose.heading, dt);
+            }
+        };
+        let speed = if decision.final_goal {
+            plan.speed.min(c.approach_gain * decision.dist)
+        } else {
+            plan.speed
+        };
+        self.tracker.track_bearing(
+            &self.config,
+            pose.heading,
+            plan.bearing,
+            speed,
+            plan.reverse,
+            &decision.limits,
+            estimate.measured,
+            dt,
+        )
+    }
+
+    /// Moves an escape on by one tick; returns its next state and whether it is done.
+    #[allow(clippy::too_many_arguments)]
+    fn advance_escape(
+        &self,
+        mut escape: EscapeState,
+        pose: &Pose2,
+        around: &Surroundings,
+        limits: &MotionLimits,
+        goal_dir: Vec2,
+        moved: f32,
+        dt: f32,
+    ) -> (EscapeState, bool) {
+        let c = &self.config;
+        escape.elapsed += dt;
+        escape.travelled += moved;
+        let timed_out = escape.elapsed > ESCAPE_STAGE_TIME;
+        match escape.stage {
+            EscapeStage::Turn => {
+                if angle_between(pose.heading, escape.heading).abs() < ESCAPE_ALIGNED {
+                    escape.stage = EscapeStage::Drive;
+                    escape.elapsed = 0.0;
+                    escape.travelled = 0.0;
+                } else if !limits.turn_left && !limits.turn_right {
+                    // Pinned: no turn either way clears the body. Back off first.
+                    escape.stage = EscapeStage::Back;
+                    escape.elapsed = 0.0;
+                    escape.travelled = 0.0;
+                }
+                (escape, timed_out)
+            }
+            EscapeStage::Drive => {
+                let blocked = around.nearest.front < c.unsafe_range.front;
+                (escape, timed_out || blocked || escape.travelled >= c.escape_distance)
+            }
+            EscapeStage::Back => {
+                let backed = escape.travelled >= BACK_DISTANCE || around.nearest_behind < STOP_GAP;
+                if !(backed || timed_out) {
+                    return (escape, false);
+                }
+                let next = plan_escape(around, limits, c, pose, goal_dir);
+                let done = next.stage == EscapeStage::Back;
+                (EscapeState { wall: escape.wall, ..next }, done)
+            }
+        }
+    }
+
+    /// A new target `dist` m away: progress towards it is measured afresh.
+    fn retarget(&mut self, pose: &Pose2, dist: f32) {
+        self.watchdog.retarget(pose.position(), dist);
+        self.mtg_best = dist;
+        self.left_wall = None;
+        if let Some(wall) = self.supervisor.mode_mut().wall_mut() {
+            wall.followed_dist = dist;
+        }
+    }
+
+    fn advance_clock(&mut self, dt: f32) {
+        let ms = self.clock_rest + dt * 1000.0;
+        let whole = ms as u32;
+        self.clock_rest = ms - whole as f32;
+        self.clock_ms = self.clock_ms.wrapping_add(whole);
     }
 
     /// Whether the start-up compass calibration window is still open.
@@ -405,139 +877,126 @@ impl Navigator {
         let raw = frame.compass.filter(|c| c.is_finite())?;
         Some(raw + self.compass.fix(raw, heading))
     }
+}
 
-    /// Raises this tick's obstacle events and makes ready the follow-wall vectors they need.
-    #[allow(clippy::too_many_arguments)]
-    fn observe(
-        &self,
-        scan: &Scan,
-        survey: &Survey,
-        gtg: Vec2,
-        gtg_norm: f32,
-        gtg_bearing: Option<Option<f32>>,
-        dist: f32,
-        final_goal: bool,
-        events: &mut Events,
-    ) -> WallVectors {
-        let c = &self.config;
-        events.set(Events::AT_GOAL, final_goal && dist <= c.goal_radius);
-        let nearest = survey.nearest;
-        events.set(Events::AT_OBSTACLE, nearest.any_below(&c.at_obstacle));
-        events.set(Events::UNSAFE, nearest.any_below(&c.unsafe_range));
-        events.set(Events::DOUBLE_UNSAFE, nearest.any_below(&c.double_unsafe_range));
-        let (clear, blocked) = lane_guards(survey.lane_nearest, gtg_norm, gtg_bearing, c);
-        events.set(Events::CLEAR_SHOT, clear);
-        events.set(Events::BLOCKED, blocked);
-        events.set(Events::PROGRESS, self.supervisor.progress(dist, c.progress_margin));
-
-        let following = match self.supervisor.mode() {
-            Mode::FollowWall(wall) => Some(wall.side),
-            _ => None,
-        };
-        if let Some(side) = following {
-            events.set(Events::WALL_UNSEEN, survey.seen_on(side).is_none());
+/// The side to follow a boundary met on the way to the goal (robot frame `goal_dir`): the one
+/// whose direction along the boundary leads nearer the goal, or, when both lead about as
+/// well, the one with more room towards the goal.
+fn choose_side(around: &Surroundings, c: &Config, goal_dir: Vec2) -> Option<Side> {
+    let leads = |side| around.boundary(side, &c.footprint).map(|b| b.tangent.dot(&goal_dir));
+    match (leads(Side::Left), leads(Side::Right)) {
+        (None, None) => None,
+        (Some(_), None) => Some(Side::Left),
+        (None, Some(_)) => Some(Side::Right),
+        (Some(l), Some(r)) if (l - r).abs() > SIDE_PREFERENCE => {
+            Some(if l > r { Side::Left } else { Side::Right })
         }
-        if !(events.contains(Events::AT_OBSTACLE) || following.is_some()) {
-            return WallVectors::NONE;
+        (Some(_), Some(_)) => {
+            // Following on the left passes the obstacle on its right: room to the right.
+            let lane = c.footprint.half_width + PATH_MARGIN;
+            let room = |side: Side| {
+                let turn = -side.sign() * ROOM_ANGLE;
+                around.free_along(rotate(goal_dir, turn / 2.0), lane).min(c.leave_horizon)
+                    + around.free_along(rotate(goal_dir, turn), lane).min(c.leave_horizon)
+            };
+            Some(if room(Side::Left) >= room(Side::Right) { Side::Left } else { Side::Right })
         }
-        // Seen this tick; each side's vector is computed when first asked for.
-        let mut walls = WallVectors::SEEN;
-        if following.is_some() || !events.contains(Events::BLOCKED) {
-            return walls;
-        }
-        // A side that sees nothing has no wall to follow, only max-range placeholders.
-        let (near_left, near_right) = (survey.seen_on(Side::Left), survey.seen_on(Side::Right));
-        let (s, d, ao) = (&self.sensors, c.wall_distance, survey.avoid());
-        let (wall_left, wall_right) =
-            (walls.for_side(s, scan, Side::Left, d), walls.for_side(s, scan, Side::Right, d));
-        let slides = |seen: Option<f32>, wall: Vec2| {
-            seen.is_some() && matches!(sliding(gtg, ao, wall), Some((a, b)) if a > 0.0 && b > 0.0)
-        };
-        let (left, right) = (slides(near_left, wall_left), slides(near_right, wall_right));
-        let singular =
-            sliding(gtg, ao, wall_left).is_none() && sliding(gtg, ao, wall_right).is_none();
-        let nearer = match (near_left, near_right) {
-            (Some(l), Some(r)) => Some(if l <= r { Side::Left } else { Side::Right }),
-            (Some(_), None) => Some(Side::Left),
-            (None, Some(_)) => Some(Side::Right),
-            (None, None) => None,
-        };
-        let chosen = match (left, right) {
-            (true, false) => Some(Side::Left),
-            (false, true) => Some(Side::Right),
-            // Both, or a near-singular [u_GTG u_AO] (obstacle dead ahead on the goal line):
-            // follow the side whose sensors see the obstacle nearer, as Sim.I.am does.
-            (true, true) => nearer,
-            (false, false) if singular => nearer,
-            (false, false) => None,
-        };
-        if let Some(side) = chosen {
-            events.insert(Events::sliding(side));
-        }
-        walls
     }
 }
 
-/// This tick's follow-wall vectors for both sides, computed on first use: a tick that follows
-/// a wall needs only that side's, and most ticks near an obstacle need none.
-#[derive(Debug, Clone, Copy)]
-struct WallVectors {
-    /// Whether the walls were looked at this tick; if not, every vector is zero.
-    seen: bool,
-    left: Option<Vec2>,
-    right: Option<Vec2>,
-}
-
-impl WallVectors {
-    /// Not looked at this tick: zero on both sides.
-    const NONE: Self = Self { seen: false, left: None, right: None };
-    /// Looked at this tick, nothing computed yet.
-    const SEEN: Self = Self { seen: true, left: None, right: None };
-
-    /// The follow-wall vector for `side` (zero where the side has no wall points).
-    fn for_side(
-        &mut self,
-        sensors: &SensorGeometry,
-        scan: &Scan,
-        side: Side,
-        wall_distance: f32,
-    ) -> Vec2 {
-        if !self.seen {
-            return Vec2::zeros();
-        }
-        let slot = match side {
-            Side::Left => &mut self.left,
-            Side::Right => &mut self.right,
-        };
-        *slot.get_or_insert_with(|| {
-            wall_points(sensors, scan, side)
-                .map_or(Vec2::zeros(), |(p1, p2)| follow_wall(p1, p2, side, wall_distance))
-        })
-    }
-}
-
-/// Whether the lane towards the goal is clear, and whether it is blocked, given the nearest
-/// point seen in it (`lane_width` wide, from the robot centre towards the goal), the goal's
-/// distance `dist` and its bearing (inner `None` for a goal under the robot; outer `None` when
-/// the lane is not open as far as `clear_distance`, so the bearing was not needed).
+/// How near the goal a leave from the followed boundary can get: over the directions within
+/// [`LEAVE_SPAN`] of the goal's whose lane is known free for `clear_distance` (or to the
+/// goal), the least distance to the goal of the point the lane reaches within
+/// `leave_horizon` (0 for a lane known free all the way to the goal). `None` if no direction
+/// qualifies.
 ///
-/// A seen point in the lane nearer than `clear_distance` spoils the clear shot, one nearer
-/// than `blocked_distance` blocks the goal (both capped at the goal's distance). The shot is
-/// clear only when the goal is within `clear_bearing` of straight ahead, where the sensors
-/// look. DESIGN.md states the clear shot as `u_GTG · u_AO > 0`; with sensors that look ahead,
-/// a wall running alongside the lane pulls `u_AO` backwards and that test calls a free lane
-/// blocked, so the lane itself is tested.
-fn lane_guards(
-    lane_nearest: f32,
+/// A lane is known free only as far as the sensors looking along it reach: beyond, and where
+/// none looks, memory holds only what was seen there lately, and what it has forgotten (the
+/// far side of a U the robot has turned its back on) is not free.
+fn best_leave(
+    space: &FreeSpace,
+    sensors: &SensorGeometry,
+    gtg: Vec2,
     dist: f32,
-    bearing: Option<Option<f32>>,
+    free_goal: f32,
+    boundary: Option<Vec2>,
     c: &Config,
-) -> (bool, bool) {
-    let (clear_to, blocked_to) = (c.clear_distance.min(dist), c.blocked_distance.min(dist));
-    // `bearing` is `Some` exactly when the lane is open as far as `clear_to`.
-    let in_view = |bearing: Option<f32>| bearing.is_some_and(|b| b.abs() <= c.clear_bearing);
-    let clear = lane_nearest >= clear_to && bearing.is_some_and(in_view);
-    (clear, lane_nearest < blocked_to)
+) -> Option<f32> {
+    let goal_bin = FreeSpace::bin_of(heading_of(gtg).unwrap_or(0.0));
+    let towards_boundary = boundary.map(normalize_or_zero);
+    if free_goal >= dist && dist <= sensors.sensed_range(goal_bin) {
+        return Some(0.0);
+    }
+    let needed = c.clear_distance.min(dist);
+    FreeSpace::around(goal_bin, LEAVE_SPAN, 1.0)
+        .filter_map(|bin| {
+            let free = space.free(bin).min(sensors.sensed_range(bin));
+            let direction = unit(FreeSpace::angle_of(bin));
+            let at_boundary =
+                towards_boundary.is_some_and(|b| direction.dot(&b) > LEAVE_NOT_AT_BOUNDARY);
+            (free >= needed && !at_boundary)
+                .then(|| length(gtg - direction * free.min(c.leave_horizon)))
+        })
+        .reduce(f32::min)
+}
+
+/// The follow-wall vector for `side`: along the boundary at `wall_distance`, or, in a passage
+/// narrower than twice that, along its middle. With nothing remembered on that side, a turn
+/// towards it to find the boundary again.
+fn follow(around: &Surroundings, c: &Config, side: Side) -> Vec2 {
+    match around.boundary(side, &c.footprint) {
+        Some(boundary) => {
+            let room = around.lateral(side.opposite(), c.footprint.front);
+            let middle = (boundary.distance() + room) / 2.0;
+            boundary.follow(c.wall_distance.min(middle))
+        }
+        None => unit(side.sign() * 0.6),
+    }
+}
+
+/// The motion guard: how fast the robot may drive and which way it may turn without its body
+/// meeting anything it remembers.
+fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
+    let room = around.nearest.front.min(around.nearest.corner + CORNER_ALLOWANCE);
+    let margin = TURN_MARGIN;
+    MotionLimits {
+        forward: APPROACH_RATE * (room - STOP_GAP).max(0.0),
+        backward: APPROACH_RATE * (around.nearest_behind - STOP_GAP).max(0.0),
+        turn_left: !around.turn_blocked(&c.footprint, 1.0, margin),
+        turn_right: !around.turn_blocked(&c.footprint, -1.0, margin),
+    }
+}
+
+/// The escape: face the most open of a ring of directions (the nearer the goal's the better)
+/// and drive that way; with nowhere open, or no turn possible, back off a little first.
+fn plan_escape(
+    around: &Surroundings,
+    limits: &MotionLimits,
+    c: &Config,
+    pose: &Pose2,
+    goal_dir: Vec2,
+) -> EscapeState {
+    let lane = c.footprint.half_width + PATH_MARGIN;
+    let needed = c.footprint.front + c.escape_distance;
+    let mut best: Option<(f32, f32)> = None;
+    for k in 0..ESCAPE_DIRECTIONS {
+        let angle = wrap_angle(k as f32 * core::f32::consts::TAU / ESCAPE_DIRECTIONS as f32);
+        let direction = unit(angle);
+        let free = around.free_along(direction, lane);
+        if free < needed {
+            continue;
+        }
+        let score = free.min(2.0) + 0.5 * direction.dot(&goal_dir);
+        if best.is_none_or(|(s, _)| score > s) {
+            best = Some((score, angle));
+        }
+    }
+    let pinned = !limits.turn_left && !limits.turn_right;
+    let (stage, heading) = match best {
+        Some((_, angle)) if !pinned => (EscapeStage::Turn, wrap_angle(pose.heading + angle)),
+        _ => (EscapeStage::Back, pose.heading),
+    };
+    EscapeState { stage, heading, travelled: 0.0, elapsed: 0.0, wall: None }
 }
 
 fn check_start(pose: &Pose2) -> Result<(), ConfigError> {
@@ -609,10 +1068,13 @@ mod tests {
     fn wall_ahead_on_the_goal_line_chooses_a_side() {
         let mut nav = navigator(Vec2::new(3.0, 0.0));
         let mut frame = SensorFrame::empty();
-        // A wall 0.5 m ahead of the front sensors, slightly nearer on the right.
+        // A wide wall 0.5 m ahead of the front sensors, slightly nearer on the right: the
+        // corner sensors see it too, so no gap opens within 70° of the goal.
         for i in 3..=8 {
             frame.ranges[i] = 0.5 + 0.01 * (8 - i) as f32;
         }
+        frame.ranges[2] = 0.72;
+        frame.ranges[9] = 0.70;
         let mut cmd = nav.step(&frame, 0.01);
         for _ in 0..5 {
             cmd = nav.step(&frame, 0.01);

@@ -2,8 +2,10 @@
 //! sensor's voltage maps to metres, which readings are valid, and the obstacle points they give
 //! in the robot and world frames (fig. 4).
 
+use crate::free_space::{FREE_BINS, FreeSpace};
 use crate::geometry::{Pose2, Side, Vec2, unit};
 use crate::math;
+use crate::memory::ULTRASONIC_REACH;
 use crate::odometry::EncoderCounts;
 
 /// How many range sensors a layout can hold.
@@ -303,6 +305,8 @@ pub struct Ray {
     pub sideways: bool,
     /// Whether it is ultrasonic (too wide a cone to place a point on a wall).
     pub ultrasonic: bool,
+    /// `tan(cone / 2)`: how far the beam spreads sideways per metre of range.
+    pub cone_half_tan: f32,
 }
 
 impl Ray {
@@ -328,25 +332,35 @@ impl Ray {
 
 /// A [`SensorLayout`] prepared for the control loop: each sensor's ray computed once, and the
 /// side ultrasonic pairs found once, so a tick does no trigonometry for the layout.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SensorGeometry {
     rays: heapless::Vec<Ray, MAX_RANGE_SENSORS>,
     ultrasonic_pairs: [Option<(usize, usize)>; 2],
-    /// For each ray, the slot (0 left, 1 right) of the side whose walls it reads, or
-    /// [`NO_WALL`] if it reads none (see [`Ray::follows_walls`]).
-    wall_slots: [u8; MAX_RANGE_SENSORS],
     /// For each side (left, right), a bit per ray that reads that side's walls.
     wall_rays: [u32; 2],
     /// For each side (left, right) with an ultrasonic pair, a bit per ray that looks straight
     /// out of that side and is not one of the pair: the rays that confirm the pair's wall.
     confirmers: [u32; 2],
+    /// For each direction of the free-space histogram ([`FreeSpace`]'s bins), how far along
+    /// it the sensors that look that way put obstacles into memory, m (0 where none looks).
+    sensed: [f32; FREE_BINS],
 }
+
+/// A beam looks along the histogram's directions within this of its own, beyond its cone, rad
+/// (one and a half bins: the lanes it crosses near the robot).
+const SENSED_SPREAD: f32 = 7.5 * core::f32::consts::PI / 180.0;
 
 /// The wall slot of a ray that reads no wall.
 const NO_WALL: u8 = 2;
 
 // A `u32` holds a bit per ray.
 const _: () = assert!(MAX_RANGE_SENSORS <= 32);
+
+impl Default for SensorGeometry {
+    fn default() -> Self {
+        Self::new(&SensorLayout::new())
+    }
+}
 
 impl SensorGeometry {
     /// Prepares a layout.
@@ -363,6 +377,11 @@ impl SensorGeometry {
                 side: s.side(),
                 sideways: math::cos(s.pose.heading).abs() < 0.1,
                 ultrasonic: s.kind == SensorKind::Ultrasonic,
+                cone_half_tan: if s.cone.is_finite() && s.cone > 0.0 {
+                    math::tan(s.cone.min(3.0) / 2.0)
+                } else {
+                    0.0
+                },
             };
             // Both vectors hold at most MAX_RANGE_SENSORS.
             let _ = rays.push(ray);
@@ -392,7 +411,20 @@ impl SensorGeometry {
             }
             bits
         });
-        Self { rays, ultrasonic_pairs, wall_slots, wall_rays, confirmers }
+        let mut sensed = [0.0; FREE_BINS];
+        for ray in &rays {
+            let bearing = math::atan2(ray.direction.y, ray.direction.x);
+            let half = math::atan(ray.cone_half_tan) + SENSED_SPREAD;
+            let reach =
+                if ray.ultrasonic { ray.max_range.min(ULTRASONIC_REACH) } else { ray.max_range };
+            for (bin, range) in sensed.iter_mut().enumerate() {
+                let offset = crate::geometry::angle_between(FreeSpace::angle_of(bin), bearing);
+                if offset.abs() <= half {
+                    *range = reach.max(*range);
+                }
+            }
+        }
+        Self { rays, ultrasonic_pairs, wall_rays, confirmers, sensed }
     }
 
     /// A bit per ray (bit `i` for ray `i`) that reads the walls on `side`.
@@ -412,9 +444,16 @@ impl SensorGeometry {
         }
     }
 
-    /// Per ray, in frame order: 0 if it reads the left wall, 1 the right, 2 neither.
-    pub(crate) fn wall_slots(&self) -> &[u8] {
-        &self.wall_slots[..self.rays.len()]
+    /// Whether some sensor looks along the free-space histogram's direction `bin`.
+    pub fn senses(&self, bin: usize) -> bool {
+        self.sensed_range(bin) > 0.0
+    }
+
+    /// How far along the free-space histogram's direction `bin` the sensors looking that way
+    /// put what they see into memory, m (0 if none looks that way): a lane found free in
+    /// memory is known free only that far.
+    pub fn sensed_range(&self, bin: usize) -> f32 {
+        self.sensed.get(bin).copied().unwrap_or(0.0)
     }
 
     /// The rays in frame order.

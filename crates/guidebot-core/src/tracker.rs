@@ -32,12 +32,44 @@ pub struct TrackerOutput {
     pub crooked_pid: PidOutput,
 }
 
+/// What the surroundings allow the robot to do this tick: the motion guard's verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionLimits {
+    /// Fastest forward speed that stops short of what is ahead, m/s.
+    pub forward: f32,
+    /// Fastest backward speed that stops short of what is remembered behind, m/s.
+    pub backward: f32,
+    /// Whether a turn to the left (counter-clockwise) sweeps the body clear of everything.
+    pub turn_left: bool,
+    /// Whether a turn to the right sweeps the body clear of everything.
+    pub turn_right: bool,
+}
+
+impl MotionLimits {
+    /// Nothing in the way.
+    pub const FREE: Self =
+        Self { forward: f32::INFINITY, backward: f32::INFINITY, turn_left: true, turn_right: true };
+
+    /// Whether a turn towards `sign` (+1 counter-clockwise) is allowed.
+    pub fn turn_allowed(&self, sign: f32) -> bool {
+        if sign > 0.0 { self.turn_left } else { self.turn_right }
+    }
+}
+
+/// A heading error beyond this (rad) commits the turn to one direction...
+const COMMIT_ABOVE: f32 = 2.6;
+/// ...until the error is back under this, rad.
+const RELEASE_BELOW: f32 = 1.6;
+
 /// Heading PID, speed rule, motor limits, ramp and crooked-drive compensation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tracker {
     heading_pid: Pid,
     crooked_pid: Pid,
     ramped: WheelSpeeds,
+    /// The direction (+1 counter-clockwise, -1 clockwise) a turn of more than
+    /// [`COMMIT_ABOVE`] keeps until it is nearly done; 0 when no turn is committed.
+    turn_sign: f32,
 }
 
 impl Tracker {
@@ -47,6 +79,7 @@ impl Tracker {
             heading_pid: Pid::new(config.heading_pid),
             crooked_pid: Pid::new(config.crooked_pid),
             ramped: WheelSpeeds::ZERO,
+            turn_sign: 0.0,
         }
     }
 
@@ -54,10 +87,13 @@ impl Tracker {
     ///
     /// `φ_d = φ + atan2(u_y, u_x)`; `ω = PID(wrap(φ_d - φ))`; the forward speed is `speed`
     /// scaled by `max(0, cos(φ_d - φ))`, so the robot turns towards a goal behind it before
-    /// driving rather than sweeping a wide arc. With `reverse`, a direction behind the robot
-    /// is backed along instead (its rear turned to face it), the way out of a pocket. Then
-    /// eq. 18, the motor limits (turn first), the ramp, and the crooked-drive correction from
-    /// the `measured` wheel speeds.
+    /// driving rather than sweeping a wide arc. A turn of more than about 150° keeps the
+    /// direction it started in until it is nearly done (the wrapped error flips sign at ±π,
+    /// which would turn the robot back and forth on the spot), unless `limits` forbid that way
+    /// and allow the other. With `reverse`, a direction behind the robot is backed along
+    /// instead (its rear turned to face it). `limits` then cap the speeds and forbid turns
+    /// that would sweep the body into something. Then eq. 18, the motor limits (turn first),
+    /// the ramp, and the crooked-drive correction from the `measured` wheel speeds.
     #[allow(clippy::too_many_arguments)]
     pub fn track(
         &mut self,
@@ -66,10 +102,12 @@ impl Tracker {
         direction: Vec2,
         speed: f32,
         reverse: bool,
+        limits: &MotionLimits,
         measured: Option<WheelSpeeds>,
         dt: f32,
     ) -> TrackerOutput {
-        self.track_bearing(config, heading, heading_of(direction), speed, reverse, measured, dt)
+        let bearing = heading_of(direction);
+        self.track_bearing(config, heading, bearing, speed, reverse, limits, measured, dt)
     }
 
     /// [`track`](Self::track) given the direction's bearing in the robot frame
@@ -85,6 +123,7 @@ impl Tracker {
         bearing: Option<f32>,
         speed: f32,
         reverse: bool,
+        limits: &MotionLimits,
         measured: Option<WheelSpeeds>,
         dt: f32,
     ) -> TrackerOutput {
@@ -93,17 +132,19 @@ impl Tracker {
         let backwards = reverse && math::cos(relative) < 0.0;
         let aim = if backwards { relative + core::f32::consts::PI } else { relative };
         let desired_heading = wrap_angle(heading + aim);
-        let heading_error = angle_between(heading, desired_heading);
+        let heading_error = self.committed(angle_between(heading, desired_heading), limits);
         // `update_angle(desired_heading, heading)`, sharing the error.
         let heading_pid = self.heading_pid.update_angle_error(heading_error, heading, dt);
         let speed = math::clamp(speed, 0.0, config.cruise_speed.max(0.0));
         let along = speed * math::cos(heading_error).max(0.0);
         let v = match bearing {
             None => 0.0,
-            Some(_) if backwards => -along,
-            Some(_) => along,
+            Some(_) if backwards => -along.min(limits.backward.max(0.0)),
+            Some(_) => along.min(limits.forward.max(0.0)),
         };
-        let requested = Unicycle::new(v, heading_pid.output);
+        let omega = heading_pid.output;
+        let omega = if omega != 0.0 && !limits.turn_allowed(omega) { 0.0 } else { omega };
+        let requested = Unicycle::new(v, omega);
         let target = config.motors.realize(&config.drive, requested);
         let (wheels, crooked_pid) = self.drive(config, target, measured, dt);
         TrackerOutput {
@@ -116,9 +157,34 @@ impl Tracker {
         }
     }
 
+    /// The heading error to steer by: `error` itself, or, while a large turn is committed, the
+    /// same error measured the committed way round.
+    fn committed(&mut self, error: f32, limits: &MotionLimits) -> f32 {
+        let magnitude = error.abs();
+        if magnitude < RELEASE_BELOW {
+            self.turn_sign = 0.0;
+            return error;
+        }
+        if self.turn_sign == 0.0 && magnitude > COMMIT_ABOVE {
+            self.turn_sign = if error >= 0.0 { 1.0 } else { -1.0 };
+        }
+        if self.turn_sign == 0.0 {
+            return error;
+        }
+        if !limits.turn_allowed(self.turn_sign) && limits.turn_allowed(-self.turn_sign) {
+            self.turn_sign = -self.turn_sign;
+        }
+        if error * self.turn_sign < 0.0 {
+            error + self.turn_sign * core::f32::consts::TAU
+        } else {
+            error
+        }
+    }
+
     /// Brings the wheels to rest (through the ramp when it is on), holding nothing.
     pub fn stop(&mut self, config: &Config, heading: f32, dt: f32) -> TrackerOutput {
         self.heading_pid.reset();
+        self.turn_sign = 0.0;
         let heading = wrap_angle(heading);
         let (wheels, crooked_pid) = self.drive(config, WheelSpeeds::ZERO, None, dt);
         TrackerOutput {
@@ -328,7 +394,16 @@ mod tests {
         let mut tracker = Tracker::new(&config);
         let mut out = TrackerOutput::default();
         for _ in 0..100 {
-            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
+            out = tracker.track(
+                &config,
+                0.0,
+                Vec2::new(1.0, 0.0),
+                0.35,
+                false,
+                &MotionLimits::FREE,
+                None,
+                0.01,
+            );
         }
         assert!(
             (out.wheels.left - 7.0).abs() < 1e-4 && (out.wheels.right - 7.0).abs() < 1e-4,
@@ -341,14 +416,41 @@ mod tests {
     fn ramp_limits_the_first_step_and_skips_the_stall_band() {
         let config = Config::paper_robot();
         let mut tracker = Tracker::new(&config);
-        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
+        let out = tracker.track(
+            &config,
+            0.0,
+            Vec2::new(1.0, 0.0),
+            0.35,
+            false,
+            &MotionLimits::FREE,
+            None,
+            0.01,
+        );
         assert_eq!(out.wheels, WheelSpeeds::new(0.7, 0.7), "0.2 rad/s would stall: jump to 0.7");
-        let out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
+        let out = tracker.track(
+            &config,
+            0.0,
+            Vec2::new(1.0, 0.0),
+            0.35,
+            false,
+            &MotionLimits::FREE,
+            None,
+            0.01,
+        );
         assert!((out.wheels.left - 0.9).abs() < 1e-5);
         let mut step = config.clone();
         step.mitigations.ramp = false;
         let mut tracker = Tracker::new(&step);
-        let out = tracker.track(&step, 0.0, Vec2::new(1.0, 0.0), 0.35, false, None, 0.01);
+        let out = tracker.track(
+            &step,
+            0.0,
+            Vec2::new(1.0, 0.0),
+            0.35,
+            false,
+            &MotionLimits::FREE,
+            None,
+            0.01,
+        );
         assert!((out.wheels.left - 7.0).abs() < 1e-4);
     }
 
@@ -356,7 +458,16 @@ mod tests {
     fn goal_behind_turns_in_place() {
         let config = Config::paper_robot();
         let mut tracker = Tracker::new(&config);
-        let out = tracker.track(&config, 0.0, Vec2::new(-1.0, 0.01), 0.35, false, None, 0.01);
+        let out = tracker.track(
+            &config,
+            0.0,
+            Vec2::new(-1.0, 0.01),
+            0.35,
+            false,
+            &MotionLimits::FREE,
+            None,
+            0.01,
+        );
         assert_eq!(out.requested.v, 0.0);
         assert!(out.requested.omega > 0.0);
         assert!((out.desired_heading.abs() - core::f32::consts::PI).abs() < 0.02);
@@ -366,7 +477,16 @@ mod tests {
     fn reverse_backs_along_a_direction_behind() {
         let config = Config::paper_robot();
         let mut tracker = Tracker::new(&config);
-        let out = tracker.track(&config, 0.0, Vec2::new(-1.0, 0.0), 0.08, true, None, 0.01);
+        let out = tracker.track(
+            &config,
+            0.0,
+            Vec2::new(-1.0, 0.0),
+            0.08,
+            true,
+            &MotionLimits::FREE,
+            None,
+            0.01,
+        );
         assert!((out.requested.v + 0.08).abs() < 1e-6, "{out:?}");
         assert!(out.heading_error.abs() < 1e-6, "the rear already faces the way out");
         assert!(out.wheels.left < 0.0 && out.wheels.right < 0.0);
@@ -380,7 +500,16 @@ mod tests {
         for _ in 0..200 {
             // The right wheel runs 5% slow.
             let m = WheelSpeeds::new(out.wheels.left, out.wheels.right * 0.95);
-            out = tracker.track(&config, 0.0, Vec2::new(1.0, 0.0), 0.35, false, Some(m), 0.01);
+            out = tracker.track(
+                &config,
+                0.0,
+                Vec2::new(1.0, 0.0),
+                0.35,
+                false,
+                &MotionLimits::FREE,
+                Some(m),
+                0.01,
+            );
         }
         assert!(out.wheels.right > out.wheels.left + 0.2, "{out:?}");
     }

@@ -134,7 +134,7 @@ impl Command {
 
     /// The events as a bit mask (`guidebot.EVENTS` maps names to bits).
     #[getter]
-    fn event_bits(&self) -> u16 {
+    fn event_bits(&self) -> u32 {
         self.inner.events.bits()
     }
 

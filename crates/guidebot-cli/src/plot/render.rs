@@ -35,6 +35,7 @@ pub(super) fn behavior_colour(behavior: Behavior) -> RGBColor {
         Behavior::FollowWallRight => RGBColor(148, 103, 189),
         Behavior::Unsafe => RGBColor(214, 39, 40),
         Behavior::DoubleUnsafe => RGBColor(120, 20, 20),
+        Behavior::Escape => RGBColor(227, 119, 194),
         Behavior::AtGoal => RGBColor(40, 40, 40),
         Behavior::Blocked => RGBColor(200, 0, 0),
     }
