@@ -1,5 +1,7 @@
 //! Heading fusion: odometry's smooth but drifting heading corrected by an absolute one
-//! (compass, or a wall seen by the side ultrasonic pair) through a complementary filter.
+//! (compass, or a wall seen by the side ultrasonic pair) through a complementary filter; the
+//! drift's cause (one wheel larger than the other) learnt from the corrections; and a gate
+//! that keeps a compass near steel out of the fusion.
 
 use crate::geometry::{angle_between, wrap_angle};
 
@@ -33,6 +35,155 @@ impl HeadingFusion {
             return wrap_angle(predicted);
         }
         wrap_angle(predicted + self.gain(dt) * angle_between(predicted, measured))
+    }
+}
+
+/// How fast the right wheel's scale is learnt from heading corrections, per (rad · m).
+///
+/// A right wheel larger than believed turns the robot left of where odometry says, so an
+/// absolute heading reads left of the estimate (a positive innovation `e`) while the right
+/// wheel drives forward (positive travel `D_r`); the scale grows by `RATE · e · D_r` each
+/// tick, which learns a 3% mismatch in about 10 s of driving.
+const LEARN_RATE: f32 = 3.0;
+
+/// Learns the right wheel's radius relative to the left's (the configured one) from the
+/// corrections an absolute heading makes to the odometry's.
+///
+/// Odometry on wheels of unequal radii drifts in heading at a rate proportional to the right
+/// wheel's travel (eq. 3 with `D_r` scaled); learnt, that scale corrects both the heading and
+/// the distance the right wheel covers, so a robot that will not drive straight is not also
+/// short of its goal. The left wheel is the reference: its radius is the configured one.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelScaleLearner {
+    /// The learnt scale's deviation from 1.
+    error: f32,
+    /// How far the right wheel has travelled under an absolute heading so far, m.
+    learnt_over: f32,
+}
+
+/// Before any learning, odometry may drift this much in heading per metre against a true
+/// compass (a 3% mismatch on a 0.3 m axle is 0.1 rad/m), rad/m...
+const DRIFT_UNLEARNT: f32 = 0.15;
+/// ...and once the scale is learnt, this much (noise and what is left of the mismatch).
+const DRIFT_LEARNT: f32 = 0.04;
+/// The allowance shrinks from one to the other over this much learning, m.
+const LEARNING_DISTANCE: f32 = 5.0;
+
+impl WheelScaleLearner {
+    /// The right wheel's learnt radius over the left's.
+    pub fn scale(&self) -> f32 {
+        1.0 + self.error
+    }
+
+    /// How much heading drift per metre of travel odometry may still show against a true
+    /// compass, rad/m: large before the scale is learnt, small after.
+    pub fn drift_allowance(&self) -> f32 {
+        let learnt = (self.learnt_over / LEARNING_DISTANCE).min(1.0);
+        DRIFT_UNLEARNT + (DRIFT_LEARNT - DRIFT_UNLEARNT) * learnt
+    }
+
+    /// Takes one correction: `innovation` (absolute heading minus estimate, rad) seen while
+    /// the right wheel travelled `right_travel` m; returns the new scale (within ±10%).
+    pub fn learn(&mut self, innovation: f32, right_travel: f32) -> f32 {
+        let step = LEARN_RATE * innovation * right_travel;
+        if step.is_finite() {
+            let (lo, hi) = crate::odometry::RIGHT_SCALE_RANGE;
+            self.error = (self.error + step).clamp(lo - 1.0, hi - 1.0);
+            self.learnt_over += right_travel.abs();
+        }
+        self.scale()
+    }
+}
+
+/// A stretch of travel over which the compass's turn is compared with the odometry's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Stretch {
+    /// The (filtered) compass reading when it began, rad.
+    compass: f32,
+    /// How far odometry has turned since, rad.
+    turned: f32,
+    /// How far the robot has driven since, m.
+    travelled: f32,
+}
+
+/// A stretch ends after this much travel, m...
+const STRETCH: f32 = 0.25;
+/// ...or this much turning, rad.
+const STRETCH_TURN: f32 = 0.5;
+/// The compass and odometry may disagree by this much over a stretch, rad, plus the
+/// odometry's drift allowance per metre of it.
+const AGREE: f32 = 0.03;
+/// A compass found disturbed is trusted again once it reads within this of the estimate, rad.
+const RESUME: f32 = 0.04;
+/// A reading this far from the estimate is never fused, rad.
+const OUTLIER: f32 = 0.3;
+/// Time constant of the filter on the compass readings the gate compares, s.
+const GATE_FILTER: f32 = 0.15;
+
+/// Keeps a disturbed compass (steel in a wall, a lift) out of the heading fusion.
+///
+/// Gating each reading on its distance from the estimate fails against a disturbance that
+/// comes on smoothly: the estimate follows the compass as it drifts. A disturbance does,
+/// however, turn the compass where the wheels do not turn the robot, so the gate compares
+/// increments: over each short stretch of travel (or turning), the compass's turn against
+/// the odometry's. A stretch that disagrees marks the compass disturbed; it is trusted again
+/// once a stretch agrees and it reads near the estimate (the disturbance has passed).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CompassGate {
+    /// The filtered compass reading, rad.
+    filtered: Option<f32>,
+    stretch: Option<Stretch>,
+    disturbed: bool,
+}
+
+impl CompassGate {
+    /// Whether the compass is held to be disturbed now.
+    pub fn is_disturbed(&self) -> bool {
+        self.disturbed
+    }
+
+    /// Takes this tick's compass reading (world frame, rad, if any), the heading estimate, how
+    /// far odometry turned and drove this tick (`None` without encoders: then there is
+    /// nothing to judge the compass by, and it is passed), and how much heading drift per metre
+    /// odometry may show ([`WheelScaleLearner::drift_allowance`]); returns the reading if it
+    /// may be fused.
+    pub fn check(
+        &mut self,
+        compass: Option<f32>,
+        estimate: f32,
+        odometry: Option<(f32, f32)>,
+        drift_allowance: f32,
+        dt: f32,
+    ) -> Option<f32> {
+        let raw = compass.filter(|c| c.is_finite())?;
+        let gain = HeadingFusion { time_constant: GATE_FILTER }.gain(dt);
+        let filtered = match self.filtered {
+            Some(f) => wrap_angle(f + gain * angle_between(f, raw)),
+            None => raw,
+        };
+        self.filtered = Some(filtered);
+        let Some((turned, moved)) = odometry.filter(|(t, m)| t.is_finite() && m.is_finite()) else {
+            self.stretch = None;
+            return Some(raw);
+        };
+        let stretch =
+            self.stretch.get_or_insert(Stretch { compass: filtered, turned: 0.0, travelled: 0.0 });
+        stretch.turned += turned;
+        stretch.travelled += moved.abs();
+        let disagreement = angle_between(stretch.compass, filtered) - stretch.turned;
+        let agrees = disagreement.abs() <= AGREE + drift_allowance * stretch.travelled;
+        let done = stretch.travelled >= STRETCH || stretch.turned.abs() >= STRETCH_TURN;
+        let off = angle_between(estimate, raw).abs();
+        if !agrees {
+            self.disturbed = true;
+            self.stretch = None;
+        } else if done {
+            if off < RESUME {
+                self.disturbed = false;
+            }
+            self.stretch = None;
+        }
+        (!self.disturbed && off < OUTLIER).then_some(raw)
     }
 }
 
@@ -127,6 +278,65 @@ mod tests {
         let half = HeadingFusion { time_constant: 0.01 };
         let mid = half.fuse(predicted, -PI + 0.01, 0.01);
         assert!((mid.abs() - PI).abs() < 1e-5, "half way is ±π, got {mid}");
+    }
+
+    #[test]
+    fn the_scale_grows_when_the_robot_turns_left_of_odometry() {
+        let mut learner = WheelScaleLearner::default();
+        for _ in 0..1000 {
+            learner.learn(0.01, 0.0035);
+        }
+        assert!(learner.scale() > 1.03, "{}", learner.scale());
+        // Backing up, the same wheel turns the robot the other way.
+        let mut back = WheelScaleLearner::default();
+        back.learn(-0.01, -0.0035);
+        assert!(back.scale() > 1.0);
+        for _ in 0..1_000_000 {
+            learner.learn(1.0, 1.0);
+        }
+        assert_eq!(learner.scale(), crate::odometry::RIGHT_SCALE_RANGE.1);
+        assert_eq!(learner.learn(f32::NAN, 1.0), crate::odometry::RIGHT_SCALE_RANGE.1);
+    }
+
+    #[test]
+    fn a_compass_that_turns_where_the_wheels_do_not_is_gated() {
+        let mut gate = CompassGate::default();
+        let allowance = DRIFT_LEARNT;
+        let straight = Some((0.0, 0.0035));
+        // Straight along 0.5 rad: the compass agrees and is passed.
+        for _ in 0..100 {
+            assert_eq!(gate.check(Some(0.5), 0.5, straight, allowance, 0.01), Some(0.5));
+        }
+        // Steel: the compass drifts 0.3 rad per metre while the wheels drive straight.
+        let mut reading = 0.5;
+        let mut passed = 0;
+        for _ in 0..100 {
+            reading += 0.3 * 0.0035;
+            let fused = gate.check(Some(reading), 0.5, straight, allowance, 0.01);
+            passed += usize::from(fused.is_some());
+        }
+        // Found out within 0.3 m (86 ticks), and nothing fused after.
+        assert!(gate.is_disturbed());
+        assert!(passed < 86, "{passed} of 100 disturbed readings fused");
+        // Past the steel: the compass reads true again and agrees; it is trusted again.
+        for _ in 0..300 {
+            gate.check(Some(0.5), 0.5, straight, allowance, 0.01);
+        }
+        assert!(!gate.is_disturbed());
+        assert_eq!(gate.check(None, 0.5, straight, allowance, 0.01), None);
+        assert_eq!(gate.check(Some(f32::NAN), 0.5, straight, allowance, 0.01), None);
+        // Without odometry there is nothing to judge by: the reading is passed.
+        assert_eq!(gate.check(Some(2.0), 0.5, None, allowance, 0.01), Some(2.0));
+        // An unlearnt wheel mismatch drifts like a mild disturbance: before learning, the
+        // allowance lets it through.
+        let learner = WheelScaleLearner::default();
+        let mut gate = CompassGate::default();
+        let mut reading = 0.5;
+        for _ in 0..300 {
+            reading += 0.1 * 0.0035;
+            gate.check(Some(reading), reading, straight, learner.drift_allowance(), 0.01);
+        }
+        assert!(!gate.is_disturbed());
     }
 
     #[test]

@@ -20,7 +20,7 @@ use crate::geometry::{
     Pose2, Side, Vec2, angle_between, heading_of, length, normalize_or_zero, rotate, unit,
     wrap_angle,
 };
-use crate::heading::{CompassOffset, HeadingFusion};
+use crate::heading::{CompassGate, CompassOffset, HeadingFusion, WheelScaleLearner};
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::memory::ObstacleMemory;
 use crate::odometry::{Odometry, WheelTravel};
@@ -208,6 +208,8 @@ pub struct Navigator {
     tracker: Tracker,
     hold: HeadingHold,
     compass: CompassOffset,
+    compass_gate: CompassGate,
+    wheel_scale: WheelScaleLearner,
     memory: ObstacleMemory,
     watchdog: Watchdog,
     /// The boundary last left and where it was left: met again nearby, it is followed on.
@@ -287,6 +289,8 @@ impl Navigator {
             odometry,
             hold: HeadingHold::default(),
             compass: CompassOffset::default(),
+            compass_gate: CompassGate::default(),
+            wheel_scale: WheelScaleLearner::default(),
             memory: ObstacleMemory::new(),
             watchdog: Watchdog::new(start.position(), length(first - start.position())),
             left_wall: None,
@@ -336,6 +340,11 @@ impl Navigator {
         self.odometry.glitches()
     }
 
+    /// The right wheel's radius over the left's, as learnt from the heading corrections.
+    pub fn wheel_scale(&self) -> f32 {
+        self.odometry.right_scale()
+    }
+
     /// The obstacle points remembered now, odometry frame.
     pub fn memory(&self) -> &ObstacleMemory {
         &self.memory
@@ -375,6 +384,7 @@ impl Navigator {
         check_start(&pose)?;
         self.odometry.set_pose(pose);
         self.compass = CompassOffset::default();
+        self.compass_gate = CompassGate::default();
         self.ticks = 0;
         self.hold = HeadingHold::default();
         self.memory.clear();
@@ -845,7 +855,8 @@ impl Navigator {
         (goal, length(goal - pose.position()))
     }
 
-    /// Corrects the odometry heading from the wall (on straight moves) or the compass.
+    /// Corrects the odometry heading from the wall (on straight moves) or the compass (while
+    /// its gate lets it through), and learns the right wheel's scale from the corrections.
     fn fuse_heading(
         &mut self,
         frame: &SensorFrame,
@@ -859,14 +870,24 @@ impl Navigator {
         let heading = self.odometry.pose().heading;
         let straight = *self.supervisor.mode() == Mode::GoToGoal
             && self.last_heading_error.abs() < self.config.straight_tolerance;
+        let axle = self.config.drive.axle_length;
+        let odometry = travel.map(|t| ((t.right - t.left) / axle, (t.left + t.right) / 2.0));
+        let compass = self.compass_heading(frame, heading);
+        let allowance = self.wheel_scale.drift_allowance();
+        let compass = self.compass_gate.check(compass, heading, odometry, allowance, dt);
         let (measured, time_constant) =
             match self.hold.observe(&self.config, &self.sensors, scan, heading, travel, straight) {
                 Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
-                None => (self.compass_heading(frame, heading), self.config.compass_time_constant),
+                None => (compass, self.config.compass_time_constant),
             };
         if let Some(measured) = measured {
             let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
             self.odometry.set_heading(fused);
+            if let Some(travel) = travel {
+                let innovation = angle_between(heading, measured);
+                let scale = self.wheel_scale.learn(innovation, travel.right);
+                self.odometry.set_right_scale(scale);
+            }
         }
     }
 

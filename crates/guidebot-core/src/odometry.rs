@@ -34,6 +34,10 @@ pub struct WheelTravel {
     pub right: f32,
 }
 
+/// The learnt right-wheel scale is kept within this (±10%): a mismatch beyond is a broken
+/// wheel, not one to calibrate.
+pub const RIGHT_SCALE_RANGE: (f32, f32) = (0.9, 1.1);
+
 /// Integrates encoder counts into a pose estimate.
 #[derive(Debug, Clone)]
 pub struct Odometry {
@@ -46,6 +50,8 @@ pub struct Odometry {
     axle_length: f32,
     max_step_ticks: u32,
     glitches: u32,
+    /// The right wheel's radius over the left's (the configured radius), as learnt.
+    right_scale: f32,
 }
 
 impl Odometry {
@@ -63,6 +69,7 @@ impl Odometry {
             // Half a wheel turn between two 10 ms ticks would be ~300 rad/s: a counter glitch.
             max_step_ticks: (ticks_per_rev / 2.0) as u32,
             glitches: 0,
+            right_scale: 1.0,
         }
     }
 
@@ -81,12 +88,26 @@ impl Odometry {
         self.pose.heading = wrap_angle(heading);
     }
 
+    /// The right wheel's effective radius over the left's: 1 for wheels as configured.
+    pub fn right_scale(&self) -> f32 {
+        self.right_scale
+    }
+
+    /// Sets the right wheel's effective radius over the left's (the configured radius is the
+    /// left wheel's); values outside [`RIGHT_SCALE_RANGE`] are clamped, non-finite ignored.
+    pub fn set_right_scale(&mut self, scale: f32) {
+        if scale.is_finite() {
+            self.right_scale = scale.clamp(RIGHT_SCALE_RANGE.0, RIGHT_SCALE_RANGE.1);
+        }
+    }
+
     /// Readings rejected because the count jumped further than a wheel can turn in one step.
     pub fn glitches(&self) -> u32 {
         self.glitches
     }
 
-    /// Takes a new pair of cumulative counts and integrates the travel since the previous one.
+    /// Takes a new pair of cumulative counts and integrates the travel since the previous one
+    /// (the right wheel's scaled by [`right_scale`](Self::right_scale)).
     ///
     /// The first reading only sets the reference. A jump of more than half a wheel turn is
     /// counted as a glitch and skipped (the reference still moves on, so one bad read costs
@@ -103,7 +124,7 @@ impl Odometry {
         }
         let travel = WheelTravel {
             left: d_left as f32 * self.metres_per_tick,
-            right: d_right as f32 * self.metres_per_tick,
+            right: d_right as f32 * self.metres_per_tick * self.right_scale,
         };
         self.integrate(travel);
         Some(travel)

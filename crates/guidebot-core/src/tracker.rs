@@ -275,6 +275,9 @@ pub struct HeadingHold {
 const PARALLEL: f32 = 0.25;
 /// A straight move does not turn this far (rad); a wall that says it did has changed.
 const WALL_TURN: f32 = 0.1;
+/// A confirming ray that reads nothing objects to a wall unless the wall is this much beyond
+/// its reach, m (its readings near the end of its range are unreliable).
+const REACH_MARGIN: f32 = 0.1;
 /// Largest distance (m) of a confirming point from the ultrasonic pair's line.
 const STRAIGHTNESS: f32 = 0.02;
 /// Disagreement (rad) allowed between the wall's and odometry's turn, for sensor noise...
@@ -353,7 +356,8 @@ impl HeadingHold {
 
 /// The angle in the robot frame of a straight wall seen by one side's ultrasonic pair, if both
 /// echoes are valid, within `max_range`, and confirmed straight by at least one other sensor
-/// looking out of that side.
+/// looking out of that side — or beyond the reach of all of them (in a wide corridor only the
+/// pair sees the walls; the probation of [`HeadingHold`] still tests the wall).
 fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32) -> Option<f32> {
     let (front, rear) = sensors.ultrasonic_pair(side)?;
     let rays = sensors.rays();
@@ -366,21 +370,28 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
     let norm = length(pf - pr);
     let along = normalize_with_norm(pf - pr, norm);
     let mut confirmed = false;
+    // Whether the wall is beyond every confirming ray's reach (a wide corridor, where only
+    // the ultrasonic pair sees the walls): then a ray that reads nothing is no objection.
+    let mut out_of_reach = true;
     // The rays looking straight out of `side`, other than the pair, in frame order.
     let mut confirmers = sensors.confirmers(side);
     while confirmers != 0 {
         let i = confirmers.trailing_zeros() as usize;
         confirmers &= confirmers - 1;
-        if let (Some(ray), Some(Some(r))) = (rays.get(i), readings.get(i)) {
-            if cross(along, ray.point_at(*r) - pr).abs() > STRAIGHTNESS {
-                return None;
+        let Some(ray) = rays.get(i) else { continue };
+        match readings.get(i) {
+            Some(Some(r)) => {
+                if cross(along, ray.point_at(*r) - pr).abs() > STRAIGHTNESS {
+                    return None;
+                }
+                confirmed = true;
             }
-            confirmed = true;
+            _ => out_of_reach &= ray.max_range < df.min(dr) - REACH_MARGIN,
         }
     }
     // `heading_of(along)`: a vector normalized by its length has a direction whenever that
     // length allowed the normalization, so the length of `along` need not be taken.
-    (confirmed && direction_defined(norm)).then(|| math::atan2(along.y, along.x))
+    ((confirmed || out_of_reach) && direction_defined(norm)).then(|| math::atan2(along.y, along.x))
 }
 
 #[cfg(test)]
