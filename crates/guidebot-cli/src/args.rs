@@ -68,7 +68,8 @@ pub struct RunArgs {
     /// Plot the run to FILE: SVG or PNG, chosen by the extension.
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<FigurePath>,
-    /// Exit with code 1 if the robot does not reach its goal.
+    /// Exit with code 1 if the run is not a success (judged on the robot's true position by
+    /// the scenario's `[success]` rules).
     #[arg(long)]
     pub require_success: bool,
 }
@@ -94,8 +95,11 @@ simulator's noise): the same sweep gives the same values. Integer bounds (`physi
 draw integers from LO to HI inclusive; otherwise a real number in [LO, HI). Several --vary \
 flags draw in the order given.
 
-Statistics: success rate is the share of runs that reached the goal, collision rate the share \
-with at least one contact. Time to goal is over the runs that reached it; final error and \
+Statistics: success rate is the share of runs that succeeded, judged on the robot's true \
+position by the scenario's `[success]` rules (goal and waypoints met, no contact, in time); \
+navigator reached is the share whose navigator believes it reached the goal, blocked the share \
+whose navigator gave up, collision rate the share with at least one contact. Time to goal is \
+over the runs that succeeded; final error and \
 clearance over all runs. p95 is the worse tail: the value 95% of runs did at least as well as \
 (for time and final error, the 95th percentile; for clearance, the 5th).")]
 pub struct SweepArgs {
@@ -120,7 +124,7 @@ pub struct SweepArgs {
     /// Print the statistics as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Exit with code 1 if any run does not reach its goal.
+    /// Exit with code 1 if any run is not a success.
     #[arg(long)]
     pub require_success: bool,
 }

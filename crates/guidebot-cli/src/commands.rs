@@ -58,7 +58,7 @@ fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, 
     }
     listeners.push(&mut summary);
     let metrics = run::run(scenario, &mut listeners, interrupt)?;
-    Ok(if plan.require_success && !metrics.reached {
+    Ok(if plan.require_success && !metrics.success {
         exit_codes::GOAL_NOT_REACHED
     } else {
         exit_codes::OK
@@ -122,8 +122,8 @@ fn sweep(
     }
     listeners.push(&mut table);
     sweep::sweep(plan, &mut listeners, interrupt)?;
-    let all_reached = table.stats().reached == plan.runs;
-    Ok(if command.require_success && !all_reached {
+    let all_succeeded = table.stats().success == plan.runs;
+    Ok(if command.require_success && !all_succeeded {
         exit_codes::GOAL_NOT_REACHED
     } else {
         exit_codes::OK

@@ -1,9 +1,9 @@
 //! The exit codes of the `guidebot` command: every outcome and every error maps to one.
 
-/// Everything asked for was done (a run that missed its goal still exits 0 unless
+/// Everything asked for was done (a run that is not a success still exits 0 unless
 /// `--require-success` is given).
 pub const OK: u8 = 0;
-/// `--require-success` was given and a run did not reach its goal.
+/// `--require-success` was given and a run was not a success (judged on the true position).
 pub const GOAL_NOT_REACHED: u8 = 1;
 /// Bad input: a usage error, an unknown scenario, a scenario file with problems, a file that
 /// cannot be read, or a log that is not a guidebot MCAP log.
@@ -16,8 +16,8 @@ pub const INTERRUPTED: u8 = 130;
 /// The table printed at the end of `guidebot --help`.
 pub(crate) const HELP: &str = "\
 Exit codes:
-    0    ok (a run that misses its goal still exits 0 without --require-success)
-    1    --require-success was given and a run did not reach its goal
+    0    ok (a run that is not a success still exits 0 without --require-success)
+    1    --require-success was given and a run was not a success (judged on the true position)
     2    bad input: usage, unknown scenario, scenario problems, unreadable file or log
     3    an output file could not be written (nothing is left at its path)
   130    interrupted (Ctrl-C); no partial output is left";

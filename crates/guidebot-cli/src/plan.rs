@@ -37,7 +37,7 @@ pub struct RunPlan {
     pub plot: Option<FigurePath>,
     /// How the summary is printed.
     pub format: Format,
-    /// Whether missing the goal is a failure.
+    /// Whether a run that is not a success fails the command.
     pub require_success: bool,
 }
 
@@ -50,7 +50,7 @@ pub struct SweepCommand {
     pub csv: Option<PathBuf>,
     /// Whether the statistics are printed as JSON.
     pub json: bool,
-    /// Whether a run missing the goal is a failure.
+    /// Whether a run that is not a success fails the command.
     pub require_success: bool,
 }
 

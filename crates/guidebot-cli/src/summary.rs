@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use guidebot_core::Behavior;
-use guidebot_sim::{Metrics, Scenario};
+use guidebot_sim::{Failure, Metrics, Scenario};
 use serde::Serialize;
 
 use crate::error::CliError;
@@ -47,7 +47,13 @@ struct RunInfo {
 struct Report<'a> {
     #[serde(flatten)]
     run: &'a RunInfo,
+    success: bool,
+    /// Why the run failed (`contact`, `blocked(boxed)`, `timeout`, ...), `null` for a success.
+    failure: Option<String>,
     reached: bool,
+    /// The navigator's reason for giving up, if it did.
+    blocked: Option<&'static str>,
+    waypoints_visited: usize,
     waypoints_passed: usize,
     time: f64,
     path_length: f32,
@@ -56,6 +62,7 @@ struct Report<'a> {
     min_clearance: Option<f32>,
     collisions: u32,
     behavior_switches: u32,
+    longest_stop: f64,
     time_in: serde_json::Map<String, serde_json::Value>,
     ticks: u64,
 }
@@ -91,7 +98,11 @@ impl<'w> Summary<'w> {
             .collect();
         serde_json::to_string(&Report {
             run: &self.run,
+            success: m.success,
+            failure: Failure::of(m, self.run.waypoints).map(|f| f.to_string()),
             reached: m.reached,
+            blocked: m.blocked.map(|b| b.reason.name()),
+            waypoints_visited: m.waypoints_visited,
             waypoints_passed: m.waypoints_passed,
             time: m.time,
             path_length: m.path_length,
@@ -100,6 +111,7 @@ impl<'w> Summary<'w> {
             min_clearance: m.min_clearance.is_finite().then_some(m.min_clearance),
             collisions: m.collisions,
             behavior_switches: m.behavior_switches,
+            longest_stop: m.longest_stop,
             time_in,
             ticks: m.ticks,
         })
@@ -141,7 +153,22 @@ fn text(run: &RunInfo, m: &Metrics) -> String {
     } else {
         format!("NO (stopped after {:.2} s)", m.time)
     };
-    let mut rows = vec![("reached the goal", reached)];
+    let success = match Failure::of(m, run.waypoints) {
+        None => "yes (judged on the true position)".to_owned(),
+        Some(failure) => format!("NO: {failure}"),
+    };
+    let mut rows = vec![("success", success), ("reached the goal", reached)];
+    if let Some(blockage) = m.blocked {
+        let at = blockage.position;
+        let gave_up = format!(
+            "{} at ({:.2}, {:.2}) m (estimate), short of route point {}",
+            blockage.reason.name(),
+            at.x,
+            at.y,
+            blockage.target
+        );
+        rows.push(("blocked", gave_up));
+    }
     if run.waypoints > 0 {
         rows.push(("waypoints passed", format!("{} of {}", m.waypoints_passed, run.waypoints)));
     }
@@ -203,8 +230,11 @@ mod tests {
         time_in[Behavior::GoToGoal.index()] = 30.0;
         time_in[Behavior::FollowWallLeft.index()] = 10.0;
         Metrics {
+            success: true,
             reached: true,
+            blocked: None,
             waypoints_passed: 0,
+            waypoints_visited: 0,
             time: 40.0,
             path_length: 12.5,
             final_error: 0.0421,
@@ -212,6 +242,7 @@ mod tests {
             min_clearance: f32::INFINITY,
             collisions: 0,
             behavior_switches: 2,
+            longest_stop: 1.5,
             time_in,
             ticks: 4000,
         }
@@ -231,7 +262,9 @@ mod tests {
     #[test]
     fn text_shows_metrics_and_time_per_behavior() {
         let text = printed(Format::Text);
+        assert!(text.contains("success            yes (judged on the true position)"), "{text}");
         assert!(text.contains("reached the goal   yes, after 40.00 s"), "{text}");
+        assert!(!text.contains("blocked"), "{text}");
         assert!(text.contains("final error        0.042 m"), "{text}");
         assert!(text.contains("min clearance      nothing within 2 m"), "{text}");
         assert!(text.contains("go-to-goal            30.00 s   75.0%"), "{text}");
@@ -245,6 +278,9 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&printed(Format::Json)).expect("JSON");
         assert_eq!(v["scenario"], "paper-sim");
         assert_eq!(v["reached"], true);
+        assert_eq!((v["success"].as_bool(), v["failure"].is_null()), (Some(true), true));
+        assert_eq!(v["blocked"], serde_json::Value::Null);
+        assert_eq!(v["longest_stop"], 1.5);
         assert_eq!(v["ticks"], 4000);
         assert_eq!(v["min_clearance"], serde_json::Value::Null);
         assert_eq!(v["time_in"]["go-to-goal"], 30.0);
@@ -252,6 +288,42 @@ mod tests {
         assert_eq!(v["log"], "run.mcap");
         assert_eq!(v["plot"], serde_json::Value::Null);
         assert_eq!(v["robots"], 1);
+    }
+
+    #[test]
+    fn a_navigator_that_gave_up_says_why_and_where() {
+        let blocked = Metrics {
+            success: false,
+            reached: false,
+            blocked: Some(guidebot_core::Blockage {
+                reason: guidebot_core::BlockReason::Boxed,
+                position: guidebot_core::Vec2::new(1.5, -2.0),
+                target: 0,
+            }),
+            ..metrics()
+        };
+        let scenario = Scenario::builtin("paper-sim").expect("builtin");
+        let mut out = Vec::new();
+        Summary::new(&mut out, Format::Text, &scenario, None, None)
+            .finished(&blocked)
+            .expect("printed");
+        let text = String::from_utf8(out).expect("utf-8");
+        assert!(text.contains("success            NO: blocked(boxed)"), "{text}");
+        assert!(
+            text.contains(
+                "blocked            boxed at (1.50, -2.00) m (estimate), short of route point 0"
+            ),
+            "{text}"
+        );
+        let mut out = Vec::new();
+        Summary::new(&mut out, Format::Json, &scenario, None, None)
+            .finished(&blocked)
+            .expect("printed");
+        let v: serde_json::Value = serde_json::from_slice(&out).expect("JSON");
+        assert_eq!(
+            (v["blocked"].as_str(), v["failure"].as_str()),
+            (Some("boxed"), Some("blocked(boxed)"))
+        );
     }
 
     #[test]

@@ -196,7 +196,10 @@ fn csv_header(keys: &[String]) -> String {
     columns.extend(
         [
             "reached",
+            "success",
+            "blocked",
             "waypoints_passed",
+            "waypoints_visited",
             "time",
             "path_length",
             "final_error",
@@ -204,6 +207,7 @@ fn csv_header(keys: &[String]) -> String {
             "min_clearance",
             "collisions",
             "behavior_switches",
+            "longest_stop",
             "ticks",
         ]
         .map(String::from),
@@ -219,7 +223,10 @@ fn csv_row(r: &RunRecord) -> String {
     fields.extend(r.setup.varied.iter().map(|o| o.value.to_string()));
     fields.extend([
         m.reached.to_string(),
+        m.success.to_string(),
+        m.blocked.map_or("", |b| b.reason.name()).to_owned(),
         m.waypoints_passed.to_string(),
+        m.waypoints_visited.to_string(),
         m.time.to_string(),
         m.path_length.to_string(),
         m.final_error.to_string(),
@@ -227,6 +234,7 @@ fn csv_row(r: &RunRecord) -> String {
         m.min_clearance.to_string(),
         m.collisions.to_string(),
         m.behavior_switches.to_string(),
+        m.longest_stop.to_string(),
         m.ticks.to_string(),
     ]);
     fields.extend(m.time_in.iter().map(|t| t.to_string()));
@@ -293,15 +301,19 @@ pub struct SweepStats {
     /// Whether the seed changes a run (the scenario has noise); without noise or varied
     /// fields every run is the same.
     pub random: bool,
-    /// Runs that reached the goal.
+    /// Runs that succeeded, judged on the true position (`Metrics::success`).
+    pub success: usize,
+    /// Runs whose navigator believes it reached the goal.
     pub reached: usize,
+    /// Runs whose navigator gave up.
+    pub blocked: usize,
     /// Runs with at least one collision.
     pub collided: usize,
-    /// `reached / runs`.
+    /// `success / runs`.
     pub success_rate: f64,
     /// `collided / runs`.
     pub collision_rate: f64,
-    /// Time to goal over the runs that reached it, s.
+    /// Time to goal over the runs that succeeded, s.
     pub time: Spread,
     /// Final error over all runs, m.
     pub final_error: Spread,
@@ -337,10 +349,11 @@ impl<'w> StatsTable<'w> {
     /// The statistics of the runs so far.
     pub fn stats(&self) -> SweepStats {
         let runs = self.metrics.len();
-        let reached = self.metrics.iter().filter(|m| m.reached).count();
-        let collided = self.metrics.iter().filter(|m| m.collisions > 0).count();
+        let count = |keep: fn(&Metrics) -> bool| self.metrics.iter().filter(|m| keep(m)).count();
+        let success = count(|m| m.success);
+        let collided = count(|m| m.collisions > 0);
         let rate = |n: usize| if runs == 0 { 0.0 } else { n as f64 / runs as f64 };
-        let times: Vec<f64> = self.metrics.iter().filter(|m| m.reached).map(|m| m.time).collect();
+        let times: Vec<f64> = self.metrics.iter().filter(|m| m.success).map(|m| m.time).collect();
         let errors: Vec<f64> = self.metrics.iter().map(|m| f64::from(m.final_error)).collect();
         let clearances: Vec<f64> =
             self.metrics.iter().map(|m| f64::from(m.min_clearance)).collect();
@@ -350,9 +363,11 @@ impl<'w> StatsTable<'w> {
             base_seed: self.base_seed,
             varied: self.varied.clone(),
             random: self.random,
-            reached,
+            success,
+            reached: count(|m| m.reached),
+            blocked: count(|m| m.blocked.is_some()),
             collided,
-            success_rate: rate(reached),
+            success_rate: rate(success),
             collision_rate: rate(collided),
             time: Spread::of(&times, true),
             final_error: Spread::of(&errors, true),
@@ -403,7 +418,14 @@ fn table(s: &SweepStats) -> String {
     }
     lines.push(String::new());
     let percent = |rate: f64, n: usize| format!("{:.1}% ({n} of {})", 100.0 * rate, s.runs);
-    lines.push(format!("  {:<22}{}", "success rate", percent(s.success_rate, s.reached)));
+    let share = |n: usize| if s.runs == 0 { 0.0 } else { n as f64 / s.runs as f64 };
+    lines.push(format!(
+        "  {:<22}{} judged on the true position",
+        "success rate",
+        percent(s.success_rate, s.success)
+    ));
+    lines.push(format!("  {:<22}{}", "navigator reached", percent(share(s.reached), s.reached)));
+    lines.push(format!("  {:<22}{}", "blocked", percent(share(s.blocked), s.blocked)));
     lines.push(format!("  {:<22}{}", "collision rate", percent(s.collision_rate, s.collided)));
     lines.push(String::new());
     lines.push(format!("  {:<22}{:>10}{:>10}{:>10}", "", "median", "p95", "worst"));
@@ -412,7 +434,7 @@ fn table(s: &SweepStats) -> String {
         None => "-".to_owned(),
     };
     let rows = [
-        (format!("time to goal ({} runs)", s.reached), &s.time, "s", 2),
+        (format!("time to goal ({} runs)", s.success), &s.time, "s", 2),
         ("final error".to_owned(), &s.final_error, "m", 3),
         ("min clearance".to_owned(), &s.min_clearance, "m", 3),
     ];
@@ -514,8 +536,11 @@ mod tests {
         RunRecord {
             setup: RunSetup { index, seed: index as u64, varied: Vec::new() },
             metrics: Metrics {
+                success: reached,
                 reached,
+                blocked: None,
                 waypoints_passed: 0,
+                waypoints_visited: 0,
                 time,
                 path_length: 1.0,
                 final_error: index as f32 / 100.0,
@@ -523,6 +548,7 @@ mod tests {
                 min_clearance: 0.5 - index as f32 / 100.0,
                 collisions,
                 behavior_switches: 0,
+                longest_stop: 0.0,
                 time_in: [0.0; Behavior::ALL.len()],
                 ticks: 10,
             },
@@ -588,7 +614,11 @@ mod tests {
         let text = std::fs::read_to_string(&path).expect("read");
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 4);
-        assert!(lines[0].starts_with("run,seed,config.alpha,reached,"), "{}", lines[0]);
+        assert!(
+            lines[0].starts_with("run,seed,config.alpha,reached,success,blocked,"),
+            "{}",
+            lines[0]
+        );
         let header = lines[0].split(',').count();
         for (i, line) in lines[1..].iter().enumerate() {
             assert!(line.starts_with(&format!("{i},{i},0.")), "{line}");

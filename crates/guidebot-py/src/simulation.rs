@@ -28,19 +28,40 @@ pub(crate) struct Metrics {
 
 #[pymethods]
 impl Metrics {
-    /// Whether the navigator passed every waypoint in order and reached the final goal.
+    /// Whether the run succeeded, judged on the robot's true position by the scenario's
+    /// `[success]` rules (waypoints and goal met, no collision, within the duration).
+    #[getter]
+    fn success(&self) -> bool {
+        self.inner.success
+    }
+
+    /// Whether the navigator believes it passed every waypoint and reached the goal (its own
+    /// estimate; `success` is the truth).
     #[getter]
     fn reached(&self) -> bool {
         self.inner.reached
     }
 
-    /// Intermediary waypoints passed.
+    /// Why the navigator gave up on its goal (`"unreachable"`, `"boxed"`), or `None`.
+    #[getter]
+    fn blocked(&self) -> Option<&'static str> {
+        self.inner.blocked.map(|b| b.reason.name())
+    }
+
+    /// Intermediary waypoints the navigator believes it passed.
     #[getter]
     fn waypoints_passed(&self) -> usize {
         self.inner.waypoints_passed
     }
 
-    /// Time at which the goal was reached, or the whole run's time if it was not, s.
+    /// Intermediary waypoints the true path passed, in order.
+    #[getter]
+    fn waypoints_visited(&self) -> usize {
+        self.inner.waypoints_visited
+    }
+
+    /// When the run's end came (goal reached or given up; with `stop_at_goal = false`, the true
+    /// position at the goal), or the whole run's time, s.
     #[getter]
     fn time(&self) -> f64 {
         self.inner.time
@@ -83,6 +104,13 @@ impl Metrics {
         self.inner.behavior_switches
     }
 
+    /// The longest the robot stood still (true speed under 0.01 m/s) before the run's end, s,
+    /// leaving out the compass calibration at the start.
+    #[getter]
+    fn longest_stop(&self) -> f64 {
+        self.inner.longest_stop
+    }
+
     /// Time spent in each behavior, s, by behavior name.
     #[getter]
     fn time_in<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -103,8 +131,11 @@ impl Metrics {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner;
         let d = PyDict::new(py);
+        d.set_item("success", m.success)?;
         d.set_item("reached", m.reached)?;
+        d.set_item("blocked", self.blocked())?;
         d.set_item("waypoints_passed", m.waypoints_passed)?;
+        d.set_item("waypoints_visited", m.waypoints_visited)?;
         d.set_item("time", m.time)?;
         d.set_item("path_length", m.path_length)?;
         d.set_item("final_error", m.final_error)?;
@@ -112,6 +143,7 @@ impl Metrics {
         d.set_item("min_clearance", m.min_clearance)?;
         d.set_item("collisions", m.collisions)?;
         d.set_item("behavior_switches", m.behavior_switches)?;
+        d.set_item("longest_stop", m.longest_stop)?;
         d.set_item("time_in", self.time_in(py)?)?;
         d.set_item("ticks", m.ticks)?;
         Ok(d)
@@ -120,8 +152,9 @@ impl Metrics {
     fn __repr__(&self) -> String {
         let m = &self.inner;
         format!(
-            "Metrics(reached={}, time={}, final_error={}, collisions={}, behavior_switches={}, ticks={})",
+            "Metrics(reached={}, success={}, time={}, final_error={}, collisions={}, behavior_switches={}, ticks={})",
             if m.reached { "True" } else { "False" },
+            if m.success { "True" } else { "False" },
             m.time,
             m.final_error,
             m.collisions,
@@ -343,7 +376,8 @@ impl Simulation {
         self.scenario.clone()
     }
 
-    /// Whether the run is over (goal reached and settled, or the duration spent).
+    /// Whether the run is over (goal reached or given up and settled, the goal met under
+    /// `success.stop_at_goal = false`, or the duration spent).
     #[getter]
     fn is_done(&self) -> PyResult<bool> {
         Ok(self.sim_ref()?.is_done())

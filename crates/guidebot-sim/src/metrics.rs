@@ -1,15 +1,26 @@
 //! A run's results in numbers.
 
-use guidebot_core::Behavior;
+use guidebot_core::{Behavior, Blockage};
 
 /// How a run went.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
-    /// Whether the navigator passed every waypoint in order and reached the final goal.
+    /// Whether the run succeeded, judged on the robot's true position by the scenario's
+    /// `[success]` rules: the waypoints passed in order and the goal met, with no collision,
+    /// within the duration.
+    pub success: bool,
+    /// Whether the navigator believes it passed every waypoint in order and reached the final
+    /// goal: its own estimate, not the truth (see [`success`](Self::success)).
     pub reached: bool,
-    /// Intermediary waypoints passed.
+    /// Where and why the navigator gave up on its goal, if it did.
+    pub blocked: Option<Blockage>,
+    /// Intermediary waypoints the navigator believes it passed.
     pub waypoints_passed: usize,
-    /// Time at which the goal was reached, or the whole run's time if it was not, s.
+    /// Intermediary waypoints the true path passed within the scenario's
+    /// `success.waypoint_tolerance`, in order.
+    pub waypoints_visited: usize,
+    /// When the run's end came, s: the navigator reached its goal or gave up, or (with
+    /// `success.stop_at_goal = false`) the true position met the goal; else the whole run.
     pub time: f64,
     /// Length of the path the robot really drove, m.
     pub path_length: f32,
@@ -23,6 +34,9 @@ pub struct Metrics {
     pub collisions: u32,
     /// Behavior changes.
     pub behavior_switches: u32,
+    /// The longest the robot stood still (true speed under 0.01 m/s) before the run's end, s,
+    /// leaving out the compass calibration at the start.
+    pub longest_stop: f64,
     /// Time spent in each behavior, s, indexed by [`Behavior::index`].
     pub time_in: [f64; Behavior::ALL.len()],
     /// Control ticks simulated.

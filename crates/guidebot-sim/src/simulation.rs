@@ -6,7 +6,9 @@
 //! its body at its contact point with a traction-limited force. The first robot is the one a
 //! run reports: its trace, its metrics.
 
-use guidebot_core::{Behavior, Command, ConfigError, Navigator, Pose2, SensorFrame, WheelSpeeds};
+use guidebot_core::{
+    Behavior, Blockage, Command, ConfigError, Navigator, Pose2, SensorFrame, WheelSpeeds,
+};
 use rapier2d::parry::bounding_volume::BoundingVolume;
 use rapier2d::parry::query;
 use rapier2d::parry::shape::SharedShape;
@@ -19,6 +21,7 @@ use crate::body::{Body, BodyShape};
 use crate::controller::Controller;
 use crate::crowd::Crowd;
 use crate::instruments::{Instruments, Readings};
+use crate::judge::Judge;
 use crate::metrics::Metrics;
 use crate::motor::Motor;
 use crate::raycast::{RayIndex, Shape};
@@ -27,7 +30,8 @@ use crate::trace::Trace;
 
 /// Standard gravity, m/s², for the wheels' normal loads.
 const GRAVITY: f32 = 9.81;
-/// How long the run goes on after the goal is reached, so the robot comes to rest, s.
+/// How long the run goes on after the navigator reaches its goal or gives up, so the robot
+/// comes to rest, s.
 const SETTLE_TIME: f32 = 0.5;
 /// Obstacles farther than this from the robot are not measured for clearance, m.
 const CLEARANCE_HORIZON: f32 = 2.0;
@@ -82,7 +86,12 @@ pub struct Simulation {
     moving: Vec<Shape>,
     tick: u64,
     max_ticks: u64,
+    /// When the first robot's navigator reached its goal (as it believes).
     finished_tick: Option<u64>,
+    /// Where and why it gave up, if it did.
+    blockage: Option<Blockage>,
+    /// When the run's end came: the navigator finished or gave up, or the judge's goal was met.
+    end_tick: Option<u64>,
     done: bool,
     touching: Vec<ColliderHandle>,
     contacts: Vec<ColliderHandle>,
@@ -91,6 +100,7 @@ pub struct Simulation {
     record: bool,
     trace: Trace,
     tally: Tally,
+    judge: Judge,
 }
 
 /// Running totals behind [`Metrics`].
@@ -177,6 +187,11 @@ impl Simulation {
         world.step();
 
         let max_ticks = (f64::from(s.duration) / f64::from(s.control_period)).round() as u64;
+        // The navigator stands still by design while it calibrates its compass.
+        let calibrates = s.dash.is_none() && s.config.mitigations.heading_hold;
+        let calibration_ticks =
+            if calibrates { u64::from(s.config.compass_calibration_ticks) } else { 0 };
+        let judge = Judge::new(s.success, &s.waypoints, s.goal, calibration_ticks);
         let trace = Trace {
             sensor_names: s.sensor_names(),
             n_people: s.people.len(),
@@ -193,6 +208,8 @@ impl Simulation {
             tick: 0,
             max_ticks,
             finished_tick: None,
+            blockage: None,
+            end_tick: None,
             done: false,
             touching: Vec::new(),
             contacts: Vec::new(),
@@ -207,6 +224,7 @@ impl Simulation {
                 last_position: Vector::new(s.start.x, s.start.y),
                 waypoints_passed: 0,
             },
+            judge,
             scenario: s,
         })
     }
@@ -263,7 +281,9 @@ impl Simulation {
         self.crowd.positions(&self.world)
     }
 
-    /// Whether the run is over (goal reached and settled, or the duration spent).
+    /// Whether the run is over: the navigator reached its goal or gave up and the robot
+    /// settled, the true position met the goal under `success.stop_at_goal = false`, or the
+    /// duration is spent.
     pub fn is_done(&self) -> bool {
         self.done
     }
@@ -305,12 +325,21 @@ impl Simulation {
         if self.record {
             self.trace.collisions.push(self.tally.collisions - collisions_before);
         }
-        if self.finished_tick.is_none() && self.robots[0].controller.is_finished() {
+        let controller = &self.robots[0].controller;
+        if self.finished_tick.is_none() && controller.is_finished() {
             self.finished_tick = Some(self.tick);
         }
+        if self.blockage.is_none() {
+            self.blockage = controller.navigator().and_then(Navigator::blockage);
+        }
+        let judged = self.judge.ends_run_at();
+        if self.end_tick.is_none() {
+            let stopped = self.finished_tick.is_some() || self.blockage.is_some();
+            self.end_tick = judged.or(stopped.then_some(self.tick));
+        }
         let settle = (SETTLE_TIME / dt).round() as u64;
-        let settled = self.finished_tick.is_some_and(|t| self.tick >= t + settle);
-        self.done = settled || self.tick >= self.max_ticks;
+        let settled = self.end_tick.is_some_and(|t| self.tick >= t + settle);
+        self.done = judged.is_some() || settled || self.tick >= self.max_ticks;
         Some(command)
     }
 
@@ -359,17 +388,23 @@ impl Simulation {
         let estimate = controller.pose();
         let distance =
             |x: f32, y: f32| ((final_pose.x - x).powi(2) + (final_pose.y - y).powi(2)).sqrt();
+        let dt = f64::from(self.scenario.control_period);
+        let reached = self.finished_tick.is_some();
+        let final_error = distance(goal[0], goal[1]);
         let metrics = Metrics {
-            reached: self.finished_tick.is_some(),
+            success: self.judge.passed(reached, final_error) && self.tally.collisions == 0,
+            reached,
+            blocked: self.blockage,
             waypoints_passed: self.tally.waypoints_passed,
-            time: self.finished_tick.unwrap_or(self.tick) as f64
-                * f64::from(self.scenario.control_period),
+            waypoints_visited: self.judge.visited(),
+            time: self.end_tick.unwrap_or(self.tick) as f64 * dt,
             path_length: self.tally.path_length,
-            final_error: distance(goal[0], goal[1]),
+            final_error,
             estimate_error: distance(estimate.x, estimate.y),
             min_clearance: self.tally.min_clearance,
             collisions: self.tally.collisions,
             behavior_switches: controller.switches(),
+            longest_stop: self.judge.longest_stop_ticks() as f64 * dt,
             time_in: self.tally.time_in,
             ticks: self.tick,
         };
@@ -408,10 +443,14 @@ impl Simulation {
             self.count_contacts();
         }
         let position = self.world.bodies[self.robots[0].body].translation();
-        self.tally.path_length += (position - self.tally.last_position).length();
+        let moved = (position - self.tally.last_position).length();
+        self.tally.path_length += moved;
         self.tally.last_position = position;
         self.tally.min_clearance = self.tally.min_clearance.min(self.clearance());
         self.tick += 1;
+        if self.end_tick.is_none() {
+            self.judge.observe(self.tick, [position.x, position.y], moved, dt);
+        }
     }
 
     /// Counts contacts of the first robot that began this substep.

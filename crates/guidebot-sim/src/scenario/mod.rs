@@ -26,6 +26,7 @@ pub use error::{Problem, ScenarioError};
 use crate::body::Body;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
 use crate::faults::Faults;
+use crate::judge::Success;
 use crate::world::{Hall, Obstacle, Person, Point};
 
 /// The robot presets a scenario may start from (`[robot] preset = "..."`).
@@ -72,6 +73,8 @@ pub struct Scenario {
     pub dash: Option<Dash>,
     /// More robots, after the first (whose trace and metrics a run reports).
     pub robots: Vec<ExtraRobot>,
+    /// How a run is judged, on the robot's true position.
+    pub success: Success,
     source: Source,
 }
 
@@ -118,6 +121,8 @@ struct ScenarioFile {
     dash: Option<Dash>,
     #[serde(default)]
     robots: Vec<ExtraRobot>,
+    #[serde(default)]
+    success: Success,
 }
 
 fn default_duration() -> f32 {
@@ -358,6 +363,7 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         lidar: file.lidar,
         dash: file.dash,
         robots: file.robots,
+        success: file.success,
         source: source.clone(),
     };
     let problems = validate::check(&scenario);

@@ -94,6 +94,7 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
     check_body(&mut c, s);
     check_faults(&mut c, s);
     check_extras(&mut c, s);
+    check_success(&mut c, s);
     if c.0.is_empty() {
         check_placement(&mut c, s);
     }
@@ -258,6 +259,15 @@ fn check_extras(c: &mut Checks, s: &Scenario) {
             format!("{at}.waypoints"),
             format!("at most {} waypoints fit a route with its goal", MAX_WAYPOINTS - 1),
         );
+    }
+}
+
+fn check_success(c: &mut Checks, s: &Scenario) {
+    let k = &s.success;
+    c.positive("success.goal_tolerance", k.goal_tolerance);
+    c.positive("success.waypoint_tolerance", k.waypoint_tolerance);
+    if let Some(length) = k.reference_length {
+        c.positive("success.reference_length", length);
     }
 }
 
