@@ -160,9 +160,9 @@ def test_stub_classes_match_runtime_members(node: ast.ClassDef) -> None:
 
 def test_constants() -> None:
     assert guidebot.MAX_RANGE_SENSORS == 24
-    assert guidebot.MAX_WAYPOINTS == 16
+    assert guidebot.MAX_WAYPOINTS == 64
     assert guidebot.BEHAVIORS[0] == "go-to-goal" and "follow-wall-left" in guidebot.BEHAVIORS
-    assert len(guidebot.BEHAVIORS) == 8
+    assert len(guidebot.BEHAVIORS) == 9
     bits = list(guidebot.EVENTS.values())
     assert len(set(bits)) == len(bits) and all(b & (b - 1) == 0 for b in bits)
     assert guidebot.EVENTS["at-goal"] == 1 and "calibrating" in guidebot.EVENTS
