@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use guidebot_sim::Override;
+use guidebot_sim::generate::Family;
 
 use crate::plot::FigurePath;
 use crate::vary::Vary;
@@ -27,14 +28,24 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario and print a summary of how it went.
     Run(RunArgs),
-    /// List the built-in scenarios.
-    List,
+    /// List the built-in scenarios (or, with --families, the world families).
+    List(ListArgs),
     /// Check scenario files and print every problem with its file, line and field.
     Validate(ValidateArgs),
     /// Run a scenario many times with different seeds, in parallel, and print statistics.
     Sweep(SweepArgs),
     /// Plot a run from its MCAP log: x, y and heading against time, and the path over the world.
     Plot(PlotArgs),
+    /// Write scenario files of worlds drawn from a family, each checked solvable.
+    Generate(GenerateArgs),
+}
+
+/// `guidebot list`.
+#[derive(Debug, Args)]
+pub struct ListArgs {
+    /// List the world families `guidebot generate` draws from instead.
+    #[arg(long)]
+    pub families: bool,
 }
 
 /// How a scenario is chosen and adjusted, shared by `run` and `sweep`.
@@ -127,6 +138,49 @@ pub struct SweepArgs {
     /// Exit with code 1 if any run is not a success.
     #[arg(long)]
     pub require_success: bool,
+}
+
+/// `guidebot generate`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+World i (from 0) has seed SEED + i and is named FAMILY-(SEED+i), in the file FAMILY-(SEED+i).toml, \
+so any world can be made again alone with --count 1 --seed SEED+i: the same arguments give the \
+same bytes. Each world is checked solvable for the robot's footprint (a path on a 0.05 m grid \
+with the obstacles grown by its half-width plus 0.07 m) and gets that path's length as \
+[success] reference_length and a time limit (duration) of 30 s + 3 x reference_length / \
+0.35 m/s. docs/worlds.md describes the families.")]
+pub struct GenerateArgs {
+    /// The family to draw from (`guidebot generate --list`).
+    #[arg(value_name = "FAMILY", required_unless_present = "list")]
+    pub family: Option<Family>,
+    /// How many worlds.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub count: u64,
+    /// Seed of the first world; world i has seed SEED + i.
+    #[arg(long, value_name = "S", default_value_t = 0, value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
+    pub seed: u64,
+    /// The folder to write the files to (made if missing).
+    #[arg(long, value_name = "DIR", required_unless_present = "list")]
+    pub out: Option<PathBuf>,
+    /// Share of the floor `clutter` covers with obstacles, 0 to 0.3.
+    #[arg(long, value_name = "D", default_value_t = 0.08, value_parser = density)]
+    pub density: f32,
+    /// Replace files of the same names (without it, an existing file is an error).
+    #[arg(long)]
+    pub force: bool,
+    /// List the families instead, with what their worlds hold.
+    #[arg(long, conflicts_with_all = ["family", "out"])]
+    pub list: bool,
+}
+
+/// A clutter density: a share of the floor from 0 to 0.3.
+fn density(text: &str) -> Result<f32, String> {
+    let d: f32 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if (0.0..=0.3).contains(&d) {
+        Ok(d)
+    } else {
+        Err(format!("must be between 0 and 0.3, not {d}"))
+    }
 }
 
 /// `guidebot plot`.

@@ -4,6 +4,8 @@
 use std::io::Write;
 
 use guidebot_sim::Scenario;
+use guidebot_sim::generate::{self, Family, GeneratedWorld};
+use rayon::prelude::*;
 
 use crate::args::{DEFAULT_SCENARIO, PlotArgs};
 use crate::atomic_file::AtomicFile;
@@ -12,7 +14,7 @@ use crate::error::CliError;
 use crate::exit_codes;
 use crate::interrupt::Interrupt;
 use crate::mcap_log::McapLog;
-use crate::plan::{Plan, RunPlan, SweepCommand};
+use crate::plan::{GenerateCommand, Plan, RunPlan, SweepCommand};
 use crate::plot::{FigureRecorder, read_log, write_figure};
 use crate::run::{self, RunListener};
 use crate::summary::Summary;
@@ -23,6 +25,8 @@ pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result
     match plan {
         Plan::Run(plan) => run(plan, out, interrupt),
         Plan::List => list(out),
+        Plan::Families => families(out),
+        Plan::Generate(command) => generate(&command, out, interrupt),
         Plan::Validate(files) => validate(&files, out),
         Plan::Sweep(command) => sweep(command, out, interrupt),
         Plan::Plot(args) => plot(&args, out),
@@ -74,6 +78,54 @@ fn list(out: &mut dyn Write) -> Result<u8, CliError> {
         text.push_str(&format!("  {name:<width$}  {description}{default}\n"));
     }
     out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    Ok(exit_codes::OK)
+}
+
+fn families(out: &mut dyn Write) -> Result<u8, CliError> {
+    let mut text = String::from("World families (`guidebot generate FAMILY --out DIR`):\n");
+    let width = Family::ALL.iter().map(|f| f.name().len()).max().unwrap_or(0);
+    for family in Family::ALL {
+        text.push_str(&format!("  {:<width$}  {}\n", family.name(), family.description()));
+    }
+    out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    Ok(exit_codes::OK)
+}
+
+/// Every world is made before any file is written: a world that cannot be made, or Ctrl-C,
+/// leaves the folder as it was.
+fn generate(
+    command: &GenerateCommand,
+    out: &mut dyn Write,
+    interrupt: &Interrupt,
+) -> Result<u8, CliError> {
+    let worlds = command
+        .seeds
+        .clone()
+        .into_par_iter()
+        .map(|seed| {
+            interrupt.check()?;
+            Ok((seed, generate::generate(command.family, seed, &command.params)?))
+        })
+        .collect::<Result<Vec<(u64, GeneratedWorld)>, CliError>>()?;
+    interrupt.check()?;
+    std::fs::create_dir_all(&command.out).map_err(|e| CliError::output(&command.out, e))?;
+    let width = worlds.iter().map(|(_, w)| w.name.len()).max().unwrap_or(0);
+    for (seed, world) in &worlds {
+        let path = command.path_of(*seed);
+        let mut file = AtomicFile::create(&path).map_err(|e| CliError::output(&path, e))?;
+        file.write_all(world.toml.as_bytes())
+            .and_then(|()| file.commit())
+            .map_err(|e| CliError::output(&path, e))?;
+        writeln!(
+            out,
+            "{:<width$}  reference {:>7.3} m  time limit {:>6.1} s  {}",
+            world.name,
+            world.reference_length,
+            world.time_limit(),
+            path.display()
+        )
+        .map_err(stdout_error)?;
+    }
     Ok(exit_codes::OK)
 }
 

@@ -56,6 +56,18 @@ pub enum CliError {
         /// Why.
         message: String,
     },
+    /// An output file is there already and `--force` was not given.
+    #[error("{} exists already; give --force to replace it", path.display())]
+    OutputExists {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A world could not be generated.
+    #[error("{0}")]
+    Generate(#[from] guidebot_sim::generate::GenerateError),
+    /// Arguments that clap accepts one by one but not together.
+    #[error("{0}")]
+    Argument(String),
     /// Ctrl-C.
     #[error("interrupted")]
     Interrupted,
@@ -74,7 +86,10 @@ impl CliError {
             | Self::Config { .. }
             | Self::Input { .. }
             | Self::BadLog { .. }
-            | Self::SweepRun { .. } => exit_codes::BAD_INPUT,
+            | Self::SweepRun { .. }
+            | Self::OutputExists { .. }
+            | Self::Generate(_)
+            | Self::Argument(_) => exit_codes::BAD_INPUT,
             Self::Output { .. } => exit_codes::OUTPUT_FAILED,
             Self::Interrupted => exit_codes::INTERRUPTED,
         }

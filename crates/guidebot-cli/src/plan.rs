@@ -1,11 +1,13 @@
 //! From the parsed command line to a plan: scenarios loaded and overridden, seeds and ranges
 //! checked, outputs named. Everything the user can get wrong is caught here, before any run.
 
+use std::ops::Range;
 use std::path::PathBuf;
 
+use guidebot_sim::generate::{Family, Params};
 use guidebot_sim::{Override, Scenario};
 
-use crate::args::{Cli, Command, PlotArgs, RunArgs, ScenarioArgs, SweepArgs};
+use crate::args::{Cli, Command, GenerateArgs, PlotArgs, RunArgs, ScenarioArgs, SweepArgs};
 use crate::error::CliError;
 use crate::plot::FigurePath;
 use crate::summary::Format;
@@ -18,12 +20,36 @@ pub enum Plan {
     Run(RunPlan),
     /// List the built-in scenarios.
     List,
+    /// List the world families.
+    Families,
     /// Check scenario files (paths or built-in names).
     Validate(Vec<String>),
     /// Many runs.
     Sweep(SweepCommand),
     /// Plot a log.
     Plot(PlotArgs),
+    /// Write generated worlds.
+    Generate(GenerateCommand),
+}
+
+/// Worlds to generate and where they go.
+#[derive(Debug)]
+pub struct GenerateCommand {
+    /// The family.
+    pub family: Family,
+    /// The worlds' seeds, one world each.
+    pub seeds: Range<u64>,
+    /// What the family takes besides the seed.
+    pub params: Params,
+    /// The folder the files go to.
+    pub out: PathBuf,
+}
+
+impl GenerateCommand {
+    /// Where the world of `seed` goes.
+    pub fn path_of(&self, seed: u64) -> PathBuf {
+        self.out.join(format!("{}-{seed}.toml", self.family))
+    }
 }
 
 /// One run and what to make of it.
@@ -59,12 +85,42 @@ impl Plan {
     pub fn resolve(cli: Cli) -> Result<Self, CliError> {
         match cli.command {
             Command::Run(args) => resolve_run(args).map(Plan::Run),
-            Command::List => Ok(Plan::List),
+            Command::List(args) => Ok(if args.families { Plan::Families } else { Plan::List }),
             Command::Validate(args) => Ok(Plan::Validate(args.files)),
             Command::Sweep(args) => resolve_sweep(args).map(Plan::Sweep),
             Command::Plot(args) => Ok(Plan::Plot(args)),
+            Command::Generate(args) => resolve_generate(args),
         }
     }
+}
+
+fn resolve_generate(args: GenerateArgs) -> Result<Plan, CliError> {
+    let (Some(family), Some(out)) = (args.family, args.out) else {
+        // Clap requires both unless --list is given.
+        return Ok(Plan::Families);
+    };
+    let last = args.seed.checked_add(args.count - 1).filter(|last| *last <= i64::MAX as u64);
+    let Some(last) = last else {
+        return Err(CliError::Argument(format!(
+            "--seed {} with --count {} passes the largest seed, {}",
+            args.seed,
+            args.count,
+            i64::MAX
+        )));
+    };
+    let command = GenerateCommand {
+        family,
+        seeds: args.seed..last + 1,
+        params: Params { density: args.density },
+        out,
+    };
+    if !args.force {
+        let taken = command.seeds.clone().map(|seed| command.path_of(seed)).find(|p| p.exists());
+        if let Some(path) = taken {
+            return Err(CliError::OutputExists { path });
+        }
+    }
+    Ok(Plan::Generate(command))
 }
 
 /// A scenario by name or path with `--set` and `--seed` applied (the seed as an override, so

@@ -586,3 +586,57 @@ fn ctrl_c_stops_the_run_and_leaves_nothing() {
     assert!(stderr(&output).contains("interrupted"), "{}", stderr(&output));
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
+
+#[test]
+fn generate_writes_worlds_that_repeat_and_replaces_them_only_with_force() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let args = ["generate", "u-trap", "--count", "3", "--seed", "5", "--out", "worlds"];
+    let out = guidebot(&args, dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let names = ["u-trap-5.toml", "u-trap-6.toml", "u-trap-7.toml"];
+    assert_eq!(entries(&dir.path().join("worlds")), names);
+    let text = stdout(&out);
+    assert_eq!(text.lines().count(), 3, "{text}");
+    assert!(text.starts_with("u-trap-5  reference ") && text.contains(" m  time limit "), "{text}");
+    let read =
+        |name: &str| std::fs::read_to_string(dir.path().join("worlds").join(name)).expect("a file");
+    let first = read(names[1]);
+    assert!(first.contains("name = \"u-trap-6\"") && first.contains("reference_length = "));
+
+    // Any world alone, from its seed: the same bytes.
+    let alone = guidebot(
+        &["generate", "u-trap", "--count", "1", "--seed", "6", "--out", "alone"],
+        dir.path(),
+    );
+    assert_eq!(code(&alone), exit_codes::OK, "{}", stderr(&alone));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("alone/u-trap-6.toml")).expect("a file"),
+        first
+    );
+    let valid = guidebot(&["validate", "worlds/u-trap-5.toml", "alone/u-trap-6.toml"], dir.path());
+    assert_eq!(code(&valid), exit_codes::OK, "{}", stdout(&valid));
+
+    // The files are there: refused, and left alone, without --force.
+    std::fs::write(dir.path().join("worlds/u-trap-7.toml"), "mine").expect("written");
+    let again = guidebot(&args, dir.path());
+    assert_eq!(code(&again), exit_codes::BAD_INPUT);
+    assert!(stderr(&again).contains("worlds/u-trap-5.toml exists already"), "{}", stderr(&again));
+    assert_eq!(read("u-trap-7.toml"), "mine");
+    let forced = guidebot(&[&args[..], &["--force"]].concat(), dir.path());
+    assert_eq!(code(&forced), exit_codes::OK, "{}", stderr(&forced));
+    assert!(read("u-trap-7.toml").contains("name = \"u-trap-7\""));
+    assert_eq!(entries(&dir.path().join("worlds")), names, "no temporary file is left");
+
+    let unknown = guidebot(&["generate", "u_trap", "--out", "x"], dir.path());
+    assert_eq!(code(&unknown), exit_codes::BAD_INPUT);
+    for family in guidebot_sim::generate::Family::ALL {
+        assert!(stderr(&unknown).contains(family.name()), "{}", stderr(&unknown));
+    }
+    assert!(!dir.path().join("x").exists());
+    for list in [&["generate", "--list"][..], &["list", "--families"]] {
+        let out = guidebot(list, dir.path());
+        assert_eq!(code(&out), exit_codes::OK);
+        assert_eq!(stdout(&out).lines().count(), 1 + guidebot_sim::generate::Family::ALL.len());
+        assert!(stdout(&out).contains("office-tour"), "{}", stdout(&out));
+    }
+}

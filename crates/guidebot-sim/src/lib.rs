@@ -25,6 +25,7 @@ mod controller;
 mod crowd;
 pub mod extras;
 pub mod faults;
+pub mod generate;
 mod instruments;
 pub mod judge;
 pub mod metrics;
