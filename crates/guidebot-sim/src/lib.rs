@@ -20,6 +20,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod barn;
 pub mod body;
 mod controller;
 mod crowd;

@@ -193,7 +193,8 @@ fn write_faults(t: &mut String, faults: &Faults) {
     }
 }
 
-fn obstacle(o: &Obstacle) -> String {
+/// An obstacle as an inline TOML table.
+pub(crate) fn obstacle(o: &Obstacle) -> String {
     match o {
         Obstacle::Wall { from, to, thickness } => format!(
             "{{ kind = \"wall\", from = {}, to = {}, thickness = {} }}",
@@ -238,7 +239,8 @@ fn person(p: &Person) -> String {
     )
 }
 
-fn point(p: Point) -> String {
+/// A point as a TOML array.
+pub(crate) fn point(p: Point) -> String {
     format!("[{}, {}]", len(p[0]), len(p[1]))
 }
 

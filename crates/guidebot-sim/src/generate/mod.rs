@@ -23,7 +23,7 @@ mod crowd;
 mod doorway;
 mod draw;
 mod grid;
-mod layout;
+pub(crate) mod layout;
 mod long_wall;
 mod office_tour;
 mod steel_corridor;
