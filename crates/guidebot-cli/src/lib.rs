@@ -25,7 +25,6 @@ pub mod mcap_log;
 pub mod plan;
 pub mod plot;
 pub mod run;
-pub mod stats;
 pub mod summary;
 pub mod sweep;
 pub mod vary;

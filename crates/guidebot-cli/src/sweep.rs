@@ -15,8 +15,8 @@ use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
 use crate::interrupt::Interrupt;
 use crate::run::metrics_only;
-use crate::stats::{median, percentile};
 use crate::vary::{self, Vary};
+use guidebot_sim::stats::{median, percentile};
 
 /// A sweep, resolved: the scenario with `--set` applied and what changes from run to run.
 #[derive(Debug, Clone)]

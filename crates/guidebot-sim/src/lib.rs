@@ -34,6 +34,7 @@ pub mod motor;
 mod raycast;
 pub mod scenario;
 pub mod simulation;
+pub mod stats;
 pub mod trace;
 pub mod world;
 

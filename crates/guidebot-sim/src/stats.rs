@@ -1,4 +1,4 @@
-//! Order statistics of a sweep's numbers.
+//! Order statistics of many runs' numbers, for sweeps and suites.
 
 /// The median (the mean of the middle two for an even count), `None` for no values.
 pub fn median(values: &[f64]) -> Option<f64> {
