@@ -22,6 +22,7 @@ pub mod error;
 pub mod exit_codes;
 pub mod interrupt;
 pub mod mcap_log;
+pub mod parallel;
 pub mod plan;
 pub mod plot;
 pub mod run;

@@ -3,17 +3,16 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 
 use guidebot_core::Behavior;
 use guidebot_sim::{Metrics, Override, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
 use crate::interrupt::Interrupt;
+use crate::parallel;
 use crate::run::metrics_only;
 use crate::vary::{self, Vary};
 use guidebot_sim::stats::{median, percentile};
@@ -86,48 +85,12 @@ pub fn sweep(
     listeners: &mut [&mut dyn SweepListener],
     interrupt: &Interrupt,
 ) -> Result<(), CliError> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(plan.jobs).build().map_err(|e| {
-        CliError::SweepRun {
-            run: 0,
-            seed: plan.base_seed,
-            message: format!("cannot start {} threads (--jobs): {e}", plan.jobs),
-        }
-    })?;
-    // A failed run or listener stops the runs not yet begun.
-    let abandon = Interrupt::new();
-    let (sender, receiver) = mpsc::channel::<Result<RunRecord, CliError>>();
-    let result = std::thread::scope(|scope| {
-        let abandon = &abandon;
-        scope.spawn(move || {
-            pool.install(|| {
-                (0..plan.runs).into_par_iter().for_each_with(sender, |sender, index| {
-                    if interrupt.is_set() || abandon.is_set() {
-                        return;
-                    }
-                    let record = plan.scenario_of(index).and_then(|(scenario, setup)| {
-                        Ok(metrics_only(&scenario, interrupt)?
-                            .map(|metrics| RunRecord { setup, metrics }))
-                    });
-                    match record {
-                        Ok(Some(record)) => drop(sender.send(Ok(record))),
-                        Ok(None) => {}
-                        Err(e) => drop(sender.send(Err(e))),
-                    }
-                });
-            });
-        });
-        for message in receiver {
-            let reported = message
-                .and_then(|record| listeners.iter_mut().try_for_each(|l| l.run_finished(&record)));
-            if let Err(e) = reported {
-                abandon.set();
-                return Err(e);
-            }
-        }
-        Ok(())
-    });
-    result?;
-    interrupt.check()?;
+    let job = |index| {
+        let (scenario, setup) = plan.scenario_of(index)?;
+        Ok(metrics_only(&scenario, interrupt)?.map(|metrics| RunRecord { setup, metrics }))
+    };
+    let report = |record: RunRecord| listeners.iter_mut().try_for_each(|l| l.run_finished(&record));
+    parallel::run(plan.jobs, plan.runs, interrupt, job, report)?;
     listeners.iter_mut().try_for_each(|l| l.finished())
 }
 
