@@ -35,6 +35,7 @@ mod raycast;
 pub mod scenario;
 pub mod simulation;
 pub mod stats;
+pub mod suite;
 pub mod trace;
 pub mod world;
 

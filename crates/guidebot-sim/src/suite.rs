@@ -1,0 +1,753 @@
+//! Suites: worlds from many sources run as one benchmark, a row per run and a summary per
+//! family. This module holds the pure parts (what a source names, the worlds it expands to,
+//! a run's row, a family's figures); running them in parallel is the caller's.
+//!
+//! A source is a scenario file; a folder (its `*.toml`, `*.yaml` and `*.yml`, sorted, not
+//! recursive); a built-in scenario; the name of a generated or BARN world (`doorway-17`,
+//! `barn-007`); a family spec `FAMILY:COUNT[:SEED]` (worlds generated in memory); or `barn`,
+//! `barn:IDS` (`barn:0-49,60`) or `barn=PATH.json`. A row's family is the generator family,
+//! `barn`, or for other scenarios their name without a trailing `-NNN`.
+//!
+//! ```
+//! use guidebot_sim::generate::Params;
+//! use guidebot_sim::suite::{Row, Source, families};
+//! use guidebot_sim::Simulation;
+//!
+//! let worlds = "u-trap:2:0".parse::<Source>()?.worlds(&Params::default())?;
+//! let mut rows = Vec::new();
+//! for world in &worlds {
+//!     let scenario = world.load(&[])?.with_overrides(["duration=1".parse()?])?;
+//!     let metrics = Simulation::new(&scenario)?.without_trace().run().metrics;
+//!     rows.push(Row::new(world.family(), &scenario, &metrics));
+//! }
+//! let stats = families(&rows);
+//! assert_eq!((stats[0].family.as_str(), stats[0].worlds), ("u-trap", 2));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::sync::Arc;
+
+use guidebot_core::Behavior;
+use serde::Serialize;
+
+use crate::barn::{Barn, BarnError, Scores};
+use crate::generate::{Family, GenerateError, Params, generate};
+use crate::judge::Failure;
+use crate::metrics::Metrics;
+use crate::scenario::{Override, Scenario, ScenarioError};
+use crate::stats::{median, percentile};
+
+/// The family of BARN's worlds.
+pub const BARN: &str = "barn";
+
+/// Where a suite's worlds come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A scenario file (TOML, or an IR-SIM world if it ends in `.yaml` or `.yml`).
+    File(PathBuf),
+    /// Every scenario file in a folder, by name, not in its subfolders.
+    Folder(PathBuf),
+    /// A built-in scenario, or a generated or BARN world, by name.
+    Named(String),
+    /// `count` worlds of a family from `seed` on.
+    Generated {
+        /// The family.
+        family: Family,
+        /// How many worlds.
+        count: u64,
+        /// The first world's seed.
+        seed: u64,
+    },
+    /// BARN's worlds: from the embedded data or a file, all or some ids.
+    Barn {
+        /// Another data file, if not the embedded one.
+        file: Option<PathBuf>,
+        /// The worlds' ids, all of them if `None`.
+        ids: Option<Vec<u32>>,
+    },
+}
+
+/// A source that cannot be read, or a world that cannot be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SuiteError {
+    /// A source that names nothing.
+    Source {
+        /// The source as given.
+        spec: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A scenario with problems.
+    Scenario(ScenarioError),
+    /// A world that cannot be generated.
+    Generate(GenerateError),
+    /// A BARN data file that cannot be read.
+    Barn(BarnError),
+}
+
+impl fmt::Display for SuiteError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SuiteError::Source { spec, message } => write!(f, "{spec}: {message}"),
+            SuiteError::Scenario(e) => e.fmt(f),
+            SuiteError::Generate(e) => e.fmt(f),
+            SuiteError::Barn(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SuiteError {}
+
+impl From<ScenarioError> for SuiteError {
+    fn from(e: ScenarioError) -> Self {
+        SuiteError::Scenario(e)
+    }
+}
+
+impl From<GenerateError> for SuiteError {
+    fn from(e: GenerateError) -> Self {
+        SuiteError::Generate(e)
+    }
+}
+
+impl From<BarnError> for SuiteError {
+    fn from(e: BarnError) -> Self {
+        SuiteError::Barn(e)
+    }
+}
+
+fn source_error(spec: &str, message: impl Into<String>) -> SuiteError {
+    SuiteError::Source { spec: spec.to_owned(), message: message.into() }
+}
+
+impl FromStr for Source {
+    type Err = SuiteError;
+
+    fn from_str(spec: &str) -> Result<Self, Self::Err> {
+        if spec == BARN {
+            return Ok(Source::Barn { file: None, ids: None });
+        }
+        if let Some(path) = spec.strip_prefix("barn=") {
+            return Ok(Source::Barn { file: Some(PathBuf::from(path)), ids: None });
+        }
+        if let Some(ids) = spec.strip_prefix("barn:") {
+            let ids = crate::barn::parse_ids(ids, 299).map_err(|m| source_error(spec, m))?;
+            return Ok(Source::Barn { file: None, ids: Some(ids) });
+        }
+        let path = Path::new(spec);
+        if path.is_dir() {
+            return Ok(Source::Folder(path.to_path_buf()));
+        }
+        if path.exists() || is_scenario_file(path) {
+            return Ok(Source::File(path.to_path_buf()));
+        }
+        if let Some((family, rest)) = spec.split_once(':') {
+            let family: Family = family.parse().map_err(|e| source_error(spec, format!("{e}")))?;
+            let (count, seed) = rest.split_once(':').unwrap_or((rest, "0"));
+            let number = |text: &str, what: &str| {
+                text.parse::<u64>().ok().filter(|n| *n <= i64::MAX as u64).ok_or_else(|| {
+                    source_error(spec, format!("the {what} must be a whole number, not `{text}`"))
+                })
+            };
+            let (count, seed) = (number(count, "count")?, number(seed, "seed")?);
+            if count == 0 || seed.checked_add(count - 1).is_none_or(|last| last > i64::MAX as u64) {
+                return Err(source_error(
+                    spec,
+                    "the count must be 1 or more, the seeds at most 2^63 - 1",
+                ));
+            }
+            return Ok(Source::Generated { family, count, seed });
+        }
+        if Scenario::names().any(|n| n == spec) || world_of_name(spec).is_some() {
+            return Ok(Source::Named(spec.to_owned()));
+        }
+        let families: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
+        let builtins: Vec<&str> = Scenario::names().collect();
+        Err(source_error(
+            spec,
+            format!(
+                "not a scenario file, a folder, a built-in scenario ({}), a generated or BARN world (doorway-17, barn-007), FAMILY:COUNT[:SEED] (families: {}) or barn[:IDS|=PATH]",
+                builtins.join(", "),
+                families.join(", ")
+            ),
+        ))
+    }
+}
+
+fn is_scenario_file(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| ["toml", "yaml", "yml"].contains(&e))
+}
+
+/// One world of a suite, made (generated, or read from BARN's data) when it is loaded.
+#[derive(Debug, Clone)]
+pub struct World {
+    recipe: Recipe,
+}
+
+#[derive(Debug, Clone)]
+enum Recipe {
+    Ready(Box<Scenario>),
+    Generated { family: Family, seed: u64, params: Params },
+    Barn { barn: Arc<Barn>, index: usize },
+}
+
+impl Source {
+    /// The worlds the source names, in order; files are read now, generated and BARN worlds
+    /// are made when loaded. `params` are the generated worlds'.
+    pub fn worlds(&self, params: &Params) -> Result<Vec<World>, SuiteError> {
+        let ready = |s: Scenario| World { recipe: Recipe::Ready(Box::new(s)) };
+        Ok(match self {
+            Source::File(path) => vec![ready(Scenario::from_file(path)?)],
+            Source::Folder(path) => scenario_files(path)?
+                .iter()
+                .map(|file| Scenario::from_file(file).map(ready))
+                .collect::<Result<_, _>>()?,
+            Source::Named(name) => match world_of_name(name) {
+                Some(world) => vec![world?],
+                None => vec![ready(Scenario::builtin(name)?)],
+            },
+            Source::Generated { family, count, seed } => (*seed..*seed + *count)
+                .map(|seed| World {
+                    recipe: Recipe::Generated { family: *family, seed, params: *params },
+                })
+                .collect(),
+            Source::Barn { file, ids } => {
+                let barn = Arc::new(match file {
+                    Some(path) => Barn::from_file(path)?,
+                    None => Barn::embedded()?,
+                });
+                let indices: Vec<usize> = match ids {
+                    None => (0..barn.worlds().len()).collect(),
+                    Some(ids) => ids
+                        .iter()
+                        .map(|id| {
+                            barn.worlds().iter().position(|w| w.id == *id).ok_or_else(|| {
+                                BarnError {
+                                    origin: "barn".into(),
+                                    message: format!("has no world {id}"),
+                                }
+                            })
+                        })
+                        .collect::<Result<_, _>>()?,
+                };
+                indices
+                    .into_iter()
+                    .map(|index| World { recipe: Recipe::Barn { barn: barn.clone(), index } })
+                    .collect()
+            }
+        })
+    }
+}
+
+/// The scenario files of a folder, sorted by name.
+fn scenario_files(folder: &Path) -> Result<Vec<PathBuf>, SuiteError> {
+    let spec = folder.display().to_string();
+    let entries = std::fs::read_dir(folder)
+        .map_err(|e| source_error(&spec, format!("cannot read the folder: {e}")))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let path =
+            entry.map_err(|e| source_error(&spec, format!("cannot read the folder: {e}")))?.path();
+        if path.is_file() && is_scenario_file(&path) {
+            files.push(path);
+        }
+    }
+    files.sort();
+    if files.is_empty() {
+        return Err(source_error(&spec, "holds no scenario file (*.toml, *.yaml, *.yml)"));
+    }
+    Ok(files)
+}
+
+/// The generated or BARN world a name like `doorway-17` or `barn-007` names, if it is one.
+fn world_of_name(name: &str) -> Option<Result<World, SuiteError>> {
+    let (stem, number) = name.rsplit_once('-')?;
+    if number.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let number: u64 = number.parse().ok().filter(|n| *n <= i64::MAX as u64)?;
+    if stem == BARN {
+        let id = u32::try_from(number).ok()?;
+        return Some(Barn::embedded().map_err(SuiteError::from).and_then(|barn| {
+            let index =
+                barn.worlds().iter().position(|w| w.id == id).ok_or_else(|| {
+                    source_error(name, format!("BARN has no world {id} (0 to 299)"))
+                })?;
+            Ok(World { recipe: Recipe::Barn { barn: Arc::new(barn), index } })
+        }));
+    }
+    let family: Family = stem.parse().ok()?;
+    Some(Ok(World {
+        recipe: Recipe::Generated { family, seed: number, params: Params::default() },
+    }))
+}
+
+/// A generated world (`doorway-17`, made as `guidebot generate` makes it at the default
+/// density) or a BARN world (`barn-007`) by name, if the name is one's.
+pub fn named_world(name: &str) -> Option<Result<Scenario, SuiteError>> {
+    world_of_name(name).map(|world| world?.load(&[]))
+}
+
+impl World {
+    /// The world's name.
+    pub fn name(&self) -> String {
+        match &self.recipe {
+            Recipe::Ready(s) => s.name.clone(),
+            Recipe::Generated { family, seed, .. } => format!("{family}-{seed}"),
+            Recipe::Barn { barn, index } => barn.worlds()[*index].name(),
+        }
+    }
+
+    /// Its family: the generator's, `barn`, or the scenario's name without a trailing `-NNN`.
+    pub fn family(&self) -> String {
+        match &self.recipe {
+            Recipe::Ready(s) => family_of_name(&s.name).to_owned(),
+            Recipe::Generated { family, .. } => family.name().to_owned(),
+            Recipe::Barn { .. } => BARN.to_owned(),
+        }
+    }
+
+    /// What `guidebot run` takes to run the world again: its file, or its name.
+    pub fn rerun(&self) -> String {
+        match &self.recipe {
+            Recipe::Ready(s) => {
+                s.origin().strip_prefix("builtin:").unwrap_or(s.origin()).to_owned()
+            }
+            _ => self.name(),
+        }
+    }
+
+    /// The world's scenario with `overrides` applied (later ones win).
+    pub fn load(&self, overrides: &[Override]) -> Result<Scenario, SuiteError> {
+        let scenario = match &self.recipe {
+            Recipe::Ready(s) => (**s).clone(),
+            Recipe::Generated { family, seed, params } => {
+                generate(*family, *seed, params)?.scenario()?
+            }
+            Recipe::Barn { barn, index } => barn.worlds()[*index].scenario()?,
+        };
+        if overrides.is_empty() {
+            Ok(scenario)
+        } else {
+            Ok(scenario.with_overrides(overrides.iter().cloned())?)
+        }
+    }
+}
+
+/// A scenario name without a trailing `-NNN`: `doorway-17` is a `doorway`.
+pub fn family_of_name(name: &str) -> &str {
+    match name.rsplit_once('-') {
+        Some((stem, n))
+            if !stem.is_empty() && !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) =>
+        {
+            stem
+        }
+        _ => name,
+    }
+}
+
+/// One run of a suite.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// The world's name.
+    pub name: String,
+    /// Its family.
+    pub family: String,
+    /// Whether the run succeeded, judged on the true position.
+    pub success: bool,
+    /// Why it failed (`contact`, `blocked(boxed)`, `timeout`, `missed goal by 0.42 m`,
+    /// `waypoints (2 of 5 passed)`), `None` for a success.
+    pub failure: Option<String>,
+    /// Contacts begun with anything.
+    pub collisions: u32,
+    /// Why the navigator gave up, if it did.
+    pub blocked: Option<&'static str>,
+    /// Whether the navigator believes it reached the goal.
+    pub reached: bool,
+    /// When the run's end came, s.
+    pub time: f64,
+    /// Length of the path driven, m.
+    pub path_length: f32,
+    /// The world's reference (shortest feasible) path length, m, if it has one.
+    pub reference_length: Option<f32>,
+    /// True distance from the final position to the goal, m.
+    pub final_error: f32,
+    /// The longest stop, s.
+    pub longest_stop: f64,
+    /// Behavior changes.
+    pub behavior_switches: u32,
+    /// Waypoints in the route.
+    pub waypoints: usize,
+    /// Waypoints the true path passed, in order.
+    pub waypoints_visited: usize,
+    /// Time spent in each behavior, s, by name.
+    #[serde(serialize_with = "per_behavior")]
+    pub time_in: [f64; Behavior::ALL.len()],
+    /// BARN's score with `t_opt` at 2 m/s (BARN worlds only).
+    pub barn_score: Option<f64>,
+    /// BARN's score with `t_opt` at the robot's top speed, 0.45 m/s (BARN worlds only).
+    pub barn_score_robot: Option<f64>,
+}
+
+fn per_behavior<S: serde::Serializer>(
+    times: &[f64; Behavior::ALL.len()],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = s.serialize_map(Some(times.len()))?;
+    for (b, t) in Behavior::ALL.iter().zip(times) {
+        map.serialize_entry(b.name(), t)?;
+    }
+    map.end()
+}
+
+impl Row {
+    /// The row of a run of a scenario of `family`.
+    pub fn new(family: impl Into<String>, scenario: &Scenario, m: &Metrics) -> Self {
+        let family = family.into();
+        let reference = scenario.success.reference_length;
+        let scores = (family == BARN).then(|| reference.map(|r| Scores::of(m, r))).flatten();
+        Self {
+            name: scenario.name.clone(),
+            success: m.success,
+            failure: Failure::of(m, scenario.waypoints.len()).map(|f| f.to_string()),
+            collisions: m.collisions,
+            blocked: m.blocked.map(|b| b.reason.name()),
+            reached: m.reached,
+            time: m.time,
+            path_length: m.path_length,
+            reference_length: reference,
+            final_error: m.final_error,
+            longest_stop: m.longest_stop,
+            behavior_switches: m.behavior_switches,
+            waypoints: scenario.waypoints.len(),
+            waypoints_visited: m.waypoints_visited,
+            time_in: m.time_in,
+            barn_score: scores.map(|s| s.barn),
+            barn_score_robot: scores.map(|s| s.robot),
+            family,
+        }
+    }
+
+    /// The path driven over the reference length, if there is one.
+    pub fn path_ratio(&self) -> Option<f64> {
+        self.reference_length.map(|r| f64::from(self.path_length) / f64::from(r))
+    }
+
+    /// The CSV header of [`csv`](Self::csv) rows.
+    pub fn csv_header() -> String {
+        let mut columns: Vec<String> = [
+            "name",
+            "family",
+            "success",
+            "failure",
+            "collisions",
+            "blocked",
+            "reached",
+            "time",
+            "path_length",
+            "reference_length",
+            "final_error",
+            "longest_stop",
+            "behavior_switches",
+            "waypoints",
+            "waypoints_visited",
+        ]
+        .map(String::from)
+        .to_vec();
+        columns.extend(Behavior::ALL.iter().map(|b| format!("time_in_{}", b.name())));
+        columns.extend(["barn_score".to_owned(), "barn_score_robot".to_owned()]);
+        columns.join(",")
+    }
+
+    /// The row as CSV (an empty field for what it lacks).
+    pub fn csv(&self) -> String {
+        let opt = |x: Option<String>| x.unwrap_or_default();
+        let mut fields = vec![
+            self.name.clone(),
+            self.family.clone(),
+            self.success.to_string(),
+            opt(self.failure.clone()),
+            self.collisions.to_string(),
+            self.blocked.unwrap_or_default().to_owned(),
+            self.reached.to_string(),
+            self.time.to_string(),
+            self.path_length.to_string(),
+            opt(self.reference_length.map(|r| r.to_string())),
+            self.final_error.to_string(),
+            self.longest_stop.to_string(),
+            self.behavior_switches.to_string(),
+            self.waypoints.to_string(),
+            self.waypoints_visited.to_string(),
+        ];
+        fields.extend(self.time_in.iter().map(|t| t.to_string()));
+        fields.push(opt(self.barn_score.map(|s| s.to_string())));
+        fields.push(opt(self.barn_score_robot.map(|s| s.to_string())));
+        fields.join(",")
+    }
+}
+
+/// A family's figures over its runs in a suite.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FamilyStats {
+    /// The family.
+    pub family: String,
+    /// Runs (one per world).
+    pub worlds: usize,
+    /// Runs that succeeded.
+    pub successes: usize,
+    /// `successes / worlds`.
+    pub success_rate: f64,
+    /// Runs with at least one contact.
+    pub contacts: usize,
+    /// Runs whose navigator gave up.
+    pub blocked: usize,
+    /// Runs that ran out of time.
+    pub timeouts: usize,
+    /// Mean time of the successes, s.
+    pub time_mean: Option<f64>,
+    /// Median time of the successes, s.
+    pub time_median: Option<f64>,
+    /// Mean of path length over reference length, of the successes with a reference.
+    pub path_ratio_mean: Option<f64>,
+    /// Median final true distance to the goal over all runs, m.
+    pub final_error_median: Option<f64>,
+    /// 95th percentile of it, m.
+    pub final_error_p95: Option<f64>,
+    /// Mean BARN score (`t_opt` at 2 m/s) over the family's BARN runs, if it has any.
+    pub barn_score: Option<f64>,
+    /// Mean BARN score with `t_opt` at the robot's top speed.
+    pub barn_score_robot: Option<f64>,
+}
+
+/// Each family's figures, in the order the families first appear in `rows`.
+pub fn families(rows: &[Row]) -> Vec<FamilyStats> {
+    let mut names: Vec<&str> = Vec::new();
+    for row in rows {
+        if !names.contains(&row.family.as_str()) {
+            names.push(&row.family);
+        }
+    }
+    names
+        .into_iter()
+        .map(|name| family_stats(name, rows.iter().filter(|r| r.family == name).collect()))
+        .collect()
+}
+
+fn family_stats(family: &str, rows: Vec<&Row>) -> FamilyStats {
+    let count = |keep: &dyn Fn(&Row) -> bool| rows.iter().filter(|r| keep(r)).count();
+    let successes: Vec<&&Row> = rows.iter().filter(|r| r.success).collect();
+    let times: Vec<f64> = successes.iter().map(|r| r.time).collect();
+    let ratios: Vec<f64> = successes.iter().filter_map(|r| r.path_ratio()).collect();
+    let errors: Vec<f64> = rows.iter().map(|r| f64::from(r.final_error)).collect();
+    let mean_of = |values: Vec<f64>| {
+        (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+    };
+    let worlds = rows.len();
+    FamilyStats {
+        family: family.to_owned(),
+        worlds,
+        successes: successes.len(),
+        success_rate: if worlds == 0 { 0.0 } else { successes.len() as f64 / worlds as f64 },
+        contacts: count(&|r| r.collisions > 0),
+        blocked: count(&|r| r.blocked.is_some()),
+        timeouts: count(&|r| r.failure.as_deref() == Some("timeout")),
+        time_mean: mean_of(times.clone()),
+        time_median: median(&times),
+        path_ratio_mean: mean_of(ratios),
+        final_error_median: median(&errors),
+        final_error_p95: percentile(&errors, 95.0),
+        barn_score: mean_of(rows.iter().filter_map(|r| r.barn_score).collect()),
+        barn_score_robot: mean_of(rows.iter().filter_map(|r| r.barn_score_robot).collect()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parsed(spec: &str) -> Source {
+        spec.parse().unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn sources_are_told_apart() {
+        assert_eq!(parsed("barn"), Source::Barn { file: None, ids: None });
+        assert_eq!(parsed("barn:0-2,9"), Source::Barn { file: None, ids: Some(vec![0, 1, 2, 9]) });
+        assert_eq!(
+            parsed("barn=my.json"),
+            Source::Barn { file: Some("my.json".into()), ids: None }
+        );
+        assert_eq!(
+            parsed("doorway:100:7"),
+            Source::Generated { family: Family::Doorway, count: 100, seed: 7 }
+        );
+        assert_eq!(
+            parsed("u-trap:3"),
+            Source::Generated { family: Family::UTrap, count: 3, seed: 0 }
+        );
+        assert_eq!(parsed("table2-test5"), Source::Named("table2-test5".into()));
+        assert_eq!(parsed("doorway-17"), Source::Named("doorway-17".into()));
+        assert_eq!(parsed("barn-007"), Source::Named("barn-007".into()));
+        assert_eq!(parsed("missing.toml"), Source::File("missing.toml".into()));
+        let scenarios = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+        assert_eq!(parsed(scenarios), Source::Folder(scenarios.into()));
+    }
+
+    #[test]
+    fn bad_sources_say_what_would_do() {
+        let error = |spec: &str| spec.parse::<Source>().expect_err(spec).to_string();
+        assert!(error("dorway:10").contains("no world family `dorway`; the families are: u-trap"));
+        assert!(error("doorway:ten").contains("the count must be a whole number, not `ten`"));
+        assert!(error("doorway:0").contains("the count must be 1 or more"));
+        assert!(error("barn:300").contains("not a BARN world id"));
+        let e = error("nothing");
+        assert!(e.starts_with("nothing: not a scenario file") && e.contains("table2-test5"), "{e}");
+        assert!(e.contains("FAMILY:COUNT[:SEED] (families: u-trap, doorway"), "{e}");
+    }
+
+    #[test]
+    fn families_come_from_generators_barn_and_names() {
+        assert_eq!(family_of_name("doorway-17"), "doorway");
+        assert_eq!(family_of_name("u-trap-3"), "u-trap");
+        assert_eq!(family_of_name("table2-test5"), "table2-test5");
+        assert_eq!(family_of_name("hall"), "hall");
+        let worlds = parsed("u-trap:2:5").worlds(&Params::default()).expect("worlds");
+        let names: Vec<String> = worlds.iter().map(World::name).collect();
+        assert_eq!(names, ["u-trap-5", "u-trap-6"]);
+        assert_eq!(worlds[0].family(), "u-trap");
+        assert_eq!(worlds[1].rerun(), "u-trap-6");
+        let barn = parsed("barn:7").worlds(&Params::default()).expect("worlds");
+        assert_eq!((barn[0].name(), barn[0].family()), ("barn-007".to_owned(), BARN.to_owned()));
+        let builtin = parsed("table2-test5").worlds(&Params::default()).expect("worlds");
+        assert_eq!(
+            (builtin[0].family(), builtin[0].rerun()),
+            ("table2-test5".to_owned(), "table2-test5".to_owned())
+        );
+    }
+
+    #[test]
+    fn a_folder_gives_its_scenario_files_in_order() {
+        let scenarios = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+        let worlds = parsed(scenarios).worlds(&Params::default()).expect("worlds");
+        let names: Vec<String> = worlds.iter().map(World::name).collect();
+        assert_eq!(names[0], "paper-sim");
+        assert_eq!(names.len(), 9, "{names:?}");
+        assert!(
+            worlds[1].rerun().ends_with("scenarios/table2-test1.toml"),
+            "{}",
+            worlds[1].rerun()
+        );
+    }
+
+    #[test]
+    fn named_worlds_are_the_generated_and_barn_ones() {
+        let s = named_world("doorway-17").expect("a name").expect("made");
+        assert_eq!(s.name, "doorway-17");
+        let generated = generate(Family::Doorway, 17, &Params::default()).expect("made");
+        assert_eq!(s.source_text(), generated.toml);
+        assert_eq!(named_world("barn-7").expect("a name").expect("made").name, "barn-007");
+        assert!(named_world("barn-300").expect("a name").is_err());
+        assert!(named_world("table2-test5").is_none());
+        assert!(named_world("hallway-3").is_none());
+    }
+
+    fn row(family: &str, success: bool, time: f64, final_error: f32) -> Row {
+        Row {
+            name: format!("{family}-1"),
+            family: family.to_owned(),
+            success,
+            failure: (!success).then(|| "timeout".to_owned()),
+            collisions: 0,
+            blocked: None,
+            reached: success,
+            time,
+            path_length: 12.0,
+            reference_length: Some(10.0),
+            final_error,
+            longest_stop: 0.0,
+            behavior_switches: 3,
+            waypoints: 0,
+            waypoints_visited: 0,
+            time_in: [0.0; Behavior::ALL.len()],
+            barn_score: None,
+            barn_score_robot: None,
+        }
+    }
+
+    #[test]
+    fn families_are_summed_up_in_order_of_appearance() {
+        let mut rows = vec![
+            row("doorway", true, 30.0, 0.1),
+            row("u-trap", false, 90.0, 3.0),
+            row("doorway", true, 40.0, 0.2),
+            row("doorway", false, 99.0, 5.0),
+        ];
+        rows[3].collisions = 2;
+        rows[3].failure = Some("contact".into());
+        let stats = families(&rows);
+        assert_eq!(
+            stats.iter().map(|s| s.family.as_str()).collect::<Vec<_>>(),
+            ["doorway", "u-trap"]
+        );
+        let d = &stats[0];
+        assert_eq!((d.worlds, d.successes, d.contacts, d.timeouts), (3, 2, 1, 0));
+        assert!((d.success_rate - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!((d.time_mean, d.time_median), (Some(35.0), Some(35.0)));
+        assert_eq!(d.path_ratio_mean, Some(1.2));
+        assert_eq!(d.final_error_median.map(|e| (e * 1e3).round()), Some(200.0));
+        assert_eq!(d.final_error_p95, Some(5.0));
+        assert_eq!((d.barn_score, stats[1].time_mean, stats[1].timeouts), (None, None, 1));
+    }
+
+    #[test]
+    fn a_row_holds_the_run_and_its_csv_matches_the_header() {
+        let s = Scenario::builtin("paper-sim").expect("builtin");
+        let metrics = crate::Simulation::new(&s).expect("valid").without_trace().run().metrics;
+        let r = Row::new("paper-sim", &s, &metrics);
+        assert_eq!((r.success, r.waypoints, r.reference_length), (metrics.success, 1, None));
+        assert_eq!(r.failure.is_none(), metrics.success);
+        assert_eq!(Row::csv_header().split(',').count(), r.csv().split(',').count());
+        let json = serde_json::to_value(&r).expect("JSON");
+        assert_eq!(json["time_in"]["at-goal"], metrics.time_in(Behavior::AtGoal));
+        assert_eq!(json["barn_score"], serde_json::Value::Null);
+    }
+
+    #[test]
+    fn barn_rows_carry_both_scores() {
+        let world = Barn::embedded().expect("embedded").worlds()[7].clone();
+        let s = world.scenario().expect("valid");
+        let success = Metrics { success: true, time: 30.0, ..fake_metrics() };
+        let r = Row::new(BARN, &s, &success);
+        // 30 s lies between 2 and 8 times BARN's t_opt; under twice the robot's.
+        let t_opt = f64::from(world.reference_length) / 2.0;
+        assert_eq!(r.barn_score, Some(t_opt / 30.0));
+        assert_eq!(r.barn_score_robot, Some(0.5));
+        let failed = Row::new(BARN, &s, &Metrics { success: false, ..success });
+        assert_eq!((failed.barn_score, failed.barn_score_robot), (Some(0.0), Some(0.0)));
+        assert_eq!(Row::new("other", &s, &success).barn_score, None);
+    }
+
+    fn fake_metrics() -> Metrics {
+        Metrics {
+            success: false,
+            reached: false,
+            blocked: None,
+            waypoints_passed: 0,
+            waypoints_visited: 0,
+            time: 0.0,
+            path_length: 0.0,
+            final_error: 0.0,
+            estimate_error: 0.0,
+            min_clearance: f32::INFINITY,
+            collisions: 0,
+            behavior_switches: 0,
+            longest_stop: 0.0,
+            time_in: [0.0; Behavior::ALL.len()],
+            ticks: 0,
+        }
+    }
+}
