@@ -38,6 +38,8 @@ pub enum Command {
     Plot(PlotArgs),
     /// Write scenario files of worlds drawn from a family, each checked solvable.
     Generate(GenerateArgs),
+    /// Run many worlds (files, folders, generated families, BARN) and print a table per family.
+    Suite(SuiteArgs),
 }
 
 /// `guidebot list`.
@@ -171,6 +173,60 @@ pub struct GenerateArgs {
     /// List the families instead, with what their worlds hold.
     #[arg(long, conflicts_with_all = ["family", "out"])]
     pub list: bool,
+}
+
+/// `guidebot suite`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+SOURCE is any of: a scenario file; a folder (every *.toml, *.yaml and *.yml in it, sorted, not \
+in its subfolders); a built-in scenario (`guidebot list`); a generated world or a BARN world by \
+name (doorway-17, barn-007); FAMILY:COUNT[:SEED], COUNT worlds of a family generated in memory \
+from seed SEED (default 0), as `guidebot generate` makes them (`guidebot generate --list`); \
+barn, BARN's 300 worlds, barn:IDS some of them (barn:0-49, barn:3,7,10-12), or barn=PATH.json \
+another file of BARN worlds.
+
+A run's family is its generator family, barn, or for other scenarios their name without a \
+trailing -NNN (doorway-17.toml counts as doorway). Success is judged on the robot's true \
+position by each scenario's [success] rules. The table gives, per family: the worlds; the \
+success rate; the runs with a contact, whose navigator gave up (blocked), or that ran out of \
+time; the mean and median time of the successes; the mean path length over the reference \
+length of the successes; the median and 95th percentile of the final true distance to the \
+goal over all runs; and for barn, BARN's score t_opt / clip(t, 2 t_opt, 8 t_opt) of a success \
+(0 for a failure), mean over the worlds, with t_opt the reference length at 2 m/s (BARN's) and \
+at 0.45 m/s (the robot's top speed). Then every failure, one per line with its reason, as \
+`guidebot run` takes its name or file.")]
+pub struct SuiteArgs {
+    /// Where the worlds come from (see below).
+    #[arg(value_name = "SOURCE", required = true)]
+    pub sources: Vec<String>,
+    /// Override a field of every scenario, as `key=value` with the value in TOML (repeatable;
+    /// later ones win).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<Override>,
+    /// How many runs at once (default: one per CPU).
+    #[arg(long, short = 'j', value_name = "J", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Share of the floor generated `clutter` worlds cover, 0 to 0.3.
+    #[arg(long, value_name = "D", default_value_t = 0.08, value_parser = density)]
+    pub density: f32,
+    /// Write one CSV row per run to FILE.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Write one JSON object per run, as an array, to FILE.
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
+    /// Exit with code 1 if any family's success rate is under F (0 to 1).
+    #[arg(long, value_name = "F", value_parser = share)]
+    pub min_success: Option<f64>,
+    /// No progress bar (it is never drawn when standard output is not a terminal).
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// A share from 0 to 1.
+fn share(text: &str) -> Result<f64, String> {
+    let f: f64 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if (0.0..=1.0).contains(&f) { Ok(f) } else { Err(format!("must be between 0 and 1, not {f}")) }
 }
 
 /// A clutter density: a share of the floor from 0 to 0.3.

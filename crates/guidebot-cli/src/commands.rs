@@ -14,11 +14,13 @@ use crate::error::CliError;
 use crate::exit_codes;
 use crate::interrupt::Interrupt;
 use crate::mcap_log::McapLog;
-use crate::plan::{GenerateCommand, Plan, RunPlan, SweepCommand};
+use crate::plan::{GenerateCommand, Plan, RunPlan, SuiteCommand, SweepCommand};
 use crate::plot::{FigureRecorder, read_log, write_figure};
+use crate::progress::Progress;
 use crate::run::{self, RunListener};
+use crate::suite::{self, RowsFile};
 use crate::summary::Summary;
-use crate::sweep::{self, CsvWriter, Progress, StatsTable, SweepListener};
+use crate::sweep::{self, CsvWriter, StatsTable, SweepListener};
 
 /// Carries out a plan, printing to `out`; returns the exit code.
 pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
@@ -27,6 +29,7 @@ pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result
         Plan::List => list(out),
         Plan::Families => families(out),
         Plan::Generate(command) => generate(&command, out, interrupt),
+        Plan::Suite(command) => run_suite(&command, out, interrupt),
         Plan::Validate(files) => validate(&files, out),
         Plan::Sweep(command) => sweep(command, out, interrupt),
         Plan::Plot(args) => plot(&args, out),
@@ -129,6 +132,30 @@ fn generate(
     Ok(exit_codes::OK)
 }
 
+/// Nothing is written unless every run is done: the files appear complete or not at all.
+fn run_suite(
+    command: &SuiteCommand,
+    out: &mut dyn Write,
+    interrupt: &Interrupt,
+) -> Result<u8, CliError> {
+    let csv = command.csv.as_deref().map(RowsFile::create).transpose()?;
+    let json = command.json.as_deref().map(RowsFile::create).transpose()?;
+    let rows = suite::run(command, interrupt)?;
+    let stats = guidebot_sim::suite::families(&rows);
+    let reruns: Vec<String> = command.worlds.iter().map(|w| w.rerun()).collect();
+    let text = suite::report(command, &stats, &rows, &reruns);
+    if let Some(file) = csv {
+        file.commit(&suite::csv(&rows))?;
+    }
+    if let Some(file) = json {
+        file.commit(&suite::json(&rows)?)?;
+    }
+    out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    let short =
+        command.min_success.is_some_and(|least| stats.iter().any(|s| s.success_rate < least));
+    Ok(if short { exit_codes::GOAL_NOT_REACHED } else { exit_codes::OK })
+}
+
 fn validate(files: &[String], out: &mut dyn Write) -> Result<u8, CliError> {
     let (mut bad, mut problems) = (0, 0);
     let mut text = String::new();
@@ -166,7 +193,7 @@ fn sweep(
     let plan = &command.plan;
     let mut csv =
         command.csv.as_deref().map(|path| CsvWriter::create(path, &plan.varies)).transpose()?;
-    let mut progress = Progress::new(plan.runs);
+    let mut progress = Progress::new(plan.runs, true);
     let mut table = StatsTable::new(out, command.json, plan);
     let mut listeners: Vec<&mut dyn SweepListener> = vec![&mut progress];
     if let Some(csv) = csv.as_mut() {

@@ -65,6 +65,9 @@ pub enum CliError {
     /// A world could not be generated.
     #[error("{0}")]
     Generate(#[from] guidebot_sim::generate::GenerateError),
+    /// A suite's source names nothing, or one of its worlds cannot be made.
+    #[error("{0}")]
+    Suite(#[from] guidebot_sim::suite::SuiteError),
     /// Arguments that clap accepts one by one but not together.
     #[error("{0}")]
     Argument(String),
@@ -89,6 +92,7 @@ impl CliError {
             | Self::SweepRun { .. }
             | Self::OutputExists { .. }
             | Self::Generate(_)
+            | Self::Suite(_)
             | Self::Argument(_) => exit_codes::BAD_INPUT,
             Self::Output { .. } => exit_codes::OUTPUT_FAILED,
             Self::Interrupted => exit_codes::INTERRUPTED,

@@ -3,7 +3,8 @@
 /// Everything asked for was done (a run that is not a success still exits 0 unless
 /// `--require-success` is given).
 pub const OK: u8 = 0;
-/// `--require-success` was given and a run was not a success (judged on the true position).
+/// `--require-success` was given and a run was not a success (judged on the true position),
+/// or a family of a suite fell short of `--min-success`.
 pub const GOAL_NOT_REACHED: u8 = 1;
 /// Bad input: a usage error, an unknown scenario, a scenario file with problems, a file that
 /// cannot be read, or a log that is not a guidebot MCAP log.
@@ -17,7 +18,7 @@ pub const INTERRUPTED: u8 = 130;
 pub(crate) const HELP: &str = "\
 Exit codes:
     0    ok (a run that is not a success still exits 0 without --require-success)
-    1    --require-success was given and a run was not a success (judged on the true position)
+    1    --require-success: a run was not a success; --min-success: a suite's family fell short
     2    bad input: usage, unknown scenario, scenario problems, unreadable file or log
     3    an output file could not be written (nothing is left at its path)
   130    interrupted (Ctrl-C); no partial output is left";

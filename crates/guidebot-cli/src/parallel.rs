@@ -19,9 +19,10 @@ pub fn run<T: Send>(
     job: impl Fn(usize) -> Result<Option<T>, CliError> + Sync,
     mut report: impl FnMut(T) -> Result<(), CliError>,
 ) -> Result<(), CliError> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(|e| {
-        CliError::Argument(format!("cannot start {jobs} threads (--jobs): {e}"))
-    })?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::Argument(format!("cannot start {jobs} threads (--jobs): {e}")))?;
     let abandon = Interrupt::new();
     let (sender, receiver) = mpsc::channel::<Result<T, CliError>>();
     let result = std::thread::scope(|scope| {

@@ -5,9 +5,12 @@ use std::ops::Range;
 use std::path::PathBuf;
 
 use guidebot_sim::generate::{Family, Params};
+use guidebot_sim::suite::{self, Source, World};
 use guidebot_sim::{Override, Scenario};
 
-use crate::args::{Cli, Command, GenerateArgs, PlotArgs, RunArgs, ScenarioArgs, SweepArgs};
+use crate::args::{
+    Cli, Command, GenerateArgs, PlotArgs, RunArgs, ScenarioArgs, SuiteArgs, SweepArgs,
+};
 use crate::error::CliError;
 use crate::plot::FigurePath;
 use crate::summary::Format;
@@ -30,6 +33,29 @@ pub enum Plan {
     Plot(PlotArgs),
     /// Write generated worlds.
     Generate(GenerateCommand),
+    /// Run a suite of worlds.
+    Suite(SuiteCommand),
+}
+
+/// A suite and what to make of it.
+#[derive(Debug)]
+pub struct SuiteCommand {
+    /// The sources as given.
+    pub sources: Vec<String>,
+    /// Every world, in the sources' order.
+    pub worlds: Vec<World>,
+    /// Applied to every scenario.
+    pub overrides: Vec<Override>,
+    /// How many runs at once.
+    pub jobs: usize,
+    /// Where the per-run CSV goes, if anywhere.
+    pub csv: Option<PathBuf>,
+    /// Where the per-run JSON goes, if anywhere.
+    pub json: Option<PathBuf>,
+    /// The least success rate every family must reach, if any.
+    pub min_success: Option<f64>,
+    /// Whether the progress bar may be drawn.
+    pub progress: bool,
 }
 
 /// Worlds to generate and where they go.
@@ -90,7 +116,39 @@ impl Plan {
             Command::Sweep(args) => resolve_sweep(args).map(Plan::Sweep),
             Command::Plot(args) => Ok(Plan::Plot(args)),
             Command::Generate(args) => resolve_generate(args),
+            Command::Suite(args) => resolve_suite(args).map(Plan::Suite),
         }
+    }
+}
+
+fn resolve_suite(args: SuiteArgs) -> Result<SuiteCommand, CliError> {
+    let params = Params { density: args.density };
+    let mut worlds = Vec::new();
+    for spec in &args.sources {
+        let found = spec.parse::<Source>()?.worlds(&params)?;
+        // The overrides must fit every source's worlds before any run is spent.
+        if let Some(first) = found.first() {
+            first.load(&args.overrides)?;
+        }
+        worlds.extend(found);
+    }
+    Ok(SuiteCommand {
+        sources: args.sources,
+        worlds,
+        overrides: args.overrides,
+        jobs: jobs(args.jobs),
+        csv: args.csv,
+        json: args.json,
+        min_success: args.min_success,
+        progress: !args.quiet && std::io::IsTerminal::is_terminal(&std::io::stdout()),
+    })
+}
+
+/// `--jobs`, or one per CPU.
+fn jobs(jobs: Option<u64>) -> usize {
+    match jobs {
+        Some(jobs) => jobs as usize,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     }
 }
 
@@ -126,7 +184,10 @@ fn resolve_generate(args: GenerateArgs) -> Result<Plan, CliError> {
 /// A scenario by name or path with `--set` and `--seed` applied (the seed as an override, so
 /// the scenario's record of its overrides says how to repeat the run).
 pub fn load_scenario(name: &str, args: &ScenarioArgs) -> Result<Scenario, CliError> {
-    let scenario = Scenario::load(name)?;
+    let scenario = match suite::named_world(name) {
+        Some(world) if !std::path::Path::new(name).exists() => world?,
+        _ => Scenario::load(name)?,
+    };
     let seed = args.seed.map(|seed| Override::new("seed", toml::Value::Integer(seed as i64)));
     let overrides: Vec<Override> = args.overrides.iter().cloned().chain(seed).collect();
     if overrides.is_empty() { Ok(scenario) } else { Ok(scenario.with_overrides(overrides)?) }
@@ -163,12 +224,8 @@ fn resolve_sweep(args: SweepArgs) -> Result<SweepCommand, CliError> {
             scenario.with_overrides([bound])?;
         }
     }
-    let jobs = match args.jobs {
-        Some(jobs) => jobs as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
     Ok(SweepCommand {
-        plan: SweepPlan { scenario, base_seed, runs, jobs, varies: args.vary },
+        plan: SweepPlan { scenario, base_seed, runs, jobs: jobs(args.jobs), varies: args.vary },
         csv: args.csv,
         json: args.json,
         require_success: args.require_success,

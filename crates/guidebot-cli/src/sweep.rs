@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 
 use guidebot_core::Behavior;
 use guidebot_sim::{Metrics, Override, Scenario};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
 use crate::interrupt::Interrupt;
 use crate::parallel;
+use crate::progress::Progress;
 use crate::run::metrics_only;
 use crate::vary::{self, Vary};
 use guidebot_sim::stats::{median, percentile};
@@ -94,40 +94,15 @@ pub fn sweep(
     listeners.iter_mut().try_for_each(|l| l.finished())
 }
 
-/// A progress bar on standard error; it hides itself when that is not a terminal.
-pub struct Progress(ProgressBar);
-
-impl Progress {
-    /// A bar for `runs` runs.
-    pub fn new(runs: usize) -> Self {
-        let bar = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
-        let style = ProgressStyle::with_template(
-            "{spinner} {elapsed_precise} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
-        )
-        .map(|s| s.progress_chars("=> "))
-        .unwrap_or_else(|_| ProgressStyle::default_bar());
-        bar.set_style(style);
-        Self(bar)
-    }
-}
-
 impl SweepListener for Progress {
     fn run_finished(&mut self, _record: &RunRecord) -> Result<(), CliError> {
-        self.0.inc(1);
+        self.advance();
         Ok(())
     }
 
     fn finished(&mut self) -> Result<(), CliError> {
-        self.0.finish_and_clear();
+        self.finish();
         Ok(())
-    }
-}
-
-impl Drop for Progress {
-    fn drop(&mut self) {
-        if !self.0.is_finished() {
-            self.0.abandon();
-        }
     }
 }
 

@@ -640,3 +640,154 @@ fn generate_writes_worlds_that_repeat_and_replaces_them_only_with_force() {
         assert!(stdout(&out).contains("office-tour"), "{}", stdout(&out));
     }
 }
+
+#[test]
+fn suite_runs_generated_and_barn_worlds_into_a_table_and_rows() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let args = [
+        "suite",
+        "u-trap:2:0",
+        "barn:7",
+        "--jobs",
+        "2",
+        "--csv",
+        "runs.csv",
+        "--json",
+        "runs.json",
+    ];
+    let out = guidebot(&args, dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.starts_with("suite: 3 runs from u-trap:2:0 barn:7\n"), "{text}");
+    let header = text.lines().find(|l| l.starts_with("family")).expect("a header");
+    for column in ["worlds", "success", "contact", "blocked", "timeout", "time mean", "median"] {
+        assert!(header.contains(column), "{header}");
+    }
+    assert!(header.contains("path/ref") && header.ends_with("BARN score  robot score"), "{header}");
+    let family = |name: &str| {
+        let line = text.lines().find(|l| l.starts_with(&format!("{name} "))).expect("a row");
+        line.split_whitespace().map(str::to_owned).collect::<Vec<_>>()
+    };
+    assert_eq!(family("u-trap")[1], "2");
+    assert_eq!(family("u-trap").last().map(String::as_str), Some("-"), "no BARN score");
+    assert_eq!(family("barn")[1], "1");
+    assert!(family("barn").last().expect("a score").parse::<f64>().is_ok(), "{text}");
+    assert!(
+        text.contains("no failures") || text.contains("(run one again with `guidebot run NAME`):")
+    );
+
+    let csv = std::fs::read_to_string(dir.path().join("runs.csv")).expect("csv");
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    let columns = &rows[0];
+    for column in [
+        "name",
+        "family",
+        "success",
+        "collisions",
+        "blocked",
+        "time",
+        "path_length",
+        "reference_length",
+        "final_error",
+        "longest_stop",
+        "behavior_switches",
+        "time_in_go-to-goal",
+        "barn_score",
+        "barn_score_robot",
+    ] {
+        assert!(columns.contains(&column), "{column} missing from {columns:?}");
+    }
+    let at = |row: &[&str], column: &str| {
+        row[columns.iter().position(|c| *c == column).expect("a column")].to_owned()
+    };
+    let names: Vec<String> = rows[1..].iter().map(|r| at(r, "name")).collect();
+    assert_eq!(names, ["u-trap-0", "u-trap-1", "barn-007"], "in the sources' order");
+    assert!(rows[1..].iter().all(|r| r.len() == columns.len()));
+    assert_eq!(
+        at(&rows[3], "reference_length").parse::<f32>().ok(),
+        Some(guidebot_sim::barn::Barn::embedded().expect("barn").worlds()[7].reference_length)
+    );
+    assert_eq!(
+        (at(&rows[1], "barn_score"), at(&rows[1], "family")),
+        (String::new(), "u-trap".to_owned())
+    );
+
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("runs.json")).expect("json"))
+            .expect("JSON");
+    let json = json.as_array().expect("an array");
+    assert_eq!(json.len(), 3);
+    assert_eq!(json[2]["name"], "barn-007");
+    assert_eq!(json[2]["success"].as_bool(), Some(at(&rows[3], "success") == "true"));
+    assert!(json[0]["time_in"]["go-to-goal"].is_number());
+
+    // A run of the suite is the run `guidebot run NAME` makes.
+    let alone = guidebot(&["run", "barn-007", "--json"], dir.path());
+    assert_eq!(code(&alone), exit_codes::OK, "{}", stderr(&alone));
+    let alone: Value = serde_json::from_str(&stdout(&alone)).expect("JSON");
+    assert_eq!(alone["final_error"].as_f64(), json[2]["final_error"].as_f64());
+    assert_eq!(alone["success"], json[2]["success"]);
+}
+
+#[test]
+fn suite_exit_codes_and_what_it_leaves() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // Every run times out: no family reaches a success rate of 0.5.
+    let short = ["suite", "doorway:2", "--set", "duration=1", "--quiet"];
+    let out = guidebot(
+        &[&short[..], &["--min-success", "0.5", "--csv", "runs.csv"]].concat(),
+        dir.path(),
+    );
+    assert_eq!(code(&out), exit_codes::GOAL_NOT_REACHED, "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("with --set duration=1"), "{text}");
+    assert!(
+        text.contains("2 failures (run one again with `guidebot run NAME --set duration=1`):"),
+        "{text}"
+    );
+    assert!(text.contains("\n  doorway-0  timeout\n  doorway-1  timeout\n"), "{text}");
+    assert!(dir.path().join("runs.csv").exists());
+    let out = guidebot(&[&short[..], &["--min-success", "0"]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+
+    for (source, says) in [
+        ("dorway:2", "no world family `dorway`; the families are: u-trap"),
+        ("nothing-here", "not a scenario file, a folder"),
+        ("barn:400", "not a BARN world id"),
+    ] {
+        let out = guidebot(&["suite", source, "--csv", "x.csv"], dir.path());
+        assert_eq!(code(&out), exit_codes::BAD_INPUT, "{source}");
+        assert!(stderr(&out).contains(says), "{source}: {}", stderr(&out));
+    }
+    let out =
+        guidebot(&["suite", "u-trap:1", "--set", "config.alpha=-1", "--csv", "x.csv"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stderr(&out).contains("config.alpha (set by `config.alpha=-1`)"), "{}", stderr(&out));
+    assert_eq!(entries(dir.path()), ["runs.csv"], "a refused suite writes nothing");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn ctrl_c_stops_a_suite_within_a_second_and_leaves_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // Tours of many minutes each: far from done when the signal comes.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_guidebot"))
+        .args(["suite", "office-tour:8", "--jobs", "2", "--csv", "runs.csv", "--json", "runs.json"])
+        .current_dir(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("started");
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(child.try_wait().expect("waitable").is_none(), "the suite ended before the signal");
+    let sent =
+        Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill runs");
+    assert!(sent.success());
+    let signalled = Instant::now();
+    let output = child.wait_with_output().expect("exits");
+    assert!(signalled.elapsed() < Duration::from_secs(1), "{:?}", signalled.elapsed());
+    assert_eq!(output.status.code(), Some(i32::from(exit_codes::INTERRUPTED)));
+    assert!(stderr(&output).contains("interrupted"), "{}", stderr(&output));
+    assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
+}
