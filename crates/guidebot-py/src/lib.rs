@@ -12,6 +12,7 @@ mod error;
 mod navigator;
 mod scenario;
 mod simulation;
+mod suite;
 mod types;
 
 use pyo3::prelude::*;
@@ -33,6 +34,8 @@ mod _guidebot {
     use crate::scenario::{_scenario_from_source, Scenario};
     #[pymodule_export]
     use crate::simulation::{_time_rust_run, Metrics, Simulation, run_many};
+    #[pymodule_export]
+    use crate::suite::{generate, run_suite};
     #[pymodule_export]
     use crate::types::{PidOutput, Pose, WheelSpeeds};
 

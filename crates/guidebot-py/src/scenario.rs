@@ -41,6 +41,34 @@ pub(crate) fn scenario_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<S
     Err(PyTypeError::new_err("a scenario is a guidebot.Scenario, a built-in name or a file path"))
 }
 
+/// An `overrides` argument: a mapping `{"config.alpha": 0.6}` or `key=value` strings.
+pub(crate) fn overrides_arg(overrides: &Bound<'_, PyAny>) -> PyResult<Vec<Override>> {
+    let mut parsed = Vec::new();
+    if let Ok(map) = overrides.cast::<PyDict>() {
+        for (key, value) in map.iter() {
+            let key: String = key.extract()?;
+            let json = py_to_json(&value)?;
+            let value = toml::Value::try_from(json).map_err(|e| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "{key}: cannot be a scenario value: {e}"
+                ))
+            })?;
+            parsed.push(Override::new(key, value));
+        }
+    } else if overrides.cast::<PyString>().is_ok() {
+        return Err(PyTypeError::new_err(
+            "overrides are a dict or a list of \"key=value\" strings, not one string",
+        ));
+    } else {
+        for item in overrides.try_iter()? {
+            let text: String = item?.extract()?;
+            let o = text.parse::<Override>().map_err(pyo3::exceptions::PyValueError::new_err)?;
+            parsed.push(o);
+        }
+    }
+    Ok(parsed)
+}
+
 #[pymethods]
 impl Scenario {
     /// A built-in scenario by name (see `Scenario.names()`).
@@ -77,31 +105,7 @@ impl Scenario {
     /// The same source re-read with more overrides (later ones win): a mapping
     /// `{"config.alpha": 0.6}` or `key=value` strings as the CLI takes them.
     fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let mut parsed = Vec::new();
-        if let Ok(map) = overrides.cast::<PyDict>() {
-            for (key, value) in map.iter() {
-                let key: String = key.extract()?;
-                let json = py_to_json(&value)?;
-                let value = toml::Value::try_from(json).map_err(|e| {
-                    pyo3::exceptions::PyValueError::new_err(format!(
-                        "{key}: cannot be a scenario value: {e}"
-                    ))
-                })?;
-                parsed.push(Override::new(key, value));
-            }
-        } else if overrides.cast::<PyString>().is_ok() {
-            return Err(PyTypeError::new_err(
-                "overrides are a dict or a list of \"key=value\" strings, not one string",
-            ));
-        } else {
-            for item in overrides.try_iter()? {
-                let text: String = item?.extract()?;
-                let o =
-                    text.parse::<Override>().map_err(pyo3::exceptions::PyValueError::new_err)?;
-                parsed.push(o);
-            }
-        }
-        Self::wrap(py, self.inner.with_overrides(parsed))
+        Self::wrap(py, self.inner.with_overrides(overrides_arg(overrides)?))
     }
 
     /// Short name.

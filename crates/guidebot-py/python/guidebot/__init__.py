@@ -10,6 +10,9 @@ from Python::
 
     trace = guidebot.read_mcap("run.mcap")             # a log from `guidebot run ... --out`
 
+    rows = guidebot.run_suite(["doorway:20", "barn:0-9"])   # a dict per run, judged on the truth
+    worlds = guidebot.generate("u-trap", count=5, seed=7)     # five Scenarios
+
     nav = guidebot.Navigator(route=[(4.04, 6.55), (3.54, 9.56)])
     command = nav.step(guidebot.SensorFrame(ranges=..., compass=..., encoders=...), 0.01)
 
@@ -37,7 +40,9 @@ from guidebot._guidebot import (
     Simulation,
     WheelSpeeds,
     __version__,
+    generate,
     run_many,
+    run_suite,
 )
 from guidebot._mcap import read_mcap
 from guidebot._trace import COLUMNS, Outcome, Trace
@@ -65,6 +70,8 @@ __all__ = [
     "Trace",
     "WheelSpeeds",
     "__version__",
+    "generate",
     "read_mcap",
     "run_many",
+    "run_suite",
 ]

@@ -30,7 +30,9 @@ __all__ = [
     "_scenario_from_source",
     "_time_rust_navigator",
     "_time_rust_run",
+    "generate",
     "run_many",
+    "run_suite",
 ]
 __version__: Final[str]
 MAX_RANGE_SENSORS: Final[int]
@@ -381,6 +383,23 @@ def run_many(
     `runs` holds scenarios (or built-in names or paths), or seeds of `scenario`. The GIL is
     released while they run, on `jobs` threads (default: one per core).
     """
+
+def run_suite(
+    sources: Union[str, os.PathLike[str], Iterable[Union[str, os.PathLike[str]]]],
+    jobs: Optional[int] = None,
+    overrides: Optional[Union[Mapping[str, _Value], Iterable[str]]] = None,
+) -> list[dict[str, Any]]:
+    """Runs every world of the sources in parallel (GIL released) and returns a dict per run, in
+    the sources' order, as `guidebot suite --json` writes them.
+
+    A source is what `guidebot suite` takes: a scenario file, a folder, a built-in or a
+    generated or BARN world's name, `FAMILY:COUNT[:SEED]`, `barn`, `barn:IDS` or
+    `barn=PATH.json`. `overrides` (a dict or `key=value` strings) apply to every scenario.
+    """
+
+def generate(family: str, count: int = 10, seed: int = 0, density: float = 0.08) -> list[Scenario]:
+    """`count` worlds of a family, seeds `seed` to `seed + count - 1`, as scenarios (made with
+    the GIL released), the same as `guidebot generate` writes."""
 
 def _scenario_from_source(text: str, origin: str, overrides: list[str]) -> Scenario: ...
 def _time_rust_run(scenario: _ScenarioLike, repeats: int) -> list[float]: ...
