@@ -156,7 +156,7 @@ pub struct GenerateArgs {
     #[arg(value_name = "FAMILY", required_unless_present = "list")]
     pub family: Option<Family>,
     /// How many worlds.
-    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub count: u64,
     /// Seed of the first world; world i has seed SEED + i.
     #[arg(long, value_name = "S", default_value_t = 0, value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]

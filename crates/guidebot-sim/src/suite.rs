@@ -161,7 +161,7 @@ impl FromStr for Source {
             }
             return Ok(Source::Generated { family, count, seed });
         }
-        if Scenario::names().any(|n| n == spec) || world_of_name(spec).is_some() {
+        if Scenario::names().any(|n| n == spec) || world_name(spec).is_some() {
             return Ok(Source::Named(spec.to_owned()));
         }
         let families: Vec<&str> = Family::ALL.iter().map(|f| f.name()).collect();
@@ -262,27 +262,40 @@ fn scenario_files(folder: &Path) -> Result<Vec<PathBuf>, SuiteError> {
     Ok(files)
 }
 
-/// The generated or BARN world a name like `doorway-17` or `barn-007` names, if it is one.
-fn world_of_name(name: &str) -> Option<Result<World, SuiteError>> {
+/// A world a name can give: `doorway-17` or `barn-007`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum WorldName {
+    Generated(Family, u64),
+    Barn(u32),
+}
+
+/// What a name like `doorway-17` or `barn-007` names, if it is such a name.
+fn world_name(name: &str) -> Option<WorldName> {
     let (stem, number) = name.rsplit_once('-')?;
     if number.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
     let number: u64 = number.parse().ok().filter(|n| *n <= i64::MAX as u64)?;
     if stem == BARN {
-        let id = u32::try_from(number).ok()?;
-        return Some(Barn::embedded().map_err(SuiteError::from).and_then(|barn| {
+        return u32::try_from(number).ok().map(WorldName::Barn);
+    }
+    stem.parse().ok().map(|family| WorldName::Generated(family, number))
+}
+
+/// The generated or BARN world a name like `doorway-17` or `barn-007` names, if it is one.
+fn world_of_name(name: &str) -> Option<Result<World, SuiteError>> {
+    Some(match world_name(name)? {
+        WorldName::Generated(family, seed) => {
+            Ok(World { recipe: Recipe::Generated { family, seed, params: Params::default() } })
+        }
+        WorldName::Barn(id) => Barn::embedded().map_err(SuiteError::from).and_then(|barn| {
             let index =
                 barn.worlds().iter().position(|w| w.id == id).ok_or_else(|| {
                     source_error(name, format!("BARN has no world {id} (0 to 299)"))
                 })?;
             Ok(World { recipe: Recipe::Barn { barn: Arc::new(barn), index } })
-        }));
-    }
-    let family: Family = stem.parse().ok()?;
-    Some(Ok(World {
-        recipe: Recipe::Generated { family, seed: number, params: Params::default() },
-    }))
+        }),
+    })
 }
 
 /// A generated world (`doorway-17`, made as `guidebot generate` makes it at the default
