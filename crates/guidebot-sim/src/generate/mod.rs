@@ -201,6 +201,8 @@ impl GeneratedWorld {
 pub enum GenerateError {
     /// `Params::density` is outside 0 to 0.3.
     Density(f32),
+    /// The seed does not fit a scenario file's `seed` (a TOML integer).
+    Seed(u64),
     /// No draw of the world was solvable.
     Unsolvable {
         /// The world's name.
@@ -215,6 +217,9 @@ impl fmt::Display for GenerateError {
         match self {
             GenerateError::Density(d) => {
                 write!(f, "density: must be between 0 and 0.3 (a share of the floor), not {d}")
+            }
+            GenerateError::Seed(seed) => {
+                write!(f, "seed: must be at most {} (a TOML integer), not {seed}", i64::MAX)
             }
             GenerateError::Unsolvable { name, draws } => write!(
                 f,
@@ -242,6 +247,9 @@ pub fn generate(
 ) -> Result<GeneratedWorld, GenerateError> {
     if !(params.density.is_finite() && (0.0..=0.3).contains(&params.density)) {
         return Err(GenerateError::Density(params.density));
+    }
+    if seed > i64::MAX as u64 {
+        return Err(GenerateError::Seed(seed));
     }
     let name = format!("{family}-{seed}");
     let header = header(family, seed, params);
@@ -317,6 +325,12 @@ mod tests {
         assert_eq!(time_limit(0.0), 30.0);
         assert_eq!(time_limit(3.5), 60.0);
         assert_eq!(time_limit(7.0), 90.0);
+    }
+
+    #[test]
+    fn a_seed_a_file_cannot_hold_is_refused() {
+        let e = generate(Family::UTrap, u64::MAX, &Params::default()).expect_err("refused");
+        assert!(e.to_string().starts_with("seed: must be at most 9223372036854775807"), "{e}");
     }
 
     #[test]
