@@ -432,6 +432,43 @@ impl Simulation {
     }
 }
 
+/// `run` of every item, in order, on `jobs` threads (default: one per core) with the GIL
+/// released; a run that panics gives its panic's payload.
+///
+/// In batches, so that Ctrl-C (a signal Python handles only when it holds the GIL) stops a
+/// long job between two batches.
+pub(crate) fn in_parallel<T: Sync, R: Send>(
+    py: Python<'_>,
+    items: &[T],
+    jobs: Option<usize>,
+    run: impl Fn(&T) -> R + Sync,
+) -> PyResult<Vec<std::thread::Result<R>>> {
+    let threads = match jobs {
+        Some(0) => return Err(PyValueError::new_err("jobs must be at least 1")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, NonZeroUsize::get),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
+    let mut results = Vec::with_capacity(items.len());
+    for batch in items.chunks(threads * 8) {
+        results.extend(py.detach(|| {
+            pool.install(|| {
+                batch
+                    .par_iter()
+                    .map(|item| {
+                        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(item)))
+                    })
+                    .collect::<Vec<_>>()
+            })
+        }));
+        py.check_signals()?;
+    }
+    Ok(results)
+}
+
 /// Runs many simulations in parallel in Rust and returns their metrics, in order.
 ///
 /// `runs` holds scenarios (or built-in names or paths), or seeds of `scenario`. The GIL is
@@ -458,33 +495,9 @@ pub(crate) fn run_many(
             scenarios.push(scenario_arg(py, &item)?);
         }
     }
-    let threads = match jobs {
-        Some(0) => return Err(PyValueError::new_err("jobs must be at least 1")),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, NonZeroUsize::get),
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
-    // In batches, so that Ctrl-C (a signal Python handles only when it holds the GIL) stops a
-    // long sweep between two batches.
-    let mut results = Vec::with_capacity(scenarios.len());
-    for batch in scenarios.chunks(threads * 8) {
-        results.extend(py.detach(|| {
-            pool.install(|| {
-                batch
-                    .par_iter()
-                    .map(|s| {
-                        std::panic::catch_unwind(|| {
-                            SimSimulation::new(s).map(|sim| sim.without_trace().run().metrics)
-                        })
-                    })
-                    .collect::<Vec<_>>()
-            })
-        }));
-        py.check_signals()?;
-    }
+    let results = in_parallel(py, &scenarios, jobs, |s| {
+        SimSimulation::new(s).map(|sim| sim.without_trace().run().metrics)
+    })?;
     results
         .into_iter()
         .zip(&scenarios)

@@ -1,12 +1,10 @@
 //! `guidebot.run_suite` and `guidebot.generate`: the simulator's suites and generated worlds,
 //! run and made with the GIL released.
 
-use std::num::NonZeroUsize;
-
 use guidebot_sim::generate::{Family, Params};
 use guidebot_sim::suite::{Row, Source, SuiteError, World};
 use guidebot_sim::{Override, Simulation as SimSimulation};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use rayon::prelude::*;
@@ -14,6 +12,7 @@ use rayon::prelude::*;
 use crate::convert::to_py;
 use crate::error::{core_config_error, internal_error, scenario_error};
 use crate::scenario::{Scenario, overrides_arg};
+use crate::simulation::in_parallel;
 
 /// A suite's error as a Python exception: `guidebot.ScenarioError` for a scenario with
 /// problems, `ValueError` otherwise.
@@ -73,42 +72,18 @@ pub(crate) fn run_suite<'py>(
             .map_err(|e| suite_error(py, e))?;
         worlds.extend(found);
     }
-    let threads = match jobs {
-        Some(0) => return Err(PyValueError::new_err("jobs must be at least 1")),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, NonZeroUsize::get),
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
-    // In batches, so that Ctrl-C (a signal Python handles only when it holds the GIL) stops a
-    // long suite between two batches.
+    let outcomes = in_parallel(py, &worlds, jobs, |w| run_world(w, &overrides))?;
     let mut rows = Vec::with_capacity(worlds.len());
-    for batch in worlds.chunks(threads * 4) {
-        let outcomes = py.detach(|| {
-            pool.install(|| {
-                batch
-                    .par_iter()
-                    .map(|w| {
-                        let run = std::panic::AssertUnwindSafe(|| run_world(w, &overrides));
-                        std::panic::catch_unwind(run)
-                    })
-                    .collect::<Vec<_>>()
-            })
-        });
-        for (outcome, world) in outcomes.into_iter().zip(batch) {
-            match outcome {
-                Ok(Outcome::Row(row)) => rows.push(to_py(py, &*row)?),
-                Ok(Outcome::World(e)) => return Err(suite_error(py, e)),
-                Ok(Outcome::Config(e)) => return Err(core_config_error(py, e)),
-                Err(payload) => {
-                    let what = format!("run_suite: {}", world.name());
-                    return Err(internal_error(&what, payload.as_ref()));
-                }
+    for (outcome, world) in outcomes.into_iter().zip(&worlds) {
+        match outcome {
+            Ok(Outcome::Row(row)) => rows.push(to_py(py, &*row)?),
+            Ok(Outcome::World(e)) => return Err(suite_error(py, e)),
+            Ok(Outcome::Config(e)) => return Err(core_config_error(py, e)),
+            Err(payload) => {
+                let what = format!("run_suite: {}", world.name());
+                return Err(internal_error(&what, payload.as_ref()));
             }
         }
-        py.check_signals()?;
     }
     Ok(rows)
 }
