@@ -480,10 +480,10 @@ impl Row {
     pub fn csv(&self) -> String {
         let opt = |x: Option<String>| x.unwrap_or_default();
         let mut fields = vec![
-            self.name.clone(),
-            self.family.clone(),
+            quoted(&self.name),
+            quoted(&self.family),
             self.success.to_string(),
-            opt(self.failure.clone()),
+            quoted(self.failure.as_deref().unwrap_or_default()),
             self.collisions.to_string(),
             self.blocked.unwrap_or_default().to_owned(),
             self.reached.to_string(),
@@ -500,6 +500,15 @@ impl Row {
         fields.push(opt(self.barn_score.map(|s| s.to_string())));
         fields.push(opt(self.barn_score_robot.map(|s| s.to_string())));
         fields.join(",")
+    }
+}
+
+/// A CSV field: quoted, its quotes doubled, if it holds a comma, a quote or a line break.
+fn quoted(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
     }
 }
 
@@ -724,6 +733,8 @@ mod tests {
         assert_eq!((r.success, r.waypoints, r.reference_length), (metrics.success, 1, None));
         assert_eq!(r.failure.is_none(), metrics.success);
         assert_eq!(Row::csv_header().split(',').count(), r.csv().split(',').count());
+        let odd = Row { name: "hall, \"big\"".into(), ..r.clone() };
+        assert!(odd.csv().starts_with("\"hall, \"\"big\"\"\",paper-sim,"), "{}", odd.csv());
         let json = serde_json::to_value(&r).expect("JSON");
         assert_eq!(json["time_in"]["at-goal"], metrics.time_in(Behavior::AtGoal));
         assert_eq!(json["barn_score"], serde_json::Value::Null);
