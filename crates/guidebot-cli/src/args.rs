@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 use guidebot_sim::Override;
+use guidebot_sim::generate::Family;
 
 use crate::plot::FigurePath;
 use crate::vary::Vary;
@@ -27,14 +28,26 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario and print a summary of how it went.
     Run(RunArgs),
-    /// List the built-in scenarios.
-    List,
+    /// List the built-in scenarios (or, with --families, the world families).
+    List(ListArgs),
     /// Check scenario files and print every problem with its file, line and field.
     Validate(ValidateArgs),
     /// Run a scenario many times with different seeds, in parallel, and print statistics.
     Sweep(SweepArgs),
     /// Plot a run from its MCAP log: x, y and heading against time, and the path over the world.
     Plot(PlotArgs),
+    /// Write scenario files of worlds drawn from a family, each checked solvable.
+    Generate(GenerateArgs),
+    /// Run many worlds (files, folders, generated families, BARN) and print a table per family.
+    Suite(SuiteArgs),
+}
+
+/// `guidebot list`.
+#[derive(Debug, Args)]
+pub struct ListArgs {
+    /// List the world families `guidebot generate` draws from instead.
+    #[arg(long)]
+    pub families: bool,
 }
 
 /// How a scenario is chosen and adjusted, shared by `run` and `sweep`.
@@ -68,7 +81,8 @@ pub struct RunArgs {
     /// Plot the run to FILE: SVG or PNG, chosen by the extension.
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<FigurePath>,
-    /// Exit with code 1 if the robot does not reach its goal.
+    /// Exit with code 1 if the run is not a success (judged on the robot's true position by
+    /// the scenario's `[success]` rules).
     #[arg(long)]
     pub require_success: bool,
 }
@@ -94,8 +108,11 @@ simulator's noise): the same sweep gives the same values. Integer bounds (`physi
 draw integers from LO to HI inclusive; otherwise a real number in [LO, HI). Several --vary \
 flags draw in the order given.
 
-Statistics: success rate is the share of runs that reached the goal, collision rate the share \
-with at least one contact. Time to goal is over the runs that reached it; final error and \
+Statistics: success rate is the share of runs that succeeded, judged on the robot's true \
+position by the scenario's `[success]` rules (goal and waypoints met, no contact, in time); \
+navigator reached is the share whose navigator believes it reached the goal, blocked the share \
+whose navigator gave up, collision rate the share with at least one contact. Time to goal is \
+over the runs that succeeded; final error and \
 clearance over all runs. p95 is the worse tail: the value 95% of runs did at least as well as \
 (for time and final error, the 95th percentile; for clearance, the 5th).")]
 pub struct SweepArgs {
@@ -120,9 +137,106 @@ pub struct SweepArgs {
     /// Print the statistics as one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Exit with code 1 if any run does not reach its goal.
+    /// Exit with code 1 if any run is not a success.
     #[arg(long)]
     pub require_success: bool,
+}
+
+/// `guidebot generate`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+World i (from 0) has seed SEED + i and is named FAMILY-(SEED+i), in the file FAMILY-(SEED+i).toml, \
+so any world can be made again alone with --count 1 --seed SEED+i: the same arguments give the \
+same bytes. Each world is checked solvable for the robot's footprint (a path on a 0.05 m grid \
+with the obstacles grown by its half-width plus 0.07 m) and gets that path's length as \
+[success] reference_length and a time limit (duration) of 30 s + 3 x reference_length / \
+0.35 m/s. docs/worlds.md describes the families.")]
+pub struct GenerateArgs {
+    /// The family to draw from (`guidebot generate --list`).
+    #[arg(value_name = "FAMILY", required_unless_present = "list")]
+    pub family: Option<Family>,
+    /// How many worlds.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub count: u64,
+    /// Seed of the first world; world i has seed SEED + i.
+    #[arg(long, value_name = "S", default_value_t = 0, value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
+    pub seed: u64,
+    /// The folder to write the files to (made if missing).
+    #[arg(long, value_name = "DIR", required_unless_present = "list")]
+    pub out: Option<PathBuf>,
+    /// Share of the floor `clutter` covers with obstacles, 0 to 0.3.
+    #[arg(long, value_name = "D", default_value_t = 0.08, value_parser = density)]
+    pub density: f32,
+    /// Replace files of the same names (without it, an existing file is an error).
+    #[arg(long)]
+    pub force: bool,
+    /// List the families instead, with what their worlds hold.
+    #[arg(long, conflicts_with_all = ["family", "out"])]
+    pub list: bool,
+}
+
+/// `guidebot suite`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+SOURCE is any of: a scenario file; a folder (every *.toml, *.yaml and *.yml in it, sorted, not \
+in its subfolders); a built-in scenario (`guidebot list`); a generated world or a BARN world by \
+name (doorway-17, barn-007); FAMILY:COUNT[:SEED], COUNT worlds of a family generated in memory \
+from seed SEED (default 0), as `guidebot generate` makes them (`guidebot generate --list`); \
+barn, BARN's 300 worlds, barn:IDS some of them (barn:0-49, barn:3,7,10-12), or barn=PATH.json \
+another file of BARN worlds.
+
+A run's family is its generator family, barn, or for other scenarios their name without a \
+trailing -NNN (doorway-17.toml counts as doorway). Success is judged on the robot's true \
+position by each scenario's [success] rules. The table gives, per family: the worlds; the \
+success rate; the runs with a contact, whose navigator gave up (blocked), or that ran out of \
+time; the mean and median time of the successes; the mean path length over the reference \
+length of the successes; the median and 95th percentile of the final true distance to the \
+goal over all runs; and for barn, BARN's score t_opt / clip(t, 2 t_opt, 8 t_opt) of a success \
+(0 for a failure), mean over the worlds, with t_opt the reference length at 2 m/s (BARN's) and \
+at 0.45 m/s (the robot's top speed). Then every failure, one per line with its reason, as \
+`guidebot run` takes its name or file.")]
+pub struct SuiteArgs {
+    /// Where the worlds come from (see below).
+    #[arg(value_name = "SOURCE", required = true)]
+    pub sources: Vec<String>,
+    /// Override a field of every scenario, as `key=value` with the value in TOML (repeatable;
+    /// later ones win).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<Override>,
+    /// How many runs at once (default: one per CPU).
+    #[arg(long, short = 'j', value_name = "J", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Share of the floor generated `clutter` worlds cover, 0 to 0.3.
+    #[arg(long, value_name = "D", default_value_t = 0.08, value_parser = density)]
+    pub density: f32,
+    /// Write one CSV row per run to FILE.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Write one JSON object per run, as an array, to FILE.
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
+    /// Exit with code 1 if any family's success rate is under F (0 to 1).
+    #[arg(long, value_name = "F", value_parser = share)]
+    pub min_success: Option<f64>,
+    /// No progress bar (it is never drawn when standard output is not a terminal).
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// A share from 0 to 1.
+fn share(text: &str) -> Result<f64, String> {
+    let f: f64 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if (0.0..=1.0).contains(&f) { Ok(f) } else { Err(format!("must be between 0 and 1, not {f}")) }
+}
+
+/// A clutter density: a share of the floor from 0 to 0.3.
+fn density(text: &str) -> Result<f32, String> {
+    let d: f32 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if (0.0..=0.3).contains(&d) {
+        Ok(d)
+    } else {
+        Err(format!("must be between 0 and 0.3, not {d}"))
+    }
 }
 
 /// `guidebot plot`.

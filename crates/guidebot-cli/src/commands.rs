@@ -4,6 +4,8 @@
 use std::io::Write;
 
 use guidebot_sim::Scenario;
+use guidebot_sim::generate::{self, Family, GeneratedWorld};
+use rayon::prelude::*;
 
 use crate::args::{DEFAULT_SCENARIO, PlotArgs};
 use crate::atomic_file::AtomicFile;
@@ -12,17 +14,22 @@ use crate::error::CliError;
 use crate::exit_codes;
 use crate::interrupt::Interrupt;
 use crate::mcap_log::McapLog;
-use crate::plan::{Plan, RunPlan, SweepCommand};
+use crate::plan::{GenerateCommand, Plan, RunPlan, SuiteCommand, SweepCommand};
 use crate::plot::{FigureRecorder, read_log, write_figure};
+use crate::progress::Progress;
 use crate::run::{self, RunListener};
+use crate::suite::{self, RowsFile};
 use crate::summary::Summary;
-use crate::sweep::{self, CsvWriter, Progress, StatsTable, SweepListener};
+use crate::sweep::{self, CsvWriter, StatsTable, SweepListener};
 
 /// Carries out a plan, printing to `out`; returns the exit code.
 pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
     match plan {
         Plan::Run(plan) => run(plan, out, interrupt),
         Plan::List => list(out),
+        Plan::Families => families(out),
+        Plan::Generate(command) => generate(&command, out, interrupt),
+        Plan::Suite(command) => run_suite(&command, out, interrupt),
         Plan::Validate(files) => validate(&files, out),
         Plan::Sweep(command) => sweep(command, out, interrupt),
         Plan::Plot(args) => plot(&args, out),
@@ -58,7 +65,7 @@ fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, 
     }
     listeners.push(&mut summary);
     let metrics = run::run(scenario, &mut listeners, interrupt)?;
-    Ok(if plan.require_success && !metrics.reached {
+    Ok(if plan.require_success && !metrics.success {
         exit_codes::GOAL_NOT_REACHED
     } else {
         exit_codes::OK
@@ -75,6 +82,78 @@ fn list(out: &mut dyn Write) -> Result<u8, CliError> {
     }
     out.write_all(text.as_bytes()).map_err(stdout_error)?;
     Ok(exit_codes::OK)
+}
+
+fn families(out: &mut dyn Write) -> Result<u8, CliError> {
+    let mut text = String::from("World families (`guidebot generate FAMILY --out DIR`):\n");
+    let width = Family::ALL.iter().map(|f| f.name().len()).max().unwrap_or(0);
+    for family in Family::ALL {
+        text.push_str(&format!("  {:<width$}  {}\n", family.name(), family.description()));
+    }
+    out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    Ok(exit_codes::OK)
+}
+
+/// Every world is made before any file is written: a world that cannot be made, or Ctrl-C,
+/// leaves the folder as it was.
+fn generate(
+    command: &GenerateCommand,
+    out: &mut dyn Write,
+    interrupt: &Interrupt,
+) -> Result<u8, CliError> {
+    let worlds = command
+        .seeds
+        .clone()
+        .into_par_iter()
+        .map(|seed| {
+            interrupt.check()?;
+            Ok((seed, generate::generate(command.family, seed, &command.params)?))
+        })
+        .collect::<Result<Vec<(u64, GeneratedWorld)>, CliError>>()?;
+    interrupt.check()?;
+    std::fs::create_dir_all(&command.out).map_err(|e| CliError::output(&command.out, e))?;
+    let width = worlds.iter().map(|(_, w)| w.name.len()).max().unwrap_or(0);
+    for (seed, world) in &worlds {
+        let path = command.path_of(*seed);
+        let mut file = AtomicFile::create(&path).map_err(|e| CliError::output(&path, e))?;
+        file.write_all(world.toml.as_bytes())
+            .and_then(|()| file.commit())
+            .map_err(|e| CliError::output(&path, e))?;
+        writeln!(
+            out,
+            "{:<width$}  reference {:>7.3} m  time limit {:>6.1} s  {}",
+            world.name,
+            world.reference_length,
+            world.time_limit(),
+            path.display()
+        )
+        .map_err(stdout_error)?;
+    }
+    Ok(exit_codes::OK)
+}
+
+/// Nothing is written unless every run is done: the files appear complete or not at all.
+fn run_suite(
+    command: &SuiteCommand,
+    out: &mut dyn Write,
+    interrupt: &Interrupt,
+) -> Result<u8, CliError> {
+    let csv = command.csv.as_deref().map(RowsFile::create).transpose()?;
+    let json = command.json.as_deref().map(RowsFile::create).transpose()?;
+    let rows = suite::run(command, interrupt)?;
+    let stats = guidebot_sim::suite::families(&rows);
+    let reruns: Vec<String> = command.worlds.iter().map(|w| w.rerun()).collect();
+    let text = suite::report(command, &stats, &rows, &reruns);
+    if let Some(file) = csv {
+        file.commit(&suite::csv(&rows))?;
+    }
+    if let Some(file) = json {
+        file.commit(&suite::json(&rows)?)?;
+    }
+    out.write_all(text.as_bytes()).map_err(stdout_error)?;
+    let short =
+        command.min_success.is_some_and(|least| stats.iter().any(|s| s.success_rate < least));
+    Ok(if short { exit_codes::GOAL_NOT_REACHED } else { exit_codes::OK })
 }
 
 fn validate(files: &[String], out: &mut dyn Write) -> Result<u8, CliError> {
@@ -114,7 +193,7 @@ fn sweep(
     let plan = &command.plan;
     let mut csv =
         command.csv.as_deref().map(|path| CsvWriter::create(path, &plan.varies)).transpose()?;
-    let mut progress = Progress::new(plan.runs);
+    let mut progress = Progress::new(plan.runs, true);
     let mut table = StatsTable::new(out, command.json, plan);
     let mut listeners: Vec<&mut dyn SweepListener> = vec![&mut progress];
     if let Some(csv) = csv.as_mut() {
@@ -122,8 +201,8 @@ fn sweep(
     }
     listeners.push(&mut table);
     sweep::sweep(plan, &mut listeners, interrupt)?;
-    let all_reached = table.stats().reached == plan.runs;
-    Ok(if command.require_success && !all_reached {
+    let all_succeeded = table.stats().success == plan.runs;
+    Ok(if command.require_success && !all_succeeded {
         exit_codes::GOAL_NOT_REACHED
     } else {
         exit_codes::OK

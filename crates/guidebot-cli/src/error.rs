@@ -56,6 +56,21 @@ pub enum CliError {
         /// Why.
         message: String,
     },
+    /// An output file is there already and `--force` was not given.
+    #[error("{} exists already; give --force to replace it", path.display())]
+    OutputExists {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A world could not be generated.
+    #[error("{0}")]
+    Generate(#[from] guidebot_sim::generate::GenerateError),
+    /// A suite's source names nothing, or one of its worlds cannot be made.
+    #[error("{0}")]
+    Suite(#[from] guidebot_sim::suite::SuiteError),
+    /// Arguments that clap accepts one by one but not together.
+    #[error("{0}")]
+    Argument(String),
     /// Ctrl-C.
     #[error("interrupted")]
     Interrupted,
@@ -74,7 +89,11 @@ impl CliError {
             | Self::Config { .. }
             | Self::Input { .. }
             | Self::BadLog { .. }
-            | Self::SweepRun { .. } => exit_codes::BAD_INPUT,
+            | Self::SweepRun { .. }
+            | Self::OutputExists { .. }
+            | Self::Generate(_)
+            | Self::Suite(_)
+            | Self::Argument(_) => exit_codes::BAD_INPUT,
             Self::Output { .. } => exit_codes::OUTPUT_FAILED,
             Self::Interrupted => exit_codes::INTERRUPTED,
         }

@@ -1,11 +1,16 @@
 //! From the parsed command line to a plan: scenarios loaded and overridden, seeds and ranges
 //! checked, outputs named. Everything the user can get wrong is caught here, before any run.
 
+use std::ops::Range;
 use std::path::PathBuf;
 
+use guidebot_sim::generate::{Family, Params};
+use guidebot_sim::suite::{self, Source, World};
 use guidebot_sim::{Override, Scenario};
 
-use crate::args::{Cli, Command, PlotArgs, RunArgs, ScenarioArgs, SweepArgs};
+use crate::args::{
+    Cli, Command, GenerateArgs, PlotArgs, RunArgs, ScenarioArgs, SuiteArgs, SweepArgs,
+};
 use crate::error::CliError;
 use crate::plot::FigurePath;
 use crate::summary::Format;
@@ -18,12 +23,59 @@ pub enum Plan {
     Run(RunPlan),
     /// List the built-in scenarios.
     List,
+    /// List the world families.
+    Families,
     /// Check scenario files (paths or built-in names).
     Validate(Vec<String>),
     /// Many runs.
     Sweep(SweepCommand),
     /// Plot a log.
     Plot(PlotArgs),
+    /// Write generated worlds.
+    Generate(GenerateCommand),
+    /// Run a suite of worlds.
+    Suite(SuiteCommand),
+}
+
+/// A suite and what to make of it.
+#[derive(Debug)]
+pub struct SuiteCommand {
+    /// The sources as given.
+    pub sources: Vec<String>,
+    /// Every world, in the sources' order.
+    pub worlds: Vec<World>,
+    /// Applied to every scenario.
+    pub overrides: Vec<Override>,
+    /// How many runs at once.
+    pub jobs: usize,
+    /// Where the per-run CSV goes, if anywhere.
+    pub csv: Option<PathBuf>,
+    /// Where the per-run JSON goes, if anywhere.
+    pub json: Option<PathBuf>,
+    /// The least success rate every family must reach, if any.
+    pub min_success: Option<f64>,
+    /// Whether the progress bar may be drawn.
+    pub progress: bool,
+}
+
+/// Worlds to generate and where they go.
+#[derive(Debug)]
+pub struct GenerateCommand {
+    /// The family.
+    pub family: Family,
+    /// The worlds' seeds, one world each.
+    pub seeds: Range<u64>,
+    /// What the family takes besides the seed.
+    pub params: Params,
+    /// The folder the files go to.
+    pub out: PathBuf,
+}
+
+impl GenerateCommand {
+    /// Where the world of `seed` goes.
+    pub fn path_of(&self, seed: u64) -> PathBuf {
+        self.out.join(format!("{}-{seed}.toml", self.family))
+    }
 }
 
 /// One run and what to make of it.
@@ -37,7 +89,7 @@ pub struct RunPlan {
     pub plot: Option<FigurePath>,
     /// How the summary is printed.
     pub format: Format,
-    /// Whether missing the goal is a failure.
+    /// Whether a run that is not a success fails the command.
     pub require_success: bool,
 }
 
@@ -50,7 +102,7 @@ pub struct SweepCommand {
     pub csv: Option<PathBuf>,
     /// Whether the statistics are printed as JSON.
     pub json: bool,
-    /// Whether a run missing the goal is a failure.
+    /// Whether a run that is not a success fails the command.
     pub require_success: bool,
 }
 
@@ -59,18 +111,83 @@ impl Plan {
     pub fn resolve(cli: Cli) -> Result<Self, CliError> {
         match cli.command {
             Command::Run(args) => resolve_run(args).map(Plan::Run),
-            Command::List => Ok(Plan::List),
+            Command::List(args) => Ok(if args.families { Plan::Families } else { Plan::List }),
             Command::Validate(args) => Ok(Plan::Validate(args.files)),
             Command::Sweep(args) => resolve_sweep(args).map(Plan::Sweep),
             Command::Plot(args) => Ok(Plan::Plot(args)),
+            Command::Generate(args) => resolve_generate(args),
+            Command::Suite(args) => resolve_suite(args).map(Plan::Suite),
         }
     }
+}
+
+fn resolve_suite(args: SuiteArgs) -> Result<SuiteCommand, CliError> {
+    let params = Params { density: args.density };
+    let mut worlds = Vec::new();
+    for spec in &args.sources {
+        let found = spec.parse::<Source>()?.worlds(&params)?;
+        // The overrides must fit every source's worlds before any run is spent.
+        if let Some(first) = found.first() {
+            first.load(&args.overrides)?;
+        }
+        worlds.extend(found);
+    }
+    Ok(SuiteCommand {
+        sources: args.sources,
+        worlds,
+        overrides: args.overrides,
+        jobs: jobs(args.jobs),
+        csv: args.csv,
+        json: args.json,
+        min_success: args.min_success,
+        progress: !args.quiet && std::io::IsTerminal::is_terminal(&std::io::stdout()),
+    })
+}
+
+/// `--jobs`, or one per CPU.
+fn jobs(jobs: Option<u64>) -> usize {
+    match jobs {
+        Some(jobs) => jobs as usize,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    }
+}
+
+fn resolve_generate(args: GenerateArgs) -> Result<Plan, CliError> {
+    let (Some(family), Some(out)) = (args.family, args.out) else {
+        // Clap requires both unless --list is given.
+        return Ok(Plan::Families);
+    };
+    let last = args.seed.checked_add(args.count - 1).filter(|last| *last <= i64::MAX as u64);
+    let Some(last) = last else {
+        return Err(CliError::Argument(format!(
+            "--seed {} with --count {} passes the largest seed, {}",
+            args.seed,
+            args.count,
+            i64::MAX
+        )));
+    };
+    let command = GenerateCommand {
+        family,
+        seeds: args.seed..last + 1,
+        params: Params { density: args.density },
+        out,
+    };
+    if !args.force {
+        let taken = command.seeds.clone().map(|seed| command.path_of(seed)).find(|p| p.exists());
+        if let Some(path) = taken {
+            return Err(CliError::OutputExists { path });
+        }
+    }
+    Ok(Plan::Generate(command))
 }
 
 /// A scenario by name or path with `--set` and `--seed` applied (the seed as an override, so
 /// the scenario's record of its overrides says how to repeat the run).
 pub fn load_scenario(name: &str, args: &ScenarioArgs) -> Result<Scenario, CliError> {
-    let scenario = Scenario::load(name)?;
+    let scenario = match suite::named_world(name) {
+        Some(world) if !std::path::Path::new(name).exists() => world?,
+        _ => Scenario::load(name)?,
+    };
     let seed = args.seed.map(|seed| Override::new("seed", toml::Value::Integer(seed as i64)));
     let overrides: Vec<Override> = args.overrides.iter().cloned().chain(seed).collect();
     if overrides.is_empty() { Ok(scenario) } else { Ok(scenario.with_overrides(overrides)?) }
@@ -107,12 +224,8 @@ fn resolve_sweep(args: SweepArgs) -> Result<SweepCommand, CliError> {
             scenario.with_overrides([bound])?;
         }
     }
-    let jobs = match args.jobs {
-        Some(jobs) => jobs as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
     Ok(SweepCommand {
-        plan: SweepPlan { scenario, base_seed, runs, jobs, varies: args.vary },
+        plan: SweepPlan { scenario, base_seed, runs, jobs: jobs(args.jobs), varies: args.vary },
         csv: args.csv,
         json: args.json,
         require_success: args.require_success,

@@ -3,20 +3,19 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 
 use guidebot_core::Behavior;
 use guidebot_sim::{Metrics, Override, Scenario};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
 use crate::interrupt::Interrupt;
+use crate::parallel;
+use crate::progress::Progress;
 use crate::run::metrics_only;
-use crate::stats::{median, percentile};
 use crate::vary::{self, Vary};
+use guidebot_sim::stats::{median, percentile};
 
 /// A sweep, resolved: the scenario with `--set` applied and what changes from run to run.
 #[derive(Debug, Clone)]
@@ -86,85 +85,24 @@ pub fn sweep(
     listeners: &mut [&mut dyn SweepListener],
     interrupt: &Interrupt,
 ) -> Result<(), CliError> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(plan.jobs).build().map_err(|e| {
-        CliError::SweepRun {
-            run: 0,
-            seed: plan.base_seed,
-            message: format!("cannot start {} threads (--jobs): {e}", plan.jobs),
-        }
-    })?;
-    // A failed run or listener stops the runs not yet begun.
-    let abandon = Interrupt::new();
-    let (sender, receiver) = mpsc::channel::<Result<RunRecord, CliError>>();
-    let result = std::thread::scope(|scope| {
-        let abandon = &abandon;
-        scope.spawn(move || {
-            pool.install(|| {
-                (0..plan.runs).into_par_iter().for_each_with(sender, |sender, index| {
-                    if interrupt.is_set() || abandon.is_set() {
-                        return;
-                    }
-                    let record = plan.scenario_of(index).and_then(|(scenario, setup)| {
-                        Ok(metrics_only(&scenario, interrupt)?
-                            .map(|metrics| RunRecord { setup, metrics }))
-                    });
-                    match record {
-                        Ok(Some(record)) => drop(sender.send(Ok(record))),
-                        Ok(None) => {}
-                        Err(e) => drop(sender.send(Err(e))),
-                    }
-                });
-            });
-        });
-        for message in receiver {
-            let reported = message
-                .and_then(|record| listeners.iter_mut().try_for_each(|l| l.run_finished(&record)));
-            if let Err(e) = reported {
-                abandon.set();
-                return Err(e);
-            }
-        }
-        Ok(())
-    });
-    result?;
-    interrupt.check()?;
+    let job = |index| {
+        let (scenario, setup) = plan.scenario_of(index)?;
+        Ok(metrics_only(&scenario, interrupt)?.map(|metrics| RunRecord { setup, metrics }))
+    };
+    let report = |record: RunRecord| listeners.iter_mut().try_for_each(|l| l.run_finished(&record));
+    parallel::run(plan.jobs, plan.runs, interrupt, job, report)?;
     listeners.iter_mut().try_for_each(|l| l.finished())
-}
-
-/// A progress bar on standard error; it hides itself when that is not a terminal.
-pub struct Progress(ProgressBar);
-
-impl Progress {
-    /// A bar for `runs` runs.
-    pub fn new(runs: usize) -> Self {
-        let bar = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
-        let style = ProgressStyle::with_template(
-            "{spinner} {elapsed_precise} [{bar:40}] {pos}/{len} runs, {per_sec}, ETA {eta}",
-        )
-        .map(|s| s.progress_chars("=> "))
-        .unwrap_or_else(|_| ProgressStyle::default_bar());
-        bar.set_style(style);
-        Self(bar)
-    }
 }
 
 impl SweepListener for Progress {
     fn run_finished(&mut self, _record: &RunRecord) -> Result<(), CliError> {
-        self.0.inc(1);
+        self.advance();
         Ok(())
     }
 
     fn finished(&mut self) -> Result<(), CliError> {
-        self.0.finish_and_clear();
+        self.finish();
         Ok(())
-    }
-}
-
-impl Drop for Progress {
-    fn drop(&mut self) {
-        if !self.0.is_finished() {
-            self.0.abandon();
-        }
     }
 }
 
@@ -196,7 +134,10 @@ fn csv_header(keys: &[String]) -> String {
     columns.extend(
         [
             "reached",
+            "success",
+            "blocked",
             "waypoints_passed",
+            "waypoints_visited",
             "time",
             "path_length",
             "final_error",
@@ -204,6 +145,7 @@ fn csv_header(keys: &[String]) -> String {
             "min_clearance",
             "collisions",
             "behavior_switches",
+            "longest_stop",
             "ticks",
         ]
         .map(String::from),
@@ -219,7 +161,10 @@ fn csv_row(r: &RunRecord) -> String {
     fields.extend(r.setup.varied.iter().map(|o| o.value.to_string()));
     fields.extend([
         m.reached.to_string(),
+        m.success.to_string(),
+        m.blocked.map_or("", |b| b.reason.name()).to_owned(),
         m.waypoints_passed.to_string(),
+        m.waypoints_visited.to_string(),
         m.time.to_string(),
         m.path_length.to_string(),
         m.final_error.to_string(),
@@ -227,6 +172,7 @@ fn csv_row(r: &RunRecord) -> String {
         m.min_clearance.to_string(),
         m.collisions.to_string(),
         m.behavior_switches.to_string(),
+        m.longest_stop.to_string(),
         m.ticks.to_string(),
     ]);
     fields.extend(m.time_in.iter().map(|t| t.to_string()));
@@ -293,15 +239,19 @@ pub struct SweepStats {
     /// Whether the seed changes a run (the scenario has noise); without noise or varied
     /// fields every run is the same.
     pub random: bool,
-    /// Runs that reached the goal.
+    /// Runs that succeeded, judged on the true position (`Metrics::success`).
+    pub success: usize,
+    /// Runs whose navigator believes it reached the goal.
     pub reached: usize,
+    /// Runs whose navigator gave up.
+    pub blocked: usize,
     /// Runs with at least one collision.
     pub collided: usize,
-    /// `reached / runs`.
+    /// `success / runs`.
     pub success_rate: f64,
     /// `collided / runs`.
     pub collision_rate: f64,
-    /// Time to goal over the runs that reached it, s.
+    /// Time to goal over the runs that succeeded, s.
     pub time: Spread,
     /// Final error over all runs, m.
     pub final_error: Spread,
@@ -337,10 +287,11 @@ impl<'w> StatsTable<'w> {
     /// The statistics of the runs so far.
     pub fn stats(&self) -> SweepStats {
         let runs = self.metrics.len();
-        let reached = self.metrics.iter().filter(|m| m.reached).count();
-        let collided = self.metrics.iter().filter(|m| m.collisions > 0).count();
+        let count = |keep: fn(&Metrics) -> bool| self.metrics.iter().filter(|m| keep(m)).count();
+        let success = count(|m| m.success);
+        let collided = count(|m| m.collisions > 0);
         let rate = |n: usize| if runs == 0 { 0.0 } else { n as f64 / runs as f64 };
-        let times: Vec<f64> = self.metrics.iter().filter(|m| m.reached).map(|m| m.time).collect();
+        let times: Vec<f64> = self.metrics.iter().filter(|m| m.success).map(|m| m.time).collect();
         let errors: Vec<f64> = self.metrics.iter().map(|m| f64::from(m.final_error)).collect();
         let clearances: Vec<f64> =
             self.metrics.iter().map(|m| f64::from(m.min_clearance)).collect();
@@ -350,9 +301,11 @@ impl<'w> StatsTable<'w> {
             base_seed: self.base_seed,
             varied: self.varied.clone(),
             random: self.random,
-            reached,
+            success,
+            reached: count(|m| m.reached),
+            blocked: count(|m| m.blocked.is_some()),
             collided,
-            success_rate: rate(reached),
+            success_rate: rate(success),
             collision_rate: rate(collided),
             time: Spread::of(&times, true),
             final_error: Spread::of(&errors, true),
@@ -403,7 +356,14 @@ fn table(s: &SweepStats) -> String {
     }
     lines.push(String::new());
     let percent = |rate: f64, n: usize| format!("{:.1}% ({n} of {})", 100.0 * rate, s.runs);
-    lines.push(format!("  {:<22}{}", "success rate", percent(s.success_rate, s.reached)));
+    let share = |n: usize| if s.runs == 0 { 0.0 } else { n as f64 / s.runs as f64 };
+    lines.push(format!(
+        "  {:<22}{} judged on the true position",
+        "success rate",
+        percent(s.success_rate, s.success)
+    ));
+    lines.push(format!("  {:<22}{}", "navigator reached", percent(share(s.reached), s.reached)));
+    lines.push(format!("  {:<22}{}", "blocked", percent(share(s.blocked), s.blocked)));
     lines.push(format!("  {:<22}{}", "collision rate", percent(s.collision_rate, s.collided)));
     lines.push(String::new());
     lines.push(format!("  {:<22}{:>10}{:>10}{:>10}", "", "median", "p95", "worst"));
@@ -412,7 +372,7 @@ fn table(s: &SweepStats) -> String {
         None => "-".to_owned(),
     };
     let rows = [
-        (format!("time to goal ({} runs)", s.reached), &s.time, "s", 2),
+        (format!("time to goal ({} runs)", s.success), &s.time, "s", 2),
         ("final error".to_owned(), &s.final_error, "m", 3),
         ("min clearance".to_owned(), &s.min_clearance, "m", 3),
     ];
@@ -514,8 +474,11 @@ mod tests {
         RunRecord {
             setup: RunSetup { index, seed: index as u64, varied: Vec::new() },
             metrics: Metrics {
+                success: reached,
                 reached,
+                blocked: None,
                 waypoints_passed: 0,
+                waypoints_visited: 0,
                 time,
                 path_length: 1.0,
                 final_error: index as f32 / 100.0,
@@ -523,6 +486,7 @@ mod tests {
                 min_clearance: 0.5 - index as f32 / 100.0,
                 collisions,
                 behavior_switches: 0,
+                longest_stop: 0.0,
                 time_in: [0.0; Behavior::ALL.len()],
                 ticks: 10,
             },
@@ -588,7 +552,11 @@ mod tests {
         let text = std::fs::read_to_string(&path).expect("read");
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 4);
-        assert!(lines[0].starts_with("run,seed,config.alpha,reached,"), "{}", lines[0]);
+        assert!(
+            lines[0].starts_with("run,seed,config.alpha,reached,success,blocked,"),
+            "{}",
+            lines[0]
+        );
         let header = lines[0].split(',').count();
         for (i, line) in lines[1..].iter().enumerate() {
             assert!(line.starts_with(&format!("{i},{i},0.")), "{line}");

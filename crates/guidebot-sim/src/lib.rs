@@ -20,23 +20,29 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod barn;
 pub mod body;
 mod controller;
 mod crowd;
 pub mod extras;
 pub mod faults;
+pub mod generate;
 mod instruments;
+pub mod judge;
 pub mod metrics;
 pub mod motor;
 mod raycast;
 pub mod scenario;
 pub mod simulation;
+pub mod stats;
+pub mod suite;
 pub mod trace;
 pub mod world;
 
 pub use body::{Body, BodyShape, MotorModel};
 pub use extras::{Dash, ExtraRobot, Lidar, StartPose};
 pub use faults::Faults;
+pub use judge::{Failure, Success};
 pub use metrics::Metrics;
 pub use scenario::{Override, Problem, Scenario, ScenarioError};
 pub use simulation::{Outcome, Simulation};
