@@ -113,10 +113,15 @@ const STRETCH_TURN: f32 = 0.5;
 /// The compass and odometry may disagree by this much over a stretch, rad, plus the
 /// odometry's drift allowance per metre of it.
 const AGREE: f32 = 0.03;
-/// A compass found disturbed is trusted again once it reads within this of the estimate, rad.
+/// Odometry's turns are less sure than its straights (the wheels slip as they turn in place):
+/// a stretch may disagree by this much more per radian turned.
+const AGREE_PER_RADIAN: f32 = 0.1;
+/// A compass found disturbed is trusted again once it reads within this of the estimate, rad,
+/// or...
 const RESUME: f32 = 0.04;
-/// A reading this far from the estimate is never fused, rad.
-const OUTLIER: f32 = 0.3;
+/// ...once this many stretches in a row have agreed (the estimate itself may have drifted
+/// while the compass was left out).
+const RESUME_STRETCHES: u8 = 3;
 /// Time constant of the filter on the compass readings the gate compares, s.
 const GATE_FILTER: f32 = 0.15;
 
@@ -127,13 +132,16 @@ const GATE_FILTER: f32 = 0.15;
 /// however, turn the compass where the wheels do not turn the robot, so the gate compares
 /// increments: over each short stretch of travel (or turning), the compass's turn against
 /// the odometry's. A stretch that disagrees marks the compass disturbed; it is trusted again
-/// once a stretch agrees and it reads near the estimate (the disturbance has passed).
+/// once a stretch agrees and it reads near the estimate, or a few stretches in a row agree
+/// (the disturbance has passed, or the estimate drifted while the compass was left out).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CompassGate {
     /// The filtered compass reading, rad.
     filtered: Option<f32>,
     stretch: Option<Stretch>,
     disturbed: bool,
+    /// Stretches in a row that agreed.
+    agreed: u8,
 }
 
 impl CompassGate {
@@ -171,19 +179,22 @@ impl CompassGate {
         stretch.turned += turned;
         stretch.travelled += moved.abs();
         let disagreement = angle_between(stretch.compass, filtered) - stretch.turned;
-        let agrees = disagreement.abs() <= AGREE + drift_allowance * stretch.travelled;
+        let allowed =
+            AGREE + drift_allowance * stretch.travelled + AGREE_PER_RADIAN * stretch.turned.abs();
         let done = stretch.travelled >= STRETCH || stretch.turned.abs() >= STRETCH_TURN;
-        let off = angle_between(estimate, raw).abs();
-        if !agrees {
+        if disagreement.abs() > allowed {
             self.disturbed = true;
+            self.agreed = 0;
             self.stretch = None;
         } else if done {
-            if off < RESUME {
+            self.agreed = self.agreed.saturating_add(1);
+            let near = angle_between(estimate, raw).abs() < RESUME;
+            if near || self.agreed >= RESUME_STRETCHES {
                 self.disturbed = false;
             }
             self.stretch = None;
         }
-        (!self.disturbed && off < OUTLIER).then_some(raw)
+        (!self.disturbed).then_some(raw)
     }
 }
 

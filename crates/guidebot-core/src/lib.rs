@@ -46,6 +46,7 @@ pub mod navigator;
 pub mod odometry;
 pub mod perception;
 pub mod pid;
+pub mod planner;
 pub mod quadrature;
 pub mod ramp;
 pub mod sensors;

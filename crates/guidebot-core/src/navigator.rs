@@ -26,6 +26,7 @@ use crate::memory::ObstacleMemory;
 use crate::odometry::{Odometry, WheelTravel};
 use crate::perception::Surroundings;
 use crate::pid::PidOutput;
+use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
 use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput};
 use crate::watchdog::Watchdog;
@@ -65,7 +66,7 @@ const SIDE_PREFERENCE: f32 = 0.25;
 /// How far round from the goal's direction the room on each side is measured, rad.
 const ROOM_ANGLE: f32 = 1.0;
 
-/// Margin kept between the body and anything when turning in place, m.
+/// Margin kept between the body and anything when a turn in place starts, m.
 const TURN_MARGIN: f32 = 0.02;
 
 /// The motion guard stops the robot this far short of what is ahead, m...
@@ -90,15 +91,22 @@ const ESCAPE_ALIGNED: f32 = 0.2;
 /// Directions the escape compares, evenly round the robot.
 const ESCAPE_DIRECTIONS: usize = 12;
 
-/// Gaps are looked for this many histogram bins either side of the goal's direction (70°).
-const GAP_SPAN: usize = 14;
+/// The look-ahead runs every this many ticks while there is something in the lane.
+const PLAN_EVERY: u32 = 10;
 
-/// Heading for the goal through gaps that has taken the robot this much farther from the goal
-/// than it has been since it began is a local minimum: the obstacle is followed instead, m.
-const MINIMUM_SLACK: f32 = 0.5;
+/// The look-ahead keeps the robot's centre this much farther than its half-width from
+/// anything remembered, m.
+const WAY_MARGIN: f32 = 0.05;
 
-/// A leave from a boundary may head this many bins either side of the goal's direction (90°).
-const LEAVE_SPAN: usize = 18;
+/// The robot heads for the point this far along the look-ahead's way, m.
+const WAY_LOOKAHEAD: f32 = 0.7;
+
+/// A way to the goal this much longer than the shortest seen since the robot began heading
+/// for it is a local minimum: the obstacle is followed instead, m.
+const WAY_SLACK: f32 = 1.0;
+
+/// A leave from a boundary may head this many bins either side of the goal's direction (70°).
+const LEAVE_SPAN: usize = 14;
 
 /// A leave may not head within this of straight at the followed boundary (cos 30°): where
 /// memory has nothing, that is where the boundary goes on unseen.
@@ -224,11 +232,21 @@ pub struct Navigator {
     clock_rest: f32,
     ticks: u32,
     last_heading_error: f32,
-    /// The side of the goal's direction (+1 counter-clockwise) the last gap was found on:
-    /// between two equal gaps, the robot keeps to one.
-    gap_side: f32,
-    /// The least distance to the goal since the robot last began heading for it, m.
-    mtg_best: f32,
+    /// The look-ahead's last way round what is in the lane to the goal.
+    way: Option<PlannedWay>,
+    /// The shortest way to the goal since the robot last began heading for it, m.
+    way_best: f32,
+}
+
+/// A way found by the look-ahead, kept for a few ticks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PlannedWay {
+    /// The point to head for, odometry frame.
+    towards: Vec2,
+    /// The way's length to the goal, m.
+    length: f32,
+    /// The tick it was found on.
+    planned: u32,
 }
 
 /// The estimate phase's result: where the robot believes it is and what its wheels did.
@@ -300,8 +318,8 @@ impl Navigator {
             clock_rest: 0.0,
             ticks: 0,
             last_heading_error: 0.0,
-            gap_side: 1.0,
-            mtg_best: f32::INFINITY,
+            way: None,
+            way_best: f32::INFINITY,
         })
     }
 
@@ -507,45 +525,39 @@ impl Navigator {
         let following = matches!(mode, Mode::FollowWall(_));
         let space = (!clear || following || events.contains(Events::AT_OBSTACLE))
             .then(|| FreeSpace::new(around.points(), lane));
-        let goal_bin = FreeSpace::bin_of(heading_of(gtg).unwrap_or(0.0));
-        // The gap to steer through: the free direction nearest the goal's that a sensor looks
-        // along. Memory knows nothing of the other directions: they are free only in the
-        // sense that nothing was seen there, so they are gaps only while the goal itself lies
-        // where no sensor looks (turning towards one will show what is there).
-        let sensors = &self.sensors;
-        let blind = !sensors.senses(goal_bin);
-        let gap_bin = space.as_ref().and_then(|space| {
-            let needed = c.blocked_distance.min(dist);
-            let candidates = || FreeSpace::around(goal_bin, GAP_SPAN, self.gap_side);
-            let known = |bin: usize| space.free(bin).min(sensors.sensed_range(bin));
-            candidates()
-                .find(|&bin| known(bin) >= needed)
-                .or_else(|| candidates().find(|&bin| blind && space.free(bin) >= needed))
-        });
+        // The way round what is in the lane: the look-ahead's, refreshed every few ticks
+        // and kept in the odometry frame in between.
+        let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
+        if !heading_to_goal {
+            self.way_best = f32::INFINITY;
+        }
         let gap = if clear {
+            self.way = None;
             Some(goal_dir)
         } else {
-            gap_bin.map(|bin| {
-                let angle = FreeSpace::angle_of(bin);
-                let offset = angle_between(FreeSpace::angle_of(goal_bin), angle);
-                if offset != 0.0 {
-                    self.gap_side = offset.signum();
-                }
-                unit(angle)
-            })
+            let stale = self.way.is_none_or(|w| self.ticks.wrapping_sub(w.planned) >= PLAN_EVERY);
+            if stale {
+                let clearance = c.footprint.half_width + WAY_MARGIN;
+                self.way =
+                    planner::find_way(around.points(), gtg, clearance, WAY_LOOKAHEAD).map(|way| {
+                        PlannedWay {
+                            towards: pose.to_world(way.towards),
+                            length: way.length,
+                            planned: self.ticks,
+                        }
+                    });
+            }
+            self.way.map(|way| normalize_or_zero(pose.to_local(way.towards)))
         };
-        let blocked_exactly = free_goal < c.blocked_distance.min(dist);
-        let no_gap = space.is_some() && gap_bin.is_none();
-        // TangentBug's switch to boundary following: steering through gaps has led the robot
-        // away from the goal, into a local minimum of the distance to it.
-        let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
-        if heading_to_goal {
-            self.mtg_best = self.mtg_best.min(dist);
-        } else {
-            self.mtg_best = dist;
+        // TangentBug's switch to boundary following: the way round has grown longer than
+        // the shortest seen since the robot began heading for the goal — what the look-ahead
+        // could not see was a dead end.
+        let way_length = self.way.map_or(dist, |way| way.length);
+        if heading_to_goal && !clear {
+            self.way_best = self.way_best.min(way_length);
         }
-        let minimum = heading_to_goal && dist > self.mtg_best + MINIMUM_SLACK;
-        let blocked = (blocked_exactly && no_gap) || (minimum && !clear);
+        let minimum = heading_to_goal && !clear && way_length > self.way_best + WAY_SLACK;
+        let blocked = !clear && (gap.is_none() || minimum);
         events.set(Events::BLOCKED, blocked);
 
         if let (Mode::FollowWall(wall), Some(space)) = (mode, &space) {
@@ -806,7 +818,8 @@ impl Navigator {
     /// A new target `dist` m away: progress towards it is measured afresh.
     fn retarget(&mut self, pose: &Pose2, dist: f32) {
         self.watchdog.retarget(pose.position(), dist);
-        self.mtg_best = dist;
+        self.way = None;
+        self.way_best = f32::INFINITY;
         self.left_wall = None;
         if let Some(wall) = self.supervisor.mode_mut().wall_mut() {
             wall.followed_dist = dist;
@@ -979,12 +992,11 @@ fn follow(around: &Surroundings, c: &Config, side: Side) -> Vec2 {
 /// meeting anything it remembers.
 fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
     let room = around.nearest.front.min(around.nearest.corner + CORNER_ALLOWANCE);
-    let margin = TURN_MARGIN;
     MotionLimits {
         forward: APPROACH_RATE * (room - STOP_GAP).max(0.0),
         backward: APPROACH_RATE * (around.nearest_behind - STOP_GAP).max(0.0),
-        turn_left: !around.turn_blocked(&c.footprint, 1.0, margin),
-        turn_right: !around.turn_blocked(&c.footprint, -1.0, margin),
+        turn_left: !around.turn_blocked(&c.footprint, 1.0, TURN_MARGIN),
+        turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN),
     }
 }
 
@@ -1086,11 +1098,10 @@ mod tests {
     }
 
     #[test]
-    fn wall_ahead_on_the_goal_line_chooses_a_side() {
+    fn a_wall_ahead_on_the_goal_line_is_gone_round() {
         let mut nav = navigator(Vec2::new(3.0, 0.0));
         let mut frame = SensorFrame::empty();
-        // A wide wall 0.5 m ahead of the front sensors, slightly nearer on the right: the
-        // corner sensors see it too, so no gap opens within 70° of the goal.
+        // A wall 0.5 m ahead of the front sensors, across all of them and both corners.
         for i in 3..=8 {
             frame.ranges[i] = 0.5 + 0.01 * (8 - i) as f32;
         }
@@ -1101,7 +1112,10 @@ mod tests {
             cmd = nav.step(&frame, 0.01);
         }
         assert!(cmd.events.contains(Events::AT_OBSTACLE));
-        assert_eq!(cmd.behavior, Behavior::FollowWallRight, "{cmd:?}");
+        assert!(!cmd.events.contains(Events::CLEAR_SHOT));
+        // Round one end of it: turning well aside, not on into it.
+        assert_eq!(cmd.behavior, Behavior::Blended, "{cmd:?}");
+        assert!(cmd.heading_error.abs() > 0.5, "{cmd:?}");
     }
 
     #[test]
