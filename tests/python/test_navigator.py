@@ -108,14 +108,19 @@ def test_waypoints_are_passed_then_the_goal_reached() -> None:
     assert command.target == 1 and command.behavior == "at-goal" and nav.is_finished
 
 
-def test_a_wall_ahead_is_followed() -> None:
+def test_a_wall_ahead_is_turned_from() -> None:
     nav = Navigator({"compass_calibration_ticks": 0}, route=[(3.0, 0.0)])
     ranges = [math.nan] * 16
     for i in range(3, 9):
         ranges[i] = 0.5 + 0.01 * (8 - i)
     for _ in range(6):
         command = nav.step(SensorFrame(ranges=ranges), 0.01)
-    assert "at-obstacle" in command.events and command.behavior == "follow-wall-right"
+    # The wall is gone round, by a planned way (blended) or along it (follow-wall);
+    # either way the robot turns in front of it instead of driving on.
+    assert "at-obstacle" in command.events
+    assert command.behavior in ("blended", "follow-wall-left", "follow-wall-right")
+    left, right = command.wheels
+    assert abs(right - left) > 0.5 and min(left, right) < 0.5 * max(left, right)
     assert nav.switches >= 1
 
 

@@ -85,22 +85,36 @@ impl Footprint {
         self.locate(p).1
     }
 
-    /// Whether a turn in place in the direction of `sign` (+1 counter-clockwise) could sweep a
-    /// corner of the body into `p`, with `margin` m to spare.
+    /// Whether a turn in place of up to `angle` rad in the direction of `sign` (+1
+    /// counter-clockwise) would bring the body within `margin` m of `p`, nearer than it is now.
     ///
-    /// A point within the swept radius and outside the body is met by the front corner on its
-    /// side when the front swings towards it, and by the rear corner when the rear does: turning
-    /// left swings the front left and the rear right.
-    pub fn turn_hits(&self, p: Vec2, sign: f32, margin: f32) -> bool {
+    /// The turn is checked in steps of [`TURN_STEP`]: as the body turns, `p` turns the other
+    /// way about the axle centre in the robot frame. A turn that only takes a face away from a
+    /// point already near is allowed: that is the way out.
+    pub fn turn_hits(&self, p: Vec2, sign: f32, margin: f32, angle: f32) -> bool {
         let reach = self.swept_radius() + margin;
-        if p.norm_squared() > reach * reach {
+        // NaN compares false: an unknown point blocks nothing.
+        let within = p.norm_squared() <= reach * reach;
+        if !within {
             return false;
         }
-        // Near the axle line both corners on that side pass the point, whichever way it turns.
-        let swings_into = p.x * p.y * sign > -(self.half_width * 0.25) * p.y.abs();
-        swings_into || p.y.abs() < self.half_width + margin
+        let now = self.clearance(p);
+        let steps = (angle.max(0.0) / TURN_STEP) as usize + 1;
+        let (sin, cos) = math::sin_cos(-sign * TURN_STEP);
+        let mut q = p;
+        for _ in 0..steps.min(64) {
+            q = Vec2::new(cos * q.x - sin * q.y, sin * q.x + cos * q.y);
+            let clearance = self.clearance(q);
+            if clearance < margin && clearance < now {
+                return true;
+            }
+        }
+        false
     }
 }
+
+/// The step a turn in place is checked in, rad (about 3°: a corner moves under 1.5 cm a step).
+pub const TURN_STEP: f32 = 0.05;
 
 #[cfg(test)]
 mod tests {
@@ -122,14 +136,22 @@ mod tests {
 
     #[test]
     fn turning_sweeps_the_corners() {
-        // Beside the front-left corner: a left turn swings the front into it.
-        let front_left = Vec2::new(0.15, 0.23);
-        assert!(F.turn_hits(front_left, 1.0, 0.02));
-        // Beside the rear-left corner: a right turn swings the rear into it.
-        let rear_left = Vec2::new(-0.15, 0.23);
-        assert!(F.turn_hits(rear_left, -1.0, 0.02));
-        // Out of reach of any corner.
-        assert!(!F.turn_hits(Vec2::new(0.0, 0.4), 1.0, 0.02));
-        assert!(!F.turn_hits(Vec2::new(0.35, 0.0), -1.0, 0.02));
+        // Just off the front-left corner's path: a left turn swings the front into it, a right
+        // turn takes the front away.
+        let front_left = Vec2::new(0.17, 0.20);
+        assert!(F.turn_hits(front_left, 1.0, 0.03, 0.3));
+        assert!(!F.turn_hits(front_left, -1.0, 0.03, 0.3));
+        // Behind the rear-left corner: a right turn swings the rear into it.
+        let rear_left = Vec2::new(-0.17, 0.20);
+        assert!(F.turn_hits(rear_left, -1.0, 0.03, 0.3));
+        assert!(!F.turn_hits(rear_left, 1.0, 0.03, 0.3));
+        // Out of reach of any corner, however far it turns.
+        assert!(!F.turn_hits(Vec2::new(0.0, 0.4), 1.0, 0.02, 3.0));
+        assert!(!F.turn_hits(Vec2::new(0.35, 0.0), -1.0, 0.02, 3.0));
+        // Beside the middle of a side: a corner meets it only after a larger turn.
+        let beside = Vec2::new(0.0, 0.25);
+        assert!(!F.turn_hits(beside, 1.0, 0.02, 0.2));
+        assert!(F.turn_hits(beside, 1.0, 0.02, 1.2));
+        assert!(!F.turn_hits(Vec2::new(f32::NAN, 0.0), 1.0, 0.02, 1.0));
     }
 }

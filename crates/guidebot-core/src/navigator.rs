@@ -17,7 +17,7 @@ use crate::config::{Config, ConfigError};
 use crate::footprint::PATH_MARGIN;
 use crate::free_space::FreeSpace;
 use crate::geometry::{
-    Pose2, Side, Vec2, angle_between, heading_of, length, normalize_or_zero, rotate, unit,
+    Pose2, Side, Vec2, angle_between, cross, heading_of, length, normalize_or_zero, rotate, unit,
     wrap_angle,
 };
 use crate::heading::{CompassGate, CompassOffset, HeadingFusion, WheelScaleLearner};
@@ -66,8 +66,13 @@ const SIDE_PREFERENCE: f32 = 0.25;
 /// How far round from the goal's direction the room on each side is measured, rad.
 const ROOM_ANGLE: f32 = 1.0;
 
-/// Margin kept between the body and anything when a turn in place starts, m.
-const TURN_MARGIN: f32 = 0.02;
+/// Margin kept between the body and anything when turning in place, m (what is remembered of
+/// an obstacle is where a beam met it, not always its nearest point).
+const TURN_MARGIN: f32 = 0.04;
+
+/// A turn in place must be clear this far ahead of where the body is, rad: as far as a turn at
+/// full rate goes on while the ramp stops it (about 0.17 rad), and some.
+const TURN_LOOKAHEAD: f32 = 0.25;
 
 /// The motion guard stops the robot this far short of what is ahead, m...
 const STOP_GAP: f32 = 0.03;
@@ -93,6 +98,14 @@ const ESCAPE_DIRECTIONS: usize = 12;
 
 /// The look-ahead runs every this many ticks while there is something in the lane.
 const PLAN_EVERY: u32 = 10;
+
+/// While the robot turns in place by more than this towards its way (rad), the way is kept:
+/// what the turn sweeps into view would otherwise flip it from side to side, and the robot
+/// spins between ways without going either.
+const TURNING_TO_WAY: f32 = 1.0;
+
+/// A way kept through a turn is planned afresh after this many ticks all the same.
+const PLAN_AT_LEAST: u32 = 60;
 
 /// The look-ahead keeps the robot's centre this much farther than its half-width from
 /// anything remembered, m.
@@ -368,6 +381,12 @@ impl Navigator {
         &self.memory
     }
 
+    /// The point the look-ahead steers towards now and the length of its way to the target,
+    /// odometry frame and metres; `None` when no way is planned.
+    pub fn way(&self) -> Option<(Vec2, f32)> {
+        self.way.map(|w| (w.towards, w.length))
+    }
+
     /// Whether the final goal has been reached.
     pub fn is_finished(&self) -> bool {
         *self.supervisor.mode() == Mode::AtGoal
@@ -531,23 +550,34 @@ impl Navigator {
         if !heading_to_goal {
             self.way_best = f32::INFINITY;
         }
-        let gap = if clear {
+        // Near obstacles the look-ahead steers even when the lane is clear for now: it sees a
+        // way round what is beyond the lane's end, and steering by the lane until that blocks
+        // and then by a way that may go round the other side weaves.
+        let near = events.contains(Events::AT_OBSTACLE);
+        let gap = if clear && !near {
             self.way = None;
             Some(goal_dir)
         } else {
-            let stale = self.way.is_none_or(|w| self.ticks.wrapping_sub(w.planned) >= PLAN_EVERY);
+            let turning = self.last_heading_error.abs() > TURNING_TO_WAY;
+            let stale = self.way.is_none_or(|w| {
+                let age = self.ticks.wrapping_sub(w.planned);
+                age >= PLAN_AT_LEAST || (age >= PLAN_EVERY && !turning)
+            });
             if stale {
                 let clearance = c.footprint.half_width + WAY_MARGIN;
-                self.way =
-                    planner::find_way(around.points(), gtg, clearance, WAY_LOOKAHEAD).map(|way| {
-                        PlannedWay {
-                            towards: pose.to_world(way.towards),
-                            length: way.length,
-                            planned: self.ticks,
-                        }
+                // Keep to the side of the goal line the last way went round.
+                let side =
+                    self.way.map_or(0.0, |w| cross(goal_dir, pose.to_local(w.towards)).signum());
+                self.way = planner::find_way(around.points(), gtg, clearance, WAY_LOOKAHEAD, side)
+                    .map(|way| PlannedWay {
+                        towards: pose.to_world(way.towards),
+                        length: way.length,
+                        planned: self.ticks,
                     });
             }
-            self.way.map(|way| normalize_or_zero(pose.to_local(way.towards)))
+            self.way
+                .map(|way| normalize_or_zero(pose.to_local(way.towards)))
+                .or(clear.then_some(goal_dir))
         };
         // TangentBug's switch to boundary following: the way round has grown longer than
         // the shortest seen since the robot began heading for the goal — what the look-ahead
@@ -995,8 +1025,8 @@ fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
     MotionLimits {
         forward: APPROACH_RATE * (room - STOP_GAP).max(0.0),
         backward: APPROACH_RATE * (around.nearest_behind - STOP_GAP).max(0.0),
-        turn_left: !around.turn_blocked(&c.footprint, 1.0, TURN_MARGIN),
-        turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN),
+        turn_left: !around.turn_blocked(&c.footprint, 1.0, TURN_MARGIN, TURN_LOOKAHEAD),
+        turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN, TURN_LOOKAHEAD),
     }
 }
 

@@ -109,10 +109,10 @@ impl Surroundings {
             .fold(f32::INFINITY, |room, p| room.min(p.y.abs()))
     }
 
-    /// Whether a turn in place towards `sign` (+1 counter-clockwise) could sweep the body into
-    /// a remembered point, with `margin` m to spare.
-    pub fn turn_blocked(&self, footprint: &Footprint, sign: f32, margin: f32) -> bool {
-        self.points().iter().any(|p| footprint.turn_hits(*p, sign, margin))
+    /// Whether a turn in place of up to `angle` rad towards `sign` (+1 counter-clockwise)
+    /// would bring the body within `margin` m of a remembered point.
+    pub fn turn_blocked(&self, footprint: &Footprint, sign: f32, margin: f32, angle: f32) -> bool {
+        self.points().iter().any(|p| footprint.turn_hits(*p, sign, margin, angle))
     }
 
     /// The nearest point of the boundary on `side` (robot frame), and the direction along it

@@ -146,7 +146,10 @@ impl Tracker {
         let omega = if omega != 0.0 && !limits.turn_allowed(omega) { 0.0 } else { omega };
         let requested = Unicycle::new(v, omega);
         let target = config.motors.realize(&config.drive, requested);
-        let (wheels, crooked_pid) = self.drive(config, target, measured, dt);
+        // Going faster than the guard allows: stop first, turn with what is left.
+        let moving = (self.ramped.left + self.ramped.right) / 2.0 * config.drive.wheel_radius;
+        let brake = moving > limits.forward || -moving > limits.backward;
+        let (wheels, crooked_pid) = self.drive(config, target, measured, brake, dt);
         TrackerOutput {
             wheels,
             requested,
@@ -186,7 +189,7 @@ impl Tracker {
         self.heading_pid.reset();
         self.turn_sign = 0.0;
         let heading = wrap_angle(heading);
-        let (wheels, crooked_pid) = self.drive(config, WheelSpeeds::ZERO, None, dt);
+        let (wheels, crooked_pid) = self.drive(config, WheelSpeeds::ZERO, None, false, dt);
         TrackerOutput {
             wheels,
             requested: Unicycle::default(),
@@ -197,19 +200,25 @@ impl Tracker {
         }
     }
 
-    /// Ramp, then crooked-drive compensation, then the final motor-limit clamp.
+    /// Ramp (braking first when `brake`), then crooked-drive compensation, then the final
+    /// motor-limit clamp.
     #[inline]
     fn drive(
         &mut self,
         config: &Config,
         target: WheelSpeeds,
         measured: Option<WheelSpeeds>,
+        brake: bool,
         dt: f32,
     ) -> (WheelSpeeds, PidOutput) {
         let (max, stall) = config.motors.bounds();
         self.ramped = if config.mitigations.ramp {
-            let stepped =
-                Ramp { max_rate: config.wheel_acceleration }.step_wheels(self.ramped, target, dt);
+            let ramp = Ramp { max_rate: config.wheel_acceleration };
+            let stepped = if brake {
+                ramp.brake_wheels(self.ramped, target, dt)
+            } else {
+                ramp.step_wheels(self.ramped, target, dt)
+            };
             WheelSpeeds::new(
                 MotorLimits::enforce_towards_within(stepped.left, target.left, max, stall),
                 MotorLimits::enforce_towards_within(stepped.right, target.right, max, stall),

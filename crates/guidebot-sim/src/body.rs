@@ -109,6 +109,15 @@ impl Body {
         }
     }
 
+    /// Distance from the centre to the farthest point of the footprint, m: the radius a turn in
+    /// place sweeps.
+    pub fn swept_radius(&self) -> f32 {
+        match self.shape {
+            BodyShape::Box => self.length.hypot(self.width) / 2.0,
+            BodyShape::Disc => self.width / 2.0,
+        }
+    }
+
     /// Moment of inertia about the centre for a uniform body of this footprint, kg m².
     pub fn inertia(&self) -> f32 {
         match self.shape {

@@ -29,7 +29,9 @@ fn ramping_the_set_points_lowers_the_error_from_skid() {
              (odometry error {:.3} vs {:.3} m)",
             ramp.final_error, step.final_error, ramp.estimate_error, step.estimate_error
         );
-        assert!(ramp.reached && step.reached, "{name}: ramp {ramp:?}\nstep {step:?}");
+        // The stepped robot may lose itself so badly that it ends blocked short of where it
+        // believes the goal is; its error still counts below.
+        assert!(ramp.reached, "{name}: ramp {ramp:?}\nstep {step:?}");
         assert!(
             step.estimate_error > 1.3 * ramp.estimate_error,
             "{name}: stepped set-points make the wheels slip, and the odometry shows it"

@@ -29,7 +29,7 @@ pub(super) fn draw(d: &mut Draw, density: f32) -> Option<Layout> {
     let mut grid = Grid::covering(
         [-0.5, -0.5],
         [length + 0.5, width + 0.5],
-        Body::paper_robot().half_width() + MARGIN,
+        Body::paper_robot().swept_radius() + MARGIN,
     );
     for wall in hall.walls() {
         grid.add(&wall);

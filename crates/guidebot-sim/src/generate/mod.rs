@@ -42,8 +42,8 @@ use draw::Draw;
 use grid::Grid;
 use layout::Layout;
 
-/// Clearance the solvability grid adds to the robot's half-width, m.
-pub const MARGIN: f32 = 0.07;
+/// Clearance the solvability grid adds to the radius the robot sweeps turning in place, m.
+pub const MARGIN: f32 = 0.03;
 /// Speed the time limit allows for, m/s: the paper robot's cruise speed.
 pub const TIME_LIMIT_SPEED: f64 = 0.35;
 /// Draws of one world before it counts as impossible to make.
@@ -272,8 +272,9 @@ pub fn generate(
 }
 
 /// Length of the shortest path from a scenario's start through its waypoints to its goal
-/// that keeps the robot's half-width plus [`MARGIN`] from every fixed obstacle, on a 0.05 m
-/// grid, m; `None` if there is none (people are not obstacles here).
+/// that keeps the radius the robot sweeps turning in place plus [`MARGIN`] from every fixed
+/// obstacle (so the robot can turn anywhere along it), on a 0.05 m grid, m; `None` if there
+/// is none (people are not obstacles here).
 pub fn reference_length(scenario: &Scenario) -> Option<f32> {
     let obstacles: Vec<_> = scenario.all_obstacles().into_iter().map(|(_, o)| o).collect();
     let start = [scenario.start.x, scenario.start.y];
@@ -281,7 +282,7 @@ pub fn reference_length(scenario: &Scenario) -> Option<f32> {
         .chain(scenario.waypoints.iter().copied())
         .chain([scenario.goal])
         .collect();
-    Grid::new(&obstacles, &route, scenario.body.half_width() + MARGIN).route_length(&route)
+    Grid::new(&obstacles, &route, scenario.body.swept_radius() + MARGIN).route_length(&route)
 }
 
 /// Whether the start and the goal keep their clearances from every fixed obstacle.
