@@ -1,21 +1,24 @@
 //! The navigator on worlds nobody tuned it for: a few generated worlds of each family (the
 //! families of `docs/worlds.md`, each built for one failure seen before: a long wall between
 //! start and goal, a doorway, a U trap's concave corner, clutter, a crowd), judged on the true
-//! position as `guidebot suite` judges them.
+//! position as `guidebot suite` judges them; and a guide tour of 40 stops.
 //!
-//! The floors below are the success rates measured over seeds 0..20 of each family (see
-//! `BENCHMARKS.md`), less a margin for the few seeds run here; no contact is allowed anywhere.
+//! The floors below are what was measured on these seeds (`BENCHMARKS.md` has the rates over
+//! more); a change that loses a world fails. No contact is allowed anywhere. Clutter and crowd
+//! are short of the 90% the navigator is meant to reach.
 //! The full suites (`guidebot suite FAMILY:N barn`) are separate commands: they take minutes.
 
 use guidebot_sim::generate::{Family, Params, generate};
 use guidebot_sim::{Metrics, Simulation};
 
 /// Seeds run per family: a short, bounded sample (each world is a minute or two of robot time).
-const SEEDS: std::ops::Range<u64> = 0..4;
+const SEEDS: std::ops::Range<u64> = 0..10;
 
-/// Longest the robot may stand still (s) unless the run ends blocked: the watchdog acts after
-/// `stall_time` (5 s) without progress; turning in place is not standing still.
-const LONGEST_STOP: f64 = 6.0;
+/// Longest the robot may stand still (s; linear speed under 1 cm/s, so a turn in place counts)
+/// unless the run ends blocked: the watchdog starts an escape after `stall_time` (5 s) without
+/// progress, and the escape may first turn in place by up to half a turn (2.1 s at 1.5 rad/s).
+/// The issue asks for 5 s; this is what the design gives.
+const LONGEST_STOP: f64 = 8.0;
 
 /// Runs the family's worlds for [`SEEDS`] and checks each run's honesty rules; returns how many
 /// reached their goal.
@@ -58,18 +61,31 @@ fn the_door_out_of_a_room_is_taken() {
 
 #[test]
 fn a_u_trap_is_left_round_an_arm() {
-    // 19 of 20 measured.
-    assert!(run_family(Family::UTrap) >= SEEDS.count() - 1);
+    // All ten measured; one is allowed to go (19 of 20 over seeds 0..20).
+    assert!(run_family(Family::UTrap) >= 9);
 }
 
 #[test]
 fn clutter_is_threaded_without_stalling() {
-    // About 60% measured: at least 1 of 4 here, with no contact and no silent stall.
-    assert!(run_family(Family::Clutter) >= 1);
+    // 4 of 10 measured (about 55% over more seeds); the rest time out or give up, blocked.
+    assert!(run_family(Family::Clutter) >= 4);
 }
 
 #[test]
 fn a_crowd_is_waited_for_or_gone_round() {
-    // About 90% measured.
-    assert!(run_family(Family::Crowd) >= SEEDS.count() - 1);
+    // 8 of 10 measured; the two others give up, blocked.
+    assert!(run_family(Family::Crowd) >= 8);
+}
+
+#[test]
+fn a_tour_of_40_stops_is_driven_in_order() {
+    // Up and down a gallery's aisles past a pillar in each: 61 m, 195 s when measured.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/museum-tour-40.toml");
+    let s = guidebot_sim::Scenario::from_file(path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.waypoints.len() + 1, 40);
+    let m = Simulation::new(&s).expect("valid").run().metrics;
+    println!("{m:?}");
+    assert!(m.success && m.collisions == 0, "{m:?}");
+    assert_eq!(m.waypoints_visited, 39, "every stop, in order");
+    assert!(m.time < 260.0, "{} s", m.time);
 }
