@@ -260,7 +260,22 @@ struct WallReference {
     odometry_turn: f32,
     /// Distance driven since, m.
     travelled: f32,
+    /// The wall's angle in the robot frame now, smoothed over the last ticks (one echo pair
+    /// is noisy: 1 cm on a 0.3 m baseline is 0.05 rad), rad.
+    seen: f32,
+    /// Over the probation, the sums and counts of what the readings say the wall's angle
+    /// was when the move began, for its first and second halves: `wall_angle` is their mean,
+    /// and a surface whose halves disagree is curved (a column), not a wall.
+    halves: [f32; 2],
+    counts: [u16; 2],
 }
+
+/// Share of each tick's wall angle in the smoothed one.
+const SMOOTHING: f32 = 0.1;
+/// One reading this far (rad) from the smoothed angle is not the wall held.
+const OUTLIER: f32 = 0.2;
+/// The probation's two halves may disagree by this much (rad): a wall's do only by noise.
+const HALVES: f32 = 0.05;
 
 /// The straight-move heading hold: on a straight move beside a wall, the side ultrasonic pair
 /// measures how far the robot has turned since the move began.
@@ -287,8 +302,10 @@ const WALL_TURN: f32 = 0.1;
 /// A confirming ray that reads nothing objects to a wall unless the wall is this much beyond
 /// its reach, m (its readings near the end of its range are unreliable).
 const REACH_MARGIN: f32 = 0.1;
+/// Farthest reading (m) of a confirming ray that tests the pair's line.
+const CONFIRM_RANGE: f32 = 0.5;
 /// Largest distance (m) of a confirming point from the ultrasonic pair's line.
-const STRAIGHTNESS: f32 = 0.02;
+const STRAIGHTNESS: f32 = 0.035;
 /// Disagreement (rad) allowed between the wall's and odometry's turn, for sensor noise...
 const DRIFT_BASE: f32 = 0.03;
 /// ...plus this much per metre driven (rad/m), for the drift being corrected.
@@ -330,11 +347,30 @@ impl HeadingHold {
             reference.odometry_turn += turned;
             reference.travelled += driven;
             let angle = wall_angle(sensors, scan, reference.side, config.wall_hold_range);
-            if let Some(angle) = angle {
-                let wall_turn = angle_between(angle, reference.wall_angle);
+            if let Some(angle) = angle.filter(|a| angle_between(reference.seen, *a).abs() < OUTLIER)
+            {
+                reference.seen =
+                    wrap_angle(reference.seen + SMOOTHING * angle_between(reference.seen, angle));
+                let on_probation = reference.travelled < PROBATION;
+                if on_probation {
+                    // The wall's angle when the move began, as this reading says it was
+                    // (angles of a wall held are well inside ±π/2: plain sums will do).
+                    let then = angle + reference.odometry_turn;
+                    let half = usize::from(2.0 * reference.travelled >= PROBATION);
+                    reference.halves[half] += then;
+                    reference.counts[half] = reference.counts[half].saturating_add(1);
+                    let n = reference.counts[0] + reference.counts[1];
+                    reference.wall_angle =
+                        (reference.halves[0] + reference.halves[1]) / f32::from(n.max(1));
+                }
+                let [first, second] =
+                    [0, 1].map(|h| reference.halves[h] / f32::from(reference.counts[h].max(1)));
+                let curved =
+                    !on_probation && reference.counts[1] > 0 && (first - second).abs() > HALVES;
+                let wall_turn = angle_between(reference.seen, reference.wall_angle);
                 let drift = wall_turn - reference.odometry_turn;
                 let allowed = DRIFT_BASE + DRIFT_PER_METRE * reference.travelled;
-                if wall_turn.abs() < WALL_TURN && drift.abs() <= allowed {
+                if !curved && wall_turn.abs() < WALL_TURN && drift.abs() <= allowed {
                     self.reference = Some(reference);
                     return (reference.travelled >= PROBATION)
                         .then(|| wrap_angle(reference.heading + wall_turn));
@@ -357,6 +393,9 @@ impl HeadingHold {
                 heading: wrap_angle(heading_estimate),
                 odometry_turn: 0.0,
                 travelled: 0.0,
+                seen: angle,
+                halves: [angle, 0.0],
+                counts: [1, 0],
             });
         }
         None
@@ -389,6 +428,9 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
         confirmers &= confirmers - 1;
         let Some(ray) = rays.get(i) else { continue };
         match readings.get(i) {
+            // An IR reading near the end of its curve is too coarse (several cm) to test a
+            // line with: no objection, and no confirmation.
+            Some(Some(r)) if *r > CONFIRM_RANGE => {}
             Some(Some(r)) => {
                 if cross(along, ray.point_at(*r) - pr).abs() > STRAIGHTNESS {
                     return None;
@@ -565,10 +607,16 @@ mod tests {
         assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.1), true), None);
         assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.1), true), Some(1.0));
         // The robot turned left 0.03 rad unseen by odometry (a crooked drive): the wall says so.
+        // One reading moves the smoothed angle a tenth of the way; a few dozen, all of it.
         let scan = Scan::new(&sensors, &wall_frame(0.30, 0.03));
         let h =
-            hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), true).expect("wall held");
-        assert!((h - 1.03).abs() < 1e-4, "{h}");
+            hold.observe(&config, &sensors, &scan, 1.0, forward(0.001), true).expect("wall held");
+        assert!((h - 1.003).abs() < 1e-4, "{h}");
+        let mut h = h;
+        for _ in 0..60 {
+            h = hold.observe(&config, &sensors, &scan, 1.0, forward(0.001), true).expect("held");
+        }
+        assert!((h - 1.03).abs() < 1e-3, "{h}");
         assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), false), None);
         assert!(!hold.is_holding());
     }

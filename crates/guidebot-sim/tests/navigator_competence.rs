@@ -4,8 +4,8 @@
 //! position as `guidebot suite` judges them; and a guide tour of 40 stops.
 //!
 //! The floors below are what was measured on these seeds (`BENCHMARKS.md` has the rates over
-//! more); a change that loses a world fails. No contact is allowed anywhere. Clutter and crowd
-//! are short of the 90% the navigator is meant to reach.
+//! more); a change that loses a world fails. No contact is allowed anywhere. Clutter is short
+//! of the 90% the navigator is meant to reach.
 //! The full suites (`guidebot suite FAMILY:N barn`) are separate commands: they take minutes.
 
 use guidebot_sim::generate::{Family, Params, generate};
@@ -61,7 +61,7 @@ fn the_door_out_of_a_room_is_taken() {
 
 #[test]
 fn a_u_trap_is_left_round_an_arm() {
-    // All ten measured; one is allowed to go (19 of 20 over seeds 0..20).
+    // 9 of 10 measured (19 of 20 over seeds 0..20, 39 of 40 held out).
     assert!(run_family(Family::UTrap) >= 9);
 }
 
@@ -73,8 +73,8 @@ fn clutter_is_threaded_without_stalling() {
 
 #[test]
 fn a_crowd_is_waited_for_or_gone_round() {
-    // 8 of 10 measured; the two others give up, blocked.
-    assert!(run_family(Family::Crowd) >= 8);
+    // All ten measured (20 of 20 over seeds 0..20, 38 of 40 held out).
+    assert!(run_family(Family::Crowd) >= 9);
 }
 
 #[test]
