@@ -24,7 +24,7 @@ use crate::heading::{CompassGate, CompassOffset, HeadingFusion, WheelScaleLearne
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::memory::ObstacleMemory;
 use crate::odometry::{Odometry, WheelTravel};
-use crate::perception::Surroundings;
+use crate::perception::{Boundary, Surroundings};
 use crate::pid::PidOutput;
 use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
@@ -287,6 +287,9 @@ struct Decision {
     final_goal: bool,
     /// What the motion guard allows this tick.
     limits: MotionLimits,
+    /// The boundary on a side, where deciding already looked for it this tick (act follows
+    /// it rather than looking again).
+    boundary: Option<(Side, Option<Boundary>)>,
 }
 
 /// The act phase's plan for the tracker.
@@ -381,12 +384,6 @@ impl Navigator {
         &self.memory
     }
 
-    /// The point the look-ahead steers towards now and the length of its way to the target,
-    /// odometry frame and metres; `None` when no way is planned.
-    pub fn way(&self) -> Option<(Vec2, f32)> {
-        self.way.map(|w| (w.towards, w.length))
-    }
-
     /// Whether the final goal has been reached.
     pub fn is_finished(&self) -> bool {
         *self.supervisor.mode() == Mode::AtGoal
@@ -408,9 +405,9 @@ impl Navigator {
         self.target = 0;
         self.supervisor.restart();
         self.hold = HeadingHold::default();
-        self.left_wall = None;
-        let (_, dist) = self.target_and_distance(&self.odometry.pose());
-        self.watchdog.retarget(self.odometry.pose().position(), dist);
+        let pose = self.odometry.pose();
+        let (_, dist) = self.target_and_distance(&pose);
+        self.retarget(&pose, dist);
         Ok(())
     }
 
@@ -425,11 +422,10 @@ impl Navigator {
         self.ticks = 0;
         self.hold = HeadingHold::default();
         self.memory.clear();
-        self.left_wall = None;
         self.last_position = pose.position();
         self.last_heading = pose.heading;
         let (_, dist) = self.target_and_distance(&pose);
-        self.watchdog.retarget(pose.position(), dist);
+        self.retarget(&pose, dist);
         Ok(())
     }
 
@@ -590,8 +586,10 @@ impl Navigator {
         let blocked = !clear && (gap.is_none() || minimum);
         events.set(Events::BLOCKED, blocked);
 
+        let mut seen_boundary = None;
         if let (Mode::FollowWall(wall), Some(space)) = (mode, &space) {
             let boundary = around.boundary(wall.side, &c.footprint);
+            seen_boundary = Some((wall.side, boundary));
             let seen = boundary.filter(|b| b.distance() < WALL_SEEN_RANGE);
             events.set(Events::WALL_UNSEEN, seen.is_none());
             let here = pose.position();
@@ -670,15 +668,15 @@ impl Navigator {
                     Some(wall.side)
                 }
                 None => {
-                    let side = choose_side(around, c, goal_dir);
+                    let chosen = choose_side(around, c, goal_dir);
                     // d_followed starts at the goal distance of the nearest point of the
                     // boundary about to be followed (not of whatever blocked the lane: that
                     // may be another obstacle beyond it).
-                    let foot = side.and_then(|side| around.boundary(side, &c.footprint));
-                    if let Some(b) = foot {
+                    if let Some((side, b)) = chosen {
                         entry.followed_dist = length(goal - pose.to_world(b.foot)).min(dist);
+                        seen_boundary = Some((side, Some(b)));
                     }
-                    side
+                    chosen.map(|(side, _)| side)
                 }
             };
             if let Some(side) = side {
@@ -724,7 +722,7 @@ impl Navigator {
         if let (Mode::FollowWall(wall), Mode::GoToGoal | Mode::Blended) = (before, after) {
             self.left_wall = Some((wall, here));
         }
-        Decision { events, transition, gtg, gap, dist, final_goal, limits }
+        Decision { events, transition, gtg, gap, dist, final_goal, limits, boundary: seen_boundary }
     }
 
     /// Act: the active behavior's vector through the motion guard and the tracker.
@@ -757,7 +755,13 @@ impl Navigator {
                 towards(gap * c.alpha + across * (1.0 - c.alpha), cruise)
             }
             Mode::AvoidObstacles => towards(away(), cruise),
-            Mode::FollowWall(wall) => towards(follow(around, c, wall.side), cruise),
+            Mode::FollowWall(wall) => {
+                let boundary = match decision.boundary {
+                    Some((side, boundary)) if side == wall.side => boundary,
+                    _ => around.boundary(wall.side, &c.footprint),
+                };
+                towards(follow(around, c, wall.side, boundary), cruise)
+            }
             Mode::Unsafe(_) => towards(away(), c.unsafe_speed),
             // Far too close: turn in place to face away, and only then crawl away.
             Mode::DoubleUnsafe(_) => {
@@ -943,17 +947,23 @@ impl Navigator {
     }
 }
 
-/// The side to follow a boundary met on the way to the goal (robot frame `goal_dir`): the one
-/// whose direction along the boundary leads nearer the goal, or, when both lead about as
-/// well, the one with more room towards the goal.
-fn choose_side(around: &Surroundings, c: &Config, goal_dir: Vec2) -> Option<Side> {
-    let leads = |side| around.boundary(side, &c.footprint).map(|b| b.tangent.dot(&goal_dir));
-    match (leads(Side::Left), leads(Side::Right)) {
-        (None, None) => None,
-        (Some(_), None) => Some(Side::Left),
-        (None, Some(_)) => Some(Side::Right),
+/// The side to follow a boundary met on the way to the goal (robot frame `goal_dir`), with
+/// that side's boundary: the one whose direction along the boundary leads nearer the goal, or,
+/// when both lead about as well, the one with more room towards the goal.
+fn choose_side(around: &Surroundings, c: &Config, goal_dir: Vec2) -> Option<(Side, Boundary)> {
+    let left = around.boundary(Side::Left, &c.footprint);
+    let right = around.boundary(Side::Right, &c.footprint);
+    let leads = |b: Option<Boundary>| b.map(|b| b.tangent.dot(&goal_dir));
+    let side = match (leads(left), leads(right)) {
+        (None, None) => return None,
+        (Some(_), None) => Side::Left,
+        (None, Some(_)) => Side::Right,
         (Some(l), Some(r)) if (l - r).abs() > SIDE_PREFERENCE => {
-            Some(if l > r { Side::Left } else { Side::Right })
+            if l > r {
+                Side::Left
+            } else {
+                Side::Right
+            }
         }
         (Some(_), Some(_)) => {
             // Following on the left passes the obstacle on its right: room to the right.
@@ -963,9 +973,14 @@ fn choose_side(around: &Surroundings, c: &Config, goal_dir: Vec2) -> Option<Side
                 around.free_along(rotate(goal_dir, turn / 2.0), lane).min(c.leave_horizon)
                     + around.free_along(rotate(goal_dir, turn), lane).min(c.leave_horizon)
             };
-            Some(if room(Side::Left) >= room(Side::Right) { Side::Left } else { Side::Right })
+            if room(Side::Left) >= room(Side::Right) { Side::Left } else { Side::Right }
         }
-    }
+    };
+    let boundary = match side {
+        Side::Left => left,
+        Side::Right => right,
+    };
+    boundary.map(|b| (side, b))
 }
 
 /// How near the goal a leave from the followed boundary can get: over the directions within
@@ -1007,8 +1022,8 @@ fn best_leave(
 /// The follow-wall vector for `side`: along the boundary at `wall_distance`, or, in a passage
 /// narrower than twice that, along its middle. With nothing remembered on that side, a turn
 /// towards it to find the boundary again.
-fn follow(around: &Surroundings, c: &Config, side: Side) -> Vec2 {
-    match around.boundary(side, &c.footprint) {
+fn follow(around: &Surroundings, c: &Config, side: Side, boundary: Option<Boundary>) -> Vec2 {
+    match boundary {
         Some(boundary) => {
             let room = around.lateral(side.opposite(), c.footprint.front);
             let middle = (boundary.distance() + room) / 2.0;
