@@ -98,8 +98,8 @@ impl WheelScaleLearner {
 /// A stretch of travel over which the compass's turn is compared with the odometry's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Stretch {
-    /// The (filtered) compass reading when it began, rad.
-    compass: f32,
+    /// The filtered difference of the compass and odometry's heading when it began, rad.
+    difference: f32,
     /// How far odometry has turned since, rad.
     turned: f32,
     /// How far the robot has driven since, m.
@@ -122,7 +122,7 @@ const RESUME: f32 = 0.04;
 /// ...once this many stretches in a row have agreed (the estimate itself may have drifted
 /// while the compass was left out).
 const RESUME_STRETCHES: u8 = 3;
-/// Time constant of the filter on the compass readings the gate compares, s.
+/// Time constant of the filter on the compass-odometry difference the gate compares, s.
 const GATE_FILTER: f32 = 0.15;
 
 /// Keeps a disturbed compass (steel in a wall, a lift) out of the heading fusion.
@@ -134,9 +134,15 @@ const GATE_FILTER: f32 = 0.15;
 /// the odometry's. A stretch that disagrees marks the compass disturbed; it is trusted again
 /// once a stretch agrees and it reads near the estimate, or a few stretches in a row agree
 /// (the disturbance has passed, or the estimate drifted while the compass was left out).
+///
+/// What is filtered (against the compass's noise) is the difference of the compass and a
+/// heading integrated from odometry alone, not the compass itself: a filtered compass lags a
+/// turning robot, and that lag would read as a disturbance on every turn.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CompassGate {
-    /// The filtered compass reading, rad.
+    /// The heading odometry alone has turned through since the gate began, rad.
+    turned: f32,
+    /// The filtered difference of the compass and `turned`, rad.
     filtered: Option<f32>,
     stretch: Option<Stretch>,
     disturbed: bool,
@@ -164,21 +170,27 @@ impl CompassGate {
         dt: f32,
     ) -> Option<f32> {
         let raw = compass.filter(|c| c.is_finite())?;
-        let gain = HeadingFusion { time_constant: GATE_FILTER }.gain(dt);
-        let filtered = match self.filtered {
-            Some(f) => wrap_angle(f + gain * angle_between(f, raw)),
-            None => raw,
-        };
-        self.filtered = Some(filtered);
         let Some((turned, moved)) = odometry.filter(|(t, m)| t.is_finite() && m.is_finite()) else {
             self.stretch = None;
+            self.filtered = None;
             return Some(raw);
         };
-        let stretch =
-            self.stretch.get_or_insert(Stretch { compass: filtered, turned: 0.0, travelled: 0.0 });
+        self.turned = wrap_angle(self.turned + turned);
+        let difference = angle_between(self.turned, raw);
+        let gain = HeadingFusion { time_constant: GATE_FILTER }.gain(dt);
+        let filtered = match self.filtered {
+            Some(f) => wrap_angle(f + gain * angle_between(f, difference)),
+            None => difference,
+        };
+        self.filtered = Some(filtered);
+        let stretch = self.stretch.get_or_insert(Stretch {
+            difference: filtered,
+            turned: 0.0,
+            travelled: 0.0,
+        });
         stretch.turned += turned;
         stretch.travelled += moved.abs();
-        let disagreement = angle_between(stretch.compass, filtered) - stretch.turned;
+        let disagreement = angle_between(stretch.difference, filtered);
         let allowed =
             AGREE + drift_allowance * stretch.travelled + AGREE_PER_RADIAN * stretch.turned.abs();
         let done = stretch.travelled >= STRETCH || stretch.turned.abs() >= STRETCH_TURN;
@@ -195,6 +207,183 @@ impl CompassGate {
             self.stretch = None;
         }
         (!self.disturbed).then_some(raw)
+    }
+}
+
+/// How many wall directions [`KnownWalls`] keeps.
+pub const KNOWN_WALLS: usize = 4;
+/// A wall is learnt only while the heading is this sure, rad.
+const LEARN_DOUBT: f32 = 0.05;
+/// Two walls learnt within this of each other are one, rad.
+const RECOGNISE: f32 = 0.05;
+/// A wall seen this tick is taken for a known one within this of its direction, rad (one
+/// pair of echoes reads a wall's angle to about 0.05 rad), plus twice the heading's doubt...
+const SIGHTING: f32 = 0.12;
+/// ...but never beyond this: a wall this far off a known one is another wall.
+const RECOGNISE_AT_MOST: f32 = 0.3;
+
+/// The difference `to - from` of two line directions (angles modulo π), in `(-π/2, π/2]`.
+pub fn direction_between(from: f32, to: f32) -> f32 {
+    wrap_angle(2.0 * angle_between(from, to)) / 2.0
+}
+
+/// Directions of straight walls in the world frame, learnt while the heading was sure, by
+/// which later sightings of the same walls set the heading right again.
+///
+/// A building's walls do not turn: a corridor's walls seen at the start, when the heading is
+/// known, still run the same way at its far end, where odometry on a crooked drive and a
+/// compass near steel may both be wrong. A held wall whose direction (as the heading estimate
+/// puts it) is near a known one is taken to be parallel to it, and the difference is the
+/// heading's error. Directions are lines, modulo π.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct KnownWalls {
+    /// Direction (rad, modulo π) and the heading's doubt when it was learnt (rad).
+    walls: [(f32, f32); KNOWN_WALLS],
+    len: u8,
+    /// Each side's sighting under way (left, right).
+    sightings: [Option<Sighting>; 2],
+}
+
+impl KnownWalls {
+    /// The directions known, rad modulo π, with the doubt each was learnt with.
+    pub fn directions(&self) -> &[(f32, f32)] {
+        &self.walls[..usize::from(self.len)]
+    }
+
+    /// Learns a wall's direction (rad, any of its two senses), taken while the heading's doubt
+    /// was `doubt` (rad); returns whether it was kept. A direction already known is not
+    /// learnt twice (the surer of the two is kept); with the table full, the least sure
+    /// direction gives way to a surer one. Not while the heading is unsure.
+    pub fn learn(&mut self, direction: f32, doubt: f32) -> bool {
+        if !(direction.is_finite() && doubt.is_finite() && (0.0..LEARN_DOUBT).contains(&doubt)) {
+            return false;
+        }
+        let direction = direction_between(0.0, direction);
+        let len = usize::from(self.len);
+        let same = self.walls[..len]
+            .iter()
+            .position(|&(known, _)| direction_between(known, direction).abs() < RECOGNISE);
+        let slot = match same {
+            Some(i) if self.walls[i].1 <= doubt => return false,
+            Some(i) => i,
+            None if len < KNOWN_WALLS => {
+                self.len += 1;
+                len
+            }
+            None => {
+                let worst = (0..KNOWN_WALLS)
+                    .max_by(|&a, &b| self.walls[a].1.total_cmp(&self.walls[b].1))
+                    .unwrap_or(0);
+                if self.walls[worst].1 <= doubt {
+                    return false;
+                }
+                worst
+            }
+        };
+        self.walls[slot] = (direction, doubt);
+        true
+    }
+
+    /// The heading the walls seen this tick say the robot has (`angles`: each side's wall's
+    /// angle in the robot frame, rad), given the estimate `heading` and its doubt (rad),
+    /// with the doubt of the known walls they were taken for; `None` if none was taken for a
+    /// known wall long enough.
+    ///
+    /// A side's sighting counts once it has been taken for the same known wall, reading
+    /// steadily, for [`SIGHTING_TICKS`] ticks in a row: a door's jamb or a corner seen while
+    /// passing reads a direction that changes as the robot moves, a wall does not.
+    pub fn heading_from(
+        &mut self,
+        heading: f32,
+        angles: [Option<f32>; 2],
+        doubt: f32,
+    ) -> Option<(f32, f32)> {
+        let doubt = if doubt.is_finite() { doubt.max(0.0) } else { f32::INFINITY };
+        let within = (SIGHTING + 2.0 * doubt).min(RECOGNISE_AT_MOST);
+        let (mut sum, mut count, mut learnt) = (0.0, 0.0, 0.0_f32);
+        for (angle, sighting) in angles.into_iter().zip(&mut self.sightings) {
+            let seen = angle.filter(|a| a.is_finite()).map(|a| heading + a);
+            let nearest = seen.and_then(|seen| {
+                (0..usize::from(self.len))
+                    .map(|i| (i, direction_between(seen, self.walls[i].0)))
+                    .filter(|(_, c)| c.abs() < within)
+                    .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            });
+            let Some((wall, correction)) = nearest else {
+                *sighting = None;
+                continue;
+            };
+            let steady = sighting.filter(|s| {
+                usize::from(s.wall) == wall && (correction - s.correction).abs() < SIGHTING_STEADY
+            });
+            let next = match steady {
+                Some(s) => Sighting {
+                    wall: s.wall,
+                    correction: s.correction + SIGHTING_SMOOTHING * (correction - s.correction),
+                    ticks: s.ticks.saturating_add(1),
+                },
+                None => Sighting { wall: wall as u8, correction, ticks: 1 },
+            };
+            *sighting = Some(next);
+            if next.ticks >= SIGHTING_TICKS {
+                sum += correction;
+                count += 1.0;
+                learnt = learnt.max(self.walls[wall].1);
+            }
+        }
+        (count > 0.0).then(|| (wrap_angle(heading + sum / count), learnt))
+    }
+
+    /// Forgets the sightings under way (the heading estimate was set anew).
+    pub fn lose_sight(&mut self) {
+        self.sightings = [None; 2];
+    }
+}
+
+/// A side's run of ticks on which its wall was taken for the same known one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sighting {
+    /// Index of the known wall.
+    wall: u8,
+    /// The heading correction it implies, smoothed, rad.
+    correction: f32,
+    ticks: u16,
+}
+
+/// Ticks in a row a side's wall must be taken for the same known wall before it corrects the
+/// heading (0.2 s at 100 Hz)...
+pub const SIGHTING_TICKS: u16 = 20;
+/// ...each reading within this of the smoothed correction, rad (one echo pair reads an angle
+/// to about 0.05 rad)...
+const SIGHTING_STEADY: f32 = 0.15;
+/// ...which takes this share of each tick's.
+const SIGHTING_SMOOTHING: f32 = 0.1;
+
+/// How sure the heading estimate is, rad: zero at a known pose, grown by odometry's drift
+/// allowance for each metre the right wheel travels, and set back when a known wall is
+/// recognised.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HeadingDoubt(f32);
+
+impl HeadingDoubt {
+    /// The doubt, rad.
+    pub fn get(self) -> f32 {
+        self.0
+    }
+
+    /// Grows the doubt by `drift_allowance` (rad/m) for `right_travel` m.
+    pub fn grow(&mut self, drift_allowance: f32, right_travel: f32) {
+        let grown = self.0 + drift_allowance * right_travel.abs();
+        if grown.is_finite() {
+            self.0 = grown;
+        }
+    }
+
+    /// Sets the doubt (a known pose, a recognised wall), rad.
+    pub fn set(&mut self, doubt: f32) {
+        if doubt.is_finite() {
+            self.0 = doubt.max(0.0);
+        }
     }
 }
 
@@ -346,6 +535,91 @@ mod tests {
         for _ in 0..300 {
             reading += 0.1 * 0.0035;
             gate.check(Some(reading), reading, straight, learner.drift_allowance(), 0.01);
+        }
+        assert!(!gate.is_disturbed());
+    }
+
+    #[test]
+    fn directions_are_lines() {
+        assert!((direction_between(0.1, 0.3) - 0.2).abs() < 1e-6);
+        // A wall along 3.1 rad is the wall along -0.04 rad.
+        assert!((direction_between(0.0, 3.1) - (3.1 - PI)).abs() < 1e-5);
+        assert!(direction_between(0.0, PI / 2.0 + 0.1) < 0.0);
+        assert!(direction_between(0.0, f32::NAN).is_finite());
+    }
+
+    #[test]
+    fn walls_are_learnt_once_and_only_while_the_heading_is_sure() {
+        let mut walls = KnownWalls::default();
+        assert!(walls.learn(0.4, 0.01));
+        assert!(!walls.learn(0.4 + PI, 0.02), "the same wall's other sense, less sure");
+        assert!(walls.learn(0.42, 0.005), "surer: replaces it");
+        assert_eq!(walls.directions().len(), 1);
+        assert!(!walls.learn(1.2, 0.2), "heading unsure");
+        assert!(!walls.learn(f32::NAN, 0.0));
+        assert!(!walls.learn(1.0, f32::INFINITY));
+        for (i, d) in [1.0, 1.4, -0.8].into_iter().enumerate() {
+            assert!(walls.learn(d, 0.02 + 0.001 * i as f32));
+        }
+        assert_eq!(walls.directions().len(), KNOWN_WALLS);
+        // Full: a surer wall takes the least sure one's place; a less sure one is refused.
+        assert!(!walls.learn(0.0, 0.04));
+        assert!(walls.learn(0.0, 0.001));
+        assert!(!walls.directions().iter().any(|&(d, _)| (d + 0.8).abs() < 1e-6));
+    }
+
+    #[test]
+    fn a_known_wall_seen_steadily_sets_the_heading_right() {
+        let mut walls = KnownWalls::default();
+        walls.learn(0.5, 0.01);
+        // The estimate says 0.58; the wall, known to run along 0.5, is seen at -0.02 rad in the
+        // robot frame, so the robot heads 0.52.
+        let seen = [Some(-0.02), None];
+        for _ in 1..SIGHTING_TICKS {
+            assert_eq!(walls.heading_from(0.58, seen, 0.05), None, "not yet steady");
+        }
+        let (heading, doubt) = walls.heading_from(0.58, seen, 0.05).expect("steady");
+        assert!((heading - 0.52).abs() < 1e-5, "{heading}");
+        assert_eq!(doubt, 0.01);
+        // A surface running 0.6 rad off every known wall is not one of them.
+        let mut walls2 = walls;
+        walls2.lose_sight();
+        for _ in 0..2 * SIGHTING_TICKS {
+            assert_eq!(walls2.heading_from(0.58, [Some(0.6), Some(f32::NAN)], 0.05), None);
+        }
+        // A jamb whose direction jumps about is never steady.
+        let mut jamb = walls;
+        jamb.lose_sight();
+        for i in 0..4 * SIGHTING_TICKS {
+            let angle = if i % 2 == 0 { -0.15 } else { 0.1 };
+            assert_eq!(jamb.heading_from(0.58, [Some(angle), None], 0.05), None);
+        }
+    }
+
+    #[test]
+    fn doubt_grows_with_travel_and_ignores_nonsense() {
+        let mut doubt = HeadingDoubt::default();
+        doubt.grow(0.1, -2.0);
+        assert!((doubt.get() - 0.2).abs() < 1e-6);
+        doubt.grow(f32::NAN, 1.0);
+        doubt.set(f32::INFINITY);
+        assert!((doubt.get() - 0.2).abs() < 1e-6);
+        doubt.set(-1.0);
+        assert_eq!(doubt.get(), 0.0);
+    }
+
+    #[test]
+    fn a_compass_that_turns_with_the_robot_is_not_gated() {
+        // Turning in place at 1.5 rad/s for two turns: the compass reads the true heading, and
+        // odometry agrees but for 3% (wheel slip). A filtered compass would lag the turn by
+        // 0.2 rad; the gate filters the difference instead, which does not lag.
+        let mut gate = CompassGate::default();
+        let mut heading = 0.0_f32;
+        for _ in 0..840 {
+            heading = wrap_angle(heading + 0.015);
+            let odometry = Some((0.015 * 0.97, 0.0));
+            let passed = gate.check(Some(heading), heading, odometry, DRIFT_UNLEARNT, 0.01);
+            assert_eq!(passed, Some(heading));
         }
         assert!(!gate.is_disturbed());
     }

@@ -20,7 +20,9 @@ use crate::geometry::{
     Pose2, Side, Vec2, angle_between, cross, heading_of, length, normalize_or_zero, rotate, unit,
     wrap_angle,
 };
-use crate::heading::{CompassGate, CompassOffset, HeadingFusion, WheelScaleLearner};
+use crate::heading::{
+    CompassGate, CompassOffset, HeadingDoubt, HeadingFusion, KnownWalls, WheelScaleLearner,
+};
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::memory::ObstacleMemory;
 use crate::odometry::{Odometry, WheelTravel};
@@ -28,7 +30,7 @@ use crate::perception::{Boundary, Surroundings};
 use crate::pid::PidOutput;
 use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
-use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput};
+use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput, WallSurvey};
 use crate::watchdog::Watchdog;
 
 /// How many points a route can hold (waypoints plus the final goal).
@@ -231,6 +233,11 @@ pub struct Navigator {
     compass: CompassOffset,
     compass_gate: CompassGate,
     wheel_scale: WheelScaleLearner,
+    /// Walls whose direction is known, and how sure the heading is.
+    walls: KnownWalls,
+    doubt: HeadingDoubt,
+    /// The walls seen while standing still for the compass calibration.
+    survey: WallSurvey,
     memory: ObstacleMemory,
     watchdog: Watchdog,
     /// The boundary last left and where it was left: met again nearby, it is followed on.
@@ -250,6 +257,17 @@ pub struct Navigator {
     /// The shortest way to the goal since the robot last began heading for it, m.
     way_best: f32,
 }
+
+/// The heading's doubt when it learns the walls surveyed at rest, over its own, rad (the
+/// survey's mean angle is that good).
+const SURVEY_DOUBT: f32 = 0.01;
+
+/// The heading's doubt while a known wall is seen, over the wall's own, rad.
+const SIGHTING_DOUBT: f32 = 0.01;
+
+/// A compass reading may differ from the heading estimate by this much, rad, plus three times
+/// the heading's doubt.
+const COMPASS_AGREE: f32 = 0.05;
 
 /// A way found by the look-ahead, kept for a few ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -325,6 +343,9 @@ impl Navigator {
             compass: CompassOffset::default(),
             compass_gate: CompassGate::default(),
             wheel_scale: WheelScaleLearner::default(),
+            walls: KnownWalls::default(),
+            doubt: HeadingDoubt::default(),
+            survey: WallSurvey::default(),
             memory: ObstacleMemory::new(),
             watchdog: Watchdog::new(start.position(), length(first - start.position())),
             left_wall: None,
@@ -421,6 +442,9 @@ impl Navigator {
         self.compass_gate = CompassGate::default();
         self.ticks = 0;
         self.hold = HeadingHold::default();
+        // The walls' directions are the world's: kept, and the heading is sure again.
+        self.doubt = HeadingDoubt::default();
+        self.survey = WallSurvey::default();
         self.memory.clear();
         self.last_position = pose.position();
         self.last_heading = pose.heading;
@@ -441,6 +465,9 @@ impl Navigator {
         if self.calibrating() {
             if let Some(compass) = frame.compass {
                 self.compass.collect(compass, self.odometry.pose().heading);
+            }
+            if self.config.mitigations.heading_hold {
+                self.survey.observe(&self.sensors, &scan, self.config.wall_hold_range);
             }
             return self.hold_still(measured, dt);
         }
@@ -915,6 +942,9 @@ impl Navigator {
             return;
         }
         let heading = self.odometry.pose().heading;
+        for angle in core::mem::take(&mut self.survey).walls().into_iter().flatten() {
+            self.walls.learn(heading + angle, self.doubt.get() + SURVEY_DOUBT);
+        }
         let straight = *self.supervisor.mode() == Mode::GoToGoal
             && self.last_heading_error.abs() < self.config.straight_tolerance;
         let axle = self.config.drive.axle_length;
@@ -922,11 +952,42 @@ impl Navigator {
         let compass = self.compass_heading(frame, heading);
         let allowance = self.wheel_scale.drift_allowance();
         let compass = self.compass_gate.check(compass, heading, odometry, allowance, dt);
-        let (measured, time_constant) =
-            match self.hold.observe(&self.config, &self.sensors, scan, heading, travel, straight) {
-                Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
-                None => (compass, self.config.compass_time_constant),
-            };
+        // Walls of known direction measure the heading itself; a wall held since the move
+        // began, only how far the robot has turned since.
+        let range = self.config.wall_hold_range;
+        let angles = [Side::Left, Side::Right].map(|side| {
+            straight.then(|| crate::tracker::wall_angle(&self.sensors, scan, side, range)).flatten()
+        });
+        let known = self.walls.heading_from(heading, angles, self.doubt.get());
+        let held = self.hold.observe(&self.config, &self.sensors, scan, heading, travel, straight);
+        if let Some(direction) = self.hold.unplaced() {
+            // A wall held past its probation, met while the heading is sure, becomes known.
+            self.walls.learn(direction, self.doubt.get());
+            self.hold.place();
+        }
+        let from_wall = match known {
+            Some((measured, learnt)) => {
+                self.doubt.set(learnt + SIGHTING_DOUBT);
+                Some(measured)
+            }
+            None => {
+                if !self.hold.is_measuring()
+                    && let Some(travel) = travel
+                {
+                    self.doubt.grow(allowance, travel.right);
+                }
+                held
+            }
+        };
+        // A compass far from a sure heading is near steel, however steadily it reads (without
+        // encoders there is no sure heading to judge it by).
+        let compass_gate = COMPASS_AGREE + 3.0 * self.doubt.get();
+        let compass = compass
+            .filter(|c| travel.is_none() || angle_between(heading, *c).abs() <= compass_gate);
+        let (measured, time_constant) = match from_wall {
+            Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
+            None => (compass, self.config.compass_time_constant),
+        };
         if let Some(measured) = measured {
             let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
             self.odometry.set_heading(fused);

@@ -268,6 +268,8 @@ struct WallReference {
     /// and a surface whose halves disagree is curved (a column), not a wall.
     halves: [f32; 2],
     counts: [u16; 2],
+    /// Whether the wall has been offered to the known walls since its probation ended.
+    placed: bool,
 }
 
 /// Share of each tick's wall angle in the smoothed one.
@@ -299,8 +301,8 @@ pub struct HeadingHold {
 const PARALLEL: f32 = 0.25;
 /// A straight move does not turn this far (rad); a wall that says it did has changed.
 const WALL_TURN: f32 = 0.1;
-/// A confirming ray that reads nothing objects to a wall unless the wall is this much beyond
-/// its reach, m (its readings near the end of its range are unreliable).
+/// A confirming ray that reads nothing objects to a wall this much within its reach, m (its
+/// readings near the end of its range are unreliable).
 const REACH_MARGIN: f32 = 0.1;
 /// Farthest reading (m) of a confirming ray that tests the pair's line.
 const CONFIRM_RANGE: f32 = 0.5;
@@ -319,6 +321,26 @@ impl HeadingHold {
     /// Whether a wall reference is held (possibly still on probation).
     pub fn is_holding(&self) -> bool {
         self.reference.is_some()
+    }
+
+    /// Whether a wall past its probation is held: the hold measures the heading now.
+    pub fn is_measuring(&self) -> bool {
+        self.reference.is_some_and(|r| r.travelled >= PROBATION)
+    }
+
+    /// The held wall's direction in the world frame (rad, modulo π) as the heading estimate
+    /// put it when the hold began, once the probation is over and until the wall is placed.
+    pub fn unplaced(&self) -> Option<f32> {
+        self.reference
+            .filter(|r| !r.placed && r.travelled >= PROBATION)
+            .map(|r| wrap_angle(r.heading + r.wall_angle))
+    }
+
+    /// Marks the held wall placed: offered to the known walls, learnt or not.
+    pub fn place(&mut self) {
+        if let Some(r) = &mut self.reference {
+            r.placed = true;
+        }
     }
 
     /// A heading measurement from the wall for this tick, or `None` when no wall is held (the
@@ -396,17 +418,64 @@ impl HeadingHold {
                 seen: angle,
                 halves: [angle, 0.0],
                 counts: [1, 0],
+                placed: false,
             });
         }
         None
     }
 }
 
+/// Ticks of a survey a side's wall must be seen on to count.
+const SURVEY_TICKS: u16 = 10;
+/// A surveyed wall's readings must agree this well: the length of the mean of their unit
+/// doubled-angle vectors (1 when all agree; 0.95 is about 0.16 rad of spread).
+const SURVEY_AGREEMENT: f32 = 0.95;
+
+/// The walls beside a robot at rest (the start-up calibration window), their angles in the
+/// robot frame averaged over the ticks it stands: the first known walls.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WallSurvey {
+    /// Per side (left, right): the sums of the cosine and sine of twice the angle, and the
+    /// readings summed (angles of lines are averaged doubled).
+    sums: [(f32, f32, u16); 2],
+}
+
+impl WallSurvey {
+    /// Takes one tick's readings.
+    pub fn observe(&mut self, sensors: &SensorGeometry, scan: &Scan, max_range: f32) {
+        for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+            if let Some(angle) = wall_angle(sensors, scan, side, max_range) {
+                let (sin, cos) = math::sin_cos(2.0 * angle);
+                let (c, s, n) = &mut self.sums[i];
+                *c += cos;
+                *s += sin;
+                *n = n.saturating_add(1);
+            }
+        }
+    }
+
+    /// The walls surveyed, as angles in the robot frame (rad), if seen often enough and
+    /// steadily.
+    pub fn walls(&self) -> [Option<f32>; 2] {
+        self.sums.map(|(c, s, n)| {
+            let steady = n >= SURVEY_TICKS && math::hypot(c, s) >= SURVEY_AGREEMENT * f32::from(n);
+            steady.then(|| math::atan2(s, c) / 2.0)
+        })
+    }
+}
+
 /// The angle in the robot frame of a straight wall seen by one side's ultrasonic pair, if both
-/// echoes are valid, within `max_range`, and confirmed straight by at least one other sensor
-/// looking out of that side — or beyond the reach of all of them (in a wide corridor only the
-/// pair sees the walls; the probation of [`HeadingHold`] still tests the wall).
-fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32) -> Option<f32> {
+/// echoes are valid and within `max_range`, and the other sensors looking out of that side do
+/// not object: one that reads near must see a point on the pair's line, and one that reads
+/// nothing must have been too short to reach the line. A wall near enough for them to test
+/// must be confirmed by one of them; beyond, in a wide corridor, only the pair sees it (the
+/// probation of [`HeadingHold`] and the known walls' directions still test it).
+pub(crate) fn wall_angle(
+    sensors: &SensorGeometry,
+    scan: &Scan,
+    side: Side,
+    max_range: f32,
+) -> Option<f32> {
     let (front, rear) = sensors.ultrasonic_pair(side)?;
     let rays = sensors.rays();
     let readings = scan.readings();
@@ -417,10 +486,8 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
     let (pf, pr) = (rays[front].point_at(df), rays[rear].point_at(dr));
     let norm = length(pf - pr);
     let along = normalize_with_norm(pf - pr, norm);
+    let nearest = df.min(dr);
     let mut confirmed = false;
-    // Whether the wall is beyond every confirming ray's reach (a wide corridor, where only
-    // the ultrasonic pair sees the walls): then a ray that reads nothing is no objection.
-    let mut out_of_reach = true;
     // The rays looking straight out of `side`, other than the pair, in frame order.
     let mut confirmers = sensors.confirmers(side);
     while confirmers != 0 {
@@ -437,12 +504,15 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
                 }
                 confirmed = true;
             }
-            _ => out_of_reach &= ray.max_range < df.min(dr) - REACH_MARGIN,
+            // Nothing seen where the wall is well within reach: it is not where the pair says.
+            _ if nearest < ray.max_range - REACH_MARGIN => return None,
+            _ => {}
         }
     }
     // `heading_of(along)`: a vector normalized by its length has a direction whenever that
     // length allowed the normalization, so the length of `along` need not be taken.
-    ((confirmed || out_of_reach) && direction_defined(norm)).then(|| math::atan2(along.y, along.x))
+    ((confirmed || nearest > CONFIRM_RANGE) && direction_defined(norm))
+        .then(|| math::atan2(along.y, along.x))
 }
 
 #[cfg(test)]
@@ -632,6 +702,40 @@ mod tests {
         let scan = Scan::new(&sensors, &frame);
         assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.0), true), None);
         assert!(!hold.is_holding());
+    }
+
+    #[test]
+    fn a_survey_at_rest_finds_the_wall_beside_the_robot() {
+        let config = Config::paper_robot();
+        let sensors = SensorGeometry::new(&config.sensors);
+        let mut survey = WallSurvey::default();
+        assert_eq!(survey.walls(), [None, None]);
+        for _ in 0..SURVEY_TICKS {
+            survey.observe(&sensors, &Scan::new(&sensors, &wall_frame(0.30, 0.05)), 1.5);
+        }
+        let [left, right] = survey.walls();
+        // The robot turned 0.05 rad left of the wall: the wall runs 0.05 rad to its right.
+        assert!(left.is_some_and(|a| (a + 0.05).abs() < 1e-3), "{left:?}");
+        assert_eq!(right, None);
+    }
+
+    #[test]
+    fn a_wall_the_side_ir_should_see_but_does_not_is_no_wall() {
+        let config = Config::paper_robot();
+        let sensors = SensorGeometry::new(&config.sensors);
+        // The ultrasonic pair reads 0.6 m, well within the side IR's 0.8 m, which read nothing:
+        // the pair's echoes are not from a wall there.
+        let mut frame = wall_frame(0.60, 0.0);
+        frame.ranges[0] = f32::INFINITY;
+        frame.ranges[1] = f32::INFINITY;
+        let scan = Scan::new(&sensors, &frame);
+        assert_eq!(wall_angle(&sensors, &scan, Side::Left, 1.5), None);
+        // At 1.2 m they cannot reach it, and only the pair sees the wall.
+        let mut frame = wall_frame(1.20, 0.0);
+        frame.ranges[0] = f32::INFINITY;
+        frame.ranges[1] = f32::INFINITY;
+        let scan = Scan::new(&sensors, &frame);
+        assert!(wall_angle(&sensors, &scan, Side::Left, 1.5).is_some_and(|a| a.abs() < 1e-4));
     }
 
     #[test]

@@ -65,15 +65,17 @@ fn without_stopping_the_run_ends_as_the_true_position_meets_the_goal() {
 
 #[test]
 fn waypoints_must_be_passed_by_the_true_path() {
-    // Round a corner with odometry 43% short: the first waypoint lies on the true path (the
-    // heading is right, only distances stretch), the corner falls well outside it.
+    // Round a corner with odometry half short (wheels and axle both believed half their
+    // size): the first waypoint lies on the true path (the heading is right, only distances
+    // stretch), the corner falls well outside it.
     let points =
         |ps: &[[f64; 2]]| toml::Value::Array(ps.iter().map(|p| p.to_vec().into()).collect());
     let overrides = [
         ("route.waypoints", points(&[[1.5, 0.0], [1.5, 1.5]])),
         ("route.goal", vec![0.0, 1.5].into()),
         ("success.waypoint_tolerance", 0.2.into()),
-        ("config.drive.wheel_radius", 0.035.into()),
+        ("config.drive.wheel_radius", 0.025.into()),
+        ("config.drive.axle_length", 0.15.into()),
     ];
     let overrides = overrides.iter().map(|(k, v)| Override::new(*k, v.clone()));
     let s = Scenario::from_toml(FLOOR, "open-floor.toml")
