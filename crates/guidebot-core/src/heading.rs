@@ -242,6 +242,8 @@ pub struct KnownWalls {
     len: u8,
     /// Each side's sighting under way (left, right).
     sightings: [Option<Sighting>; 2],
+    /// Each side's distance to drive before its next sighting, m.
+    cooldown: [f32; 2],
 }
 
 impl KnownWalls {
@@ -287,29 +289,42 @@ impl KnownWalls {
     /// The heading the walls seen this tick say the robot has (`angles`: each side's wall's
     /// angle in the robot frame, rad), given the estimate `heading` and its doubt (rad),
     /// with the doubt of the known walls they were taken for; `None` if none was taken for a
-    /// known wall long enough.
+    /// known wall long enough. `turned` (rad) and `driven` (m) are this tick's raw odometry.
     ///
     /// A side's sighting counts once it has been taken for the same known wall, reading
     /// steadily, for [`SIGHTING_TICKS`] ticks in a row: a door's jamb or a corner seen while
-    /// passing reads a direction that changes as the robot moves, a wall does not.
+    /// passing reads a direction that changes as the robot moves, a wall does not. While it
+    /// counts, the wall must turn in the robot frame as odometry says the robot turns, but for
+    /// a slow drift: a column seen from a robot circling it reads a steady angle however far
+    /// the robot turns, and taken for a wall it would hold the heading estimate still while
+    /// the robot circles on. A side whose surface failed that test makes no sighting for a
+    /// cool-down distance.
     pub fn heading_from(
         &mut self,
         heading: f32,
         angles: [Option<f32>; 2],
         doubt: f32,
+        turned: f32,
+        driven: f32,
     ) -> Option<(f32, f32)> {
         let doubt = if doubt.is_finite() { doubt.max(0.0) } else { f32::INFINITY };
+        let turned = if turned.is_finite() { turned } else { 0.0 };
+        let driven = if driven.is_finite() { driven.abs() } else { 0.0 };
         let within = (SIGHTING + 2.0 * doubt).min(RECOGNISE_AT_MOST);
         let (mut sum, mut count, mut learnt) = (0.0, 0.0, 0.0_f32);
-        for (angle, sighting) in angles.into_iter().zip(&mut self.sightings) {
-            let seen = angle.filter(|a| a.is_finite()).map(|a| heading + a);
-            let nearest = seen.and_then(|seen| {
+        for ((angle, sighting), cooldown) in
+            angles.into_iter().zip(&mut self.sightings).zip(&mut self.cooldown)
+        {
+            *cooldown = (*cooldown - driven).max(0.0);
+            let seen = angle.filter(|a| a.is_finite() && *cooldown == 0.0);
+            let nearest = seen.and_then(|angle| {
                 (0..usize::from(self.len))
-                    .map(|i| (i, direction_between(seen, self.walls[i].0)))
+                    .map(|i| (i, direction_between(heading + angle, self.walls[i].0)))
                     .filter(|(_, c)| c.abs() < within)
                     .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+                    .map(|(i, c)| (i, c, angle))
             });
-            let Some((wall, correction)) = nearest else {
+            let Some((wall, correction, angle)) = nearest else {
                 *sighting = None;
                 continue;
             };
@@ -317,13 +332,14 @@ impl KnownWalls {
                 usize::from(s.wall) == wall && (correction - s.correction).abs() < SIGHTING_STEADY
             });
             let next = match steady {
-                Some(s) => Sighting {
-                    wall: s.wall,
-                    correction: s.correction + SIGHTING_SMOOTHING * (correction - s.correction),
-                    ticks: s.ticks.saturating_add(1),
-                },
-                None => Sighting { wall: wall as u8, correction, ticks: 1 },
+                Some(s) => s.next(correction, angle, turned, driven),
+                None => Sighting::new(wall, correction, angle),
             };
+            if !next.turns_with_odometry() {
+                *sighting = None;
+                *cooldown = crate::tracker::COOLDOWN;
+                continue;
+            }
             *sighting = Some(next);
             if next.ticks >= SIGHTING_TICKS {
                 sum += correction;
@@ -348,6 +364,51 @@ struct Sighting {
     /// The heading correction it implies, smoothed, rad.
     correction: f32,
     ticks: u16,
+    /// Odometry's turn since the sighting began, rad, and the distance driven, m.
+    turned: f32,
+    driven: f32,
+    /// The wall's angle in the robot frame when the sighting began, as the readings say it
+    /// was (each reading plus odometry's turn since): their mean over the first
+    /// [`SIGHTING_TICKS`], and smoothed over all, rad. A wall's stays put.
+    first: f32,
+    then: f32,
+}
+
+impl Sighting {
+    fn new(wall: usize, correction: f32, angle: f32) -> Self {
+        let wall = u8::try_from(wall).unwrap_or(u8::MAX);
+        Sighting { wall, correction, ticks: 1, turned: 0.0, driven: 0.0, first: angle, then: angle }
+    }
+
+    /// The sighting with one more tick's reading.
+    fn next(self, correction: f32, angle: f32, turned: f32, driven: f32) -> Self {
+        let ticks = self.ticks.saturating_add(1);
+        let turned = self.turned + turned;
+        let then = angle + turned;
+        let first = if ticks <= SIGHTING_TICKS {
+            self.first + (then - self.first) / f32::from(ticks)
+        } else {
+            self.first
+        };
+        Sighting {
+            wall: self.wall,
+            correction: self.correction + SIGHTING_SMOOTHING * (correction - self.correction),
+            ticks,
+            turned,
+            driven: self.driven + driven,
+            first,
+            then: self.then + SIGHTING_SMOOTHING * (then - self.then),
+        }
+    }
+
+    /// Whether the surface has turned in the robot frame as odometry says the robot did, but
+    /// for noise and a slow drift.
+    fn turns_with_odometry(&self) -> bool {
+        // As much drift as odometry may show before the wheels' scale is learnt: the walls
+        // that matter most are those seen on a crooked drive.
+        let allowed = crate::tracker::DRIFT_BASE + DRIFT_UNLEARNT * self.driven;
+        self.ticks <= SIGHTING_TICKS || (self.then - self.first).abs() <= allowed
+    }
 }
 
 /// Ticks in a row a side's wall must be taken for the same known wall before it corrects the
@@ -576,24 +637,51 @@ mod tests {
         // robot frame, so the robot heads 0.52.
         let seen = [Some(-0.02), None];
         for _ in 1..SIGHTING_TICKS {
-            assert_eq!(walls.heading_from(0.58, seen, 0.05), None, "not yet steady");
+            assert_eq!(walls.heading_from(0.58, seen, 0.05, 0.0, 0.0), None, "not yet steady");
         }
-        let (heading, doubt) = walls.heading_from(0.58, seen, 0.05).expect("steady");
+        let (heading, doubt) = walls.heading_from(0.58, seen, 0.05, 0.0, 0.0).expect("steady");
         assert!((heading - 0.52).abs() < 1e-5, "{heading}");
         assert_eq!(doubt, 0.01);
         // A surface running 0.6 rad off every known wall is not one of them.
         let mut walls2 = walls;
         walls2.lose_sight();
         for _ in 0..2 * SIGHTING_TICKS {
-            assert_eq!(walls2.heading_from(0.58, [Some(0.6), Some(f32::NAN)], 0.05), None);
+            assert_eq!(
+                walls2.heading_from(0.58, [Some(0.6), Some(f32::NAN)], 0.05, 0.0, 0.0),
+                None
+            );
         }
         // A jamb whose direction jumps about is never steady.
         let mut jamb = walls;
         jamb.lose_sight();
         for i in 0..4 * SIGHTING_TICKS {
             let angle = if i % 2 == 0 { -0.15 } else { 0.1 };
-            assert_eq!(jamb.heading_from(0.58, [Some(angle), None], 0.05), None);
+            assert_eq!(jamb.heading_from(0.58, [Some(angle), None], 0.05, 0.0, 0.0), None);
         }
+    }
+
+    #[test]
+    fn a_column_circled_is_not_taken_for_a_known_wall() {
+        let mut walls = KnownWalls::default();
+        walls.learn(0.0, 0.01);
+        // Circling a column 1.6 m away at 0.35 m/s (0.22 rad/s), the pair reads its surface
+        // at a steady angle; the estimate, held by that reading, does not turn, but odometry
+        // does.
+        let (driven, turned) = (0.0035, 0.0035 / 1.6);
+        let measured = (0..200)
+            .filter(|_| walls.heading_from(0.0, [Some(0.0), None], 0.0, turned, driven).is_some())
+            .count();
+        assert!(measured < 40, "taken for a wall on {measured} ticks");
+        // A wall beside a robot that really drives straight goes on measuring.
+        let mut straight = walls;
+        straight.lose_sight();
+        let mut straight_ticks = 0;
+        for _ in 0..200 {
+            straight_ticks += usize::from(
+                straight.heading_from(0.0, [Some(0.0), None], 0.0, 0.0, driven).is_some(),
+            );
+        }
+        assert_eq!(straight_ticks, 200 - usize::from(SIGHTING_TICKS) + 1);
     }
 
     #[test]

@@ -958,7 +958,8 @@ impl Navigator {
         let angles = [Side::Left, Side::Right].map(|side| {
             straight.then(|| crate::tracker::wall_angle(&self.sensors, scan, side, range)).flatten()
         });
-        let known = self.walls.heading_from(heading, angles, self.doubt.get());
+        let (driven, turned) = travel.map_or((0.0, 0.0), |t| t.driven_and_turned(axle));
+        let known = self.walls.heading_from(heading, angles, self.doubt.get(), turned, driven);
         let held = self.hold.observe(&self.config, &self.sensors, scan, heading, travel, straight);
         if let Some(direction) = self.hold.unplaced() {
             // A wall held past its probation, met while the heading is sure, becomes known.

@@ -34,6 +34,14 @@ pub struct WheelTravel {
     pub right: f32,
 }
 
+impl WheelTravel {
+    /// How far the robot drove (m, unsigned) and turned (rad, counter-clockwise) on wheels
+    /// `axle_length` m apart.
+    pub fn driven_and_turned(self, axle_length: f32) -> (f32, f32) {
+        ((self.left + self.right).abs() / 2.0, (self.right - self.left) / axle_length)
+    }
+}
+
 /// The learnt right-wheel scale is kept within this (±10%): a mismatch beyond is a broken
 /// wheel, not one to calibrate.
 pub const RIGHT_SCALE_RANGE: (f32, f32) = (0.9, 1.1);

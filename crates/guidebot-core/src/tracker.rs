@@ -309,13 +309,13 @@ const CONFIRM_RANGE: f32 = 0.5;
 /// Largest distance (m) of a confirming point from the ultrasonic pair's line.
 const STRAIGHTNESS: f32 = 0.035;
 /// Disagreement (rad) allowed between the wall's and odometry's turn, for sensor noise...
-const DRIFT_BASE: f32 = 0.03;
+pub(crate) const DRIFT_BASE: f32 = 0.03;
 /// ...plus this much per metre driven (rad/m), for the drift being corrected.
 const DRIFT_PER_METRE: f32 = 0.1;
 /// Distance (m) a wall must stay consistent before it is used.
 const PROBATION: f32 = 0.15;
 /// Distance (m) after a dropped wall before another is taken.
-const COOLDOWN: f32 = 0.5;
+pub(crate) const COOLDOWN: f32 = 0.5;
 
 impl HeadingHold {
     /// Whether a wall reference is held (possibly still on probation).
@@ -357,9 +357,8 @@ impl HeadingHold {
         travel: Option<WheelTravel>,
         straight: bool,
     ) -> Option<f32> {
-        let (driven, turned) = travel.map_or((0.0, 0.0), |t| {
-            ((t.left + t.right).abs() / 2.0, (t.right - t.left) / config.drive.axle_length)
-        });
+        let (driven, turned) =
+            travel.map_or((0.0, 0.0), |t| t.driven_and_turned(config.drive.axle_length));
         self.cooldown = (self.cooldown - driven).max(0.0);
         if !straight {
             self.reference = None;
