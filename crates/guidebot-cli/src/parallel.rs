@@ -101,7 +101,7 @@ mod tests {
     #[test]
     fn every_run_is_reported_once() {
         let interrupt = Interrupt::new();
-        let mut seen = vec![false; 100];
+        let mut seen = [false; 100];
         let result = run(
             2,
             100,
