@@ -45,7 +45,7 @@ impl Ramp {
     /// until both wheels have crossed over (one speeds up while the other slows), and drives
     /// on into what it was stopping for; here the turn changes with what the drop leaves.
     pub fn brake_wheels(&self, current: WheelSpeeds, target: WheelSpeeds, dt: f32) -> WheelSpeeds {
-        let independent = self.step_wheels(current, target, dt);
+        let (given_current, given_target) = (current, target);
         let current = WheelSpeeds::new(
             math::finite_or(current.left, 0.0),
             math::finite_or(current.right, 0.0),
@@ -59,7 +59,7 @@ impl Ramp {
         let (v_target, turn_target) = mean_and_half_difference(target);
         let slowing = v_target.abs() < v.abs() || v_target * v < 0.0;
         if !(slowing && max_step.is_finite() && dt > 0.0) {
-            return independent;
+            return self.step_wheels(given_current, given_target, dt);
         }
         let dv = math::clamp(v_target - v, -max_step, max_step);
         let rest = max_step - dv.abs();
