@@ -30,7 +30,7 @@ use crate::perception::{Boundary, Surroundings};
 use crate::pid::PidOutput;
 use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
-use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput, WallSurvey};
+use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput, WallSurvey, wall_angles};
 use crate::watchdog::Watchdog;
 
 /// How many points a route can hold (waypoints plus the final goal).
@@ -467,7 +467,8 @@ impl Navigator {
                 self.compass.collect(compass, self.odometry.pose().heading);
             }
             if self.config.mitigations.heading_hold {
-                self.survey.observe(&self.sensors, &scan, self.config.wall_hold_range);
+                let range = self.config.wall_hold_range;
+                self.survey.observe(wall_angles(&self.sensors, &scan, range));
             }
             return self.hold_still(measured, dt);
         }
@@ -947,20 +948,26 @@ impl Navigator {
         }
         let straight = *self.supervisor.mode() == Mode::GoToGoal
             && self.last_heading_error.abs() < self.config.straight_tolerance;
-        let axle = self.config.drive.axle_length;
-        let odometry = travel.map(|t| ((t.right - t.left) / axle, (t.left + t.right) / 2.0));
+        let odometry = travel.map(|t| t.driven_and_turned(self.config.drive.axle_length));
+        let (driven, turned) = odometry.unwrap_or((0.0, 0.0));
         let compass = self.compass_heading(frame, heading);
         let allowance = self.wheel_scale.drift_allowance();
-        let compass = self.compass_gate.check(compass, heading, odometry, allowance, dt);
+        let compass = self.compass_gate.check(
+            compass,
+            heading,
+            odometry.map(|(driven, turned)| (turned, driven)),
+            allowance,
+            dt,
+        );
         // Walls of known direction measure the heading itself; a wall held since the move
-        // began, only how far the robot has turned since.
-        let range = self.config.wall_hold_range;
-        let angles = [Side::Left, Side::Right].map(|side| {
-            straight.then(|| crate::tracker::wall_angle(&self.sensors, scan, side, range)).flatten()
-        });
-        let (driven, turned) = travel.map_or((0.0, 0.0), |t| t.driven_and_turned(axle));
-        let known = self.walls.heading_from(heading, angles, self.doubt.get(), turned, driven);
-        let held = self.hold.observe(&self.config, &self.sensors, scan, heading, travel, straight);
+        // began, only how far the robot has turned since. Both only on a straight move.
+        let walls = if straight {
+            wall_angles(&self.sensors, scan, self.config.wall_hold_range)
+        } else {
+            [None; 2]
+        };
+        let known = self.walls.heading_from(heading, walls, self.doubt.get(), turned, driven);
+        let held = self.hold.observe(&self.config, walls, heading, travel, straight);
         if let Some(direction) = self.hold.unplaced() {
             // A wall held past its probation, met while the heading is sure, becomes known.
             self.walls.learn(direction, self.doubt.get());

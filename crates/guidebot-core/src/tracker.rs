@@ -351,8 +351,7 @@ impl HeadingHold {
     pub fn observe(
         &mut self,
         config: &Config,
-        sensors: &SensorGeometry,
-        scan: &Scan,
+        walls: [Option<f32>; 2],
         heading_estimate: f32,
         travel: Option<WheelTravel>,
         straight: bool,
@@ -367,7 +366,7 @@ impl HeadingHold {
         if let Some(mut reference) = self.reference.take() {
             reference.odometry_turn += turned;
             reference.travelled += driven;
-            let angle = wall_angle(sensors, scan, reference.side, config.wall_hold_range);
+            let angle = walls[side_index(reference.side)];
             if let Some(angle) = angle.filter(|a| angle_between(reference.seen, *a).abs() < OUTLIER)
             {
                 reference.seen =
@@ -404,7 +403,7 @@ impl HeadingHold {
             return None;
         }
         let parallel = [Side::Left, Side::Right].into_iter().find_map(|side| {
-            let angle = wall_angle(sensors, scan, side, config.wall_hold_range)?;
+            let angle = walls[side_index(side)]?;
             (angle.abs() < PARALLEL).then_some((side, angle))
         });
         if let Some((side, angle)) = parallel {
@@ -440,12 +439,12 @@ pub struct WallSurvey {
 }
 
 impl WallSurvey {
-    /// Takes one tick's readings.
-    pub fn observe(&mut self, sensors: &SensorGeometry, scan: &Scan, max_range: f32) {
-        for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
-            if let Some(angle) = wall_angle(sensors, scan, side, max_range) {
+    /// Takes one tick's walls, as [`wall_angles`] reads them.
+    pub fn observe(&mut self, walls: [Option<f32>; 2]) {
+        for (wall, sums) in walls.into_iter().zip(&mut self.sums) {
+            if let Some(angle) = wall {
                 let (sin, cos) = math::sin_cos(2.0 * angle);
-                let (c, s, n) = &mut self.sums[i];
+                let (c, s, n) = sums;
                 *c += cos;
                 *s += sin;
                 *n = n.saturating_add(1);
@@ -463,18 +462,28 @@ impl WallSurvey {
     }
 }
 
+/// The angles in the robot frame of the straight walls beside the robot this tick (left,
+/// right), as [`wall_angle`] reads them: read once a tick for everything that holds a wall.
+pub(crate) fn wall_angles(
+    sensors: &SensorGeometry,
+    scan: &Scan,
+    max_range: f32,
+) -> [Option<f32>; 2] {
+    [Side::Left, Side::Right].map(|side| wall_angle(sensors, scan, side, max_range))
+}
+
+/// Where `side`'s entry is in a (left, right) pair.
+fn side_index(side: Side) -> usize {
+    usize::from(side == Side::Right)
+}
+
 /// The angle in the robot frame of a straight wall seen by one side's ultrasonic pair, if both
 /// echoes are valid and within `max_range`, and the other sensors looking out of that side do
 /// not object: one that reads near must see a point on the pair's line, and one that reads
 /// nothing must have been too short to reach the line. A wall near enough for them to test
 /// must be confirmed by one of them; beyond, in a wide corridor, only the pair sees it (the
 /// probation of [`HeadingHold`] and the known walls' directions still test it).
-pub(crate) fn wall_angle(
-    sensors: &SensorGeometry,
-    scan: &Scan,
-    side: Side,
-    max_range: f32,
-) -> Option<f32> {
+fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32) -> Option<f32> {
     let (front, rear) = sensors.ultrasonic_pair(side)?;
     let rays = sensors.rays();
     let readings = scan.readings();
@@ -656,6 +665,11 @@ mod tests {
         frame
     }
 
+    /// The walls the paper robot's hold sees in `scan`.
+    fn walls(sensors: &SensorGeometry, scan: &Scan) -> [Option<f32>; 2] {
+        wall_angles(sensors, scan, Config::paper_robot().wall_hold_range)
+    }
+
     fn forward(metres: f32) -> Option<WheelTravel> {
         Some(WheelTravel { left: metres, right: metres })
     }
@@ -667,26 +681,32 @@ mod tests {
         let mut hold = HeadingHold::default();
         let scan = Scan::new(&sensors, &wall_frame(0.30, 0.0));
         assert_eq!(
-            hold.observe(&config, &sensors, &scan, 1.0, forward(0.0), true),
+            hold.observe(&config, walls(&sensors, &scan), 1.0, forward(0.0), true),
             None,
             "captured"
         );
         assert!(hold.is_holding());
         // On probation for the first 0.15 m.
-        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.1), true), None);
-        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.1), true), Some(1.0));
+        assert_eq!(hold.observe(&config, walls(&sensors, &scan), 1.0, forward(0.1), true), None);
+        assert_eq!(
+            hold.observe(&config, walls(&sensors, &scan), 1.0, forward(0.1), true),
+            Some(1.0)
+        );
         // The robot turned left 0.03 rad unseen by odometry (a crooked drive): the wall says so.
         // One reading moves the smoothed angle a tenth of the way; a few dozen, all of it.
         let scan = Scan::new(&sensors, &wall_frame(0.30, 0.03));
-        let h =
-            hold.observe(&config, &sensors, &scan, 1.0, forward(0.001), true).expect("wall held");
+        let h = hold
+            .observe(&config, walls(&sensors, &scan), 1.0, forward(0.001), true)
+            .expect("wall held");
         assert!((h - 1.003).abs() < 1e-4, "{h}");
         let mut h = h;
         for _ in 0..60 {
-            h = hold.observe(&config, &sensors, &scan, 1.0, forward(0.001), true).expect("held");
+            h = hold
+                .observe(&config, walls(&sensors, &scan), 1.0, forward(0.001), true)
+                .expect("held");
         }
         assert!((h - 1.03).abs() < 1e-3, "{h}");
-        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), false), None);
+        assert_eq!(hold.observe(&config, walls(&sensors, &scan), 1.0, forward(0.01), false), None);
         assert!(!hold.is_holding());
     }
 
@@ -699,7 +719,7 @@ mod tests {
         let mut frame = wall_frame(0.30, 0.0);
         frame.ranges[1] = 0.22;
         let scan = Scan::new(&sensors, &frame);
-        assert_eq!(hold.observe(&config, &sensors, &scan, 1.0, forward(0.0), true), None);
+        assert_eq!(hold.observe(&config, walls(&sensors, &scan), 1.0, forward(0.0), true), None);
         assert!(!hold.is_holding());
     }
 
@@ -710,7 +730,11 @@ mod tests {
         let mut survey = WallSurvey::default();
         assert_eq!(survey.walls(), [None, None]);
         for _ in 0..SURVEY_TICKS {
-            survey.observe(&sensors, &Scan::new(&sensors, &wall_frame(0.30, 0.05)), 1.5);
+            survey.observe(wall_angles(
+                &sensors,
+                &Scan::new(&sensors, &wall_frame(0.30, 0.05)),
+                1.5,
+            ));
         }
         let [left, right] = survey.walls();
         // The robot turned 0.05 rad left of the wall: the wall runs 0.05 rad to its right.
@@ -747,7 +771,8 @@ mod tests {
         // Driving past a large round column: its tangent turns 1 rad per metre driven.
         for _ in 0..30 {
             let scan = Scan::new(&sensors, &wall_frame(0.30, angle));
-            used |= hold.observe(&config, &sensors, &scan, 1.0, forward(0.01), true).is_some();
+            used |=
+                hold.observe(&config, walls(&sensors, &scan), 1.0, forward(0.01), true).is_some();
             angle += 0.01;
         }
         assert!(!used, "a curved surface never corrected the heading");

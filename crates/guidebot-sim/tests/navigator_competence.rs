@@ -62,7 +62,7 @@ fn the_door_out_of_a_room_is_taken() {
 
 #[test]
 fn a_u_trap_is_left_round_an_arm() {
-    // 9 of 10 measured (19 of 20 over seeds 0..20, 39 of 40 held out).
+    // 9 of 10 measured (19 of 20 over seeds 0..20, 40 of 40 held out).
     assert!(run_family(Family::UTrap) >= 9);
 }
 
@@ -75,14 +75,14 @@ fn clutter_is_threaded_without_stalling() {
 
 #[test]
 fn a_crooked_robot_past_steel_ends_within_ten_centimetres() {
-    // 9 of 10 measured (19 of 20 over seeds 0..20, 87 of 100 held out): the corridor's walls,
+    // 9 of 10 measured (19 of 20 over seeds 0..20, 86 of 100 held out): the corridor's walls,
     // surveyed at the start, keep the heading where odometry drifts and the compass is bent.
     assert!(run_family(Family::SteelCorridor) >= 9);
 }
 
 #[test]
 fn a_crowd_is_waited_for_or_gone_round() {
-    // All ten measured (20 of 20 over seeds 0..20, 38 of 40 held out).
+    // 9 of 10 measured (18 of 20 over seeds 0..20, 39 of 40 held out).
     assert!(run_family(Family::Crowd) >= 9);
 }
 
