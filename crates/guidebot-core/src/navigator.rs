@@ -590,8 +590,14 @@ impl Navigator {
             if stale {
                 let clearance = c.footprint.half_width + WAY_MARGIN;
                 // Keep to the side of the goal line the last way went round.
-                let side =
-                    self.way.map_or(0.0, |w| cross(goal_dir, pose.to_local(w.towards)).signum());
+                let side = self.way.and_then(|w| {
+                    let turn = cross(goal_dir, pose.to_local(w.towards));
+                    (!turn.is_nan()).then_some(if turn.is_sign_positive() {
+                        Side::Left
+                    } else {
+                        Side::Right
+                    })
+                });
                 self.way = planner::find_way(around.points(), gtg, clearance, WAY_LOOKAHEAD, side)
                     .map(|way| PlannedWay {
                         towards: pose.to_world(way.towards),

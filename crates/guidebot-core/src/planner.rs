@@ -8,7 +8,7 @@
 
 use heapless::binary_heap::{BinaryHeap, Min};
 
-use crate::geometry::{Vec2, length};
+use crate::geometry::{Side, Vec2, length};
 use crate::math;
 
 /// Cells along each side of the grid.
@@ -61,16 +61,15 @@ pub struct Way {
 /// the obstacles wall the robot in.
 ///
 /// Cells nothing is known of are free. The robot's own cell is free whatever is near, so a
-/// robot pressed against something can still find the way out. With `side` +1 (or -1) the
-/// cells to the left (right) of the line to the goal cost a fifth less than the others, so of
-/// two ways round an obstacle about as long, the search keeps to the one taken before
-/// (0: no preference).
+/// robot pressed against something can still find the way out. With a `side`, the cells on
+/// that side of the line to the goal cost a fifth less than the others, so of two ways round
+/// an obstacle about as long, the search keeps to the one taken before.
 pub fn find_way(
     obstacles: &[Vec2],
     goal: Vec2,
     clearance: f32,
     lookahead: f32,
-    side: f32,
+    side: Option<Side>,
 ) -> Option<Way> {
     if !(goal.x.is_finite() && goal.y.is_finite()) {
         return None;
@@ -115,7 +114,8 @@ pub fn find_way(
             if is_set(&blocked, next) && Some(next) != goal_cell {
                 continue;
             }
-            let off_side = side != 0.0 && crate::geometry::cross(goal, centre(next)) * side < 0.0;
+            let off_side = side
+                .is_some_and(|side| crate::geometry::cross(goal, centre(next)) * side.sign() < 0.0);
             let reached = here + if off_side { step + step / 4 } else { step };
             if reached < u32::from(cost[next]) {
                 cost[next] = reached as u16;
@@ -202,10 +202,10 @@ mod tests {
 
     #[test]
     fn in_the_open_the_way_is_straight() {
-        let way = find_way(&[], Vec2::new(5.0, 0.0), 0.25, 0.7, 0.0).expect("open");
+        let way = find_way(&[], Vec2::new(5.0, 0.0), 0.25, 0.7, None).expect("open");
         assert!(way.towards.x > 0.5 && way.towards.y.abs() < 0.1, "{way:?}");
         assert!((way.length - 5.0).abs() < 0.2, "{way:?}");
-        let near = find_way(&[], Vec2::new(0.8, 0.8), 0.25, 0.7, 0.0).expect("open");
+        let near = find_way(&[], Vec2::new(0.8, 0.8), 0.25, 0.7, None).expect("open");
         assert!(near.towards.x > 0.3 && near.towards.y > 0.3);
     }
 
@@ -214,7 +214,7 @@ mod tests {
         // A wall across the way at x = 1 from y = -1.6 to 0.5; the gap is on the left.
         let wall: heapless::Vec<Vec2, 64> =
             (0..43).map(|k| Vec2::new(1.0, -1.6 + 0.05 * k as f32)).collect();
-        let way = find_way(&wall, Vec2::new(4.0, 0.0), 0.25, 0.7, 0.0).expect("round the end");
+        let way = find_way(&wall, Vec2::new(4.0, 0.0), 0.25, 0.7, None).expect("round the end");
         assert!(way.towards.y > 0.2, "heads for the gap: {way:?}");
         assert!(way.length > 4.0);
     }
@@ -229,8 +229,8 @@ mod tests {
             })
             .collect();
         let goal = Vec2::new(4.0, 0.0);
-        let left = find_way(&post, goal, 0.25, 0.7, 1.0).expect("round");
-        let right = find_way(&post, goal, 0.25, 0.7, -1.0).expect("round");
+        let left = find_way(&post, goal, 0.25, 0.7, Some(Side::Left)).expect("round");
+        let right = find_way(&post, goal, 0.25, 0.7, Some(Side::Right)).expect("round");
         assert!(left.towards.y > 0.05 && right.towards.y < -0.05, "{left:?} {right:?}");
     }
 
@@ -242,7 +242,7 @@ mod tests {
                 Vec2::new(math::cos(a), math::sin(a)) * 0.8
             })
             .collect();
-        assert_eq!(find_way(&ring, Vec2::new(4.0, 0.0), 0.25, 0.7, 0.0), None);
-        assert_eq!(find_way(&[], Vec2::new(f32::NAN, 0.0), 0.25, 0.7, 0.0), None);
+        assert_eq!(find_way(&ring, Vec2::new(4.0, 0.0), 0.25, 0.7, None), None);
+        assert_eq!(find_way(&[], Vec2::new(f32::NAN, 0.0), 0.25, 0.7, None), None);
     }
 }
