@@ -92,29 +92,78 @@ impl Footprint {
     /// way about the axle centre in the robot frame. A turn that only takes a face away from a
     /// point already near is allowed: that is the way out.
     pub fn turn_hits(&self, p: Vec2, sign: f32, margin: f32, angle: f32) -> bool {
+        let steps = (angle.max(0.0) / TURN_STEP) as usize + 1;
+        self.first_turn_hit(p, sign, margin, steps.min(64)).is_some()
+    }
+
+    /// How far the body may turn in place towards `sign` (+1 counter-clockwise) before it comes
+    /// within `margin` m of `p`, nearer than it is now, rad; [`FREE_TURN`] if the whole turn
+    /// clears it.
+    pub fn turn_room(&self, p: Vec2, sign: f32, margin: f32) -> f32 {
+        self.first_turn_hit(p, sign, margin, TURN_STEPS).map_or(FREE_TURN, |k| k as f32 * TURN_STEP)
+    }
+
+    /// Whether driving at `v` m/s and `omega` rad/s for `horizon` s would bring the body within
+    /// `margin` m of `p`, nearer than it is now; checked at [`ARC_STEPS`] instants along the
+    /// arc (as the body moves, `p` moves the other way in the robot frame).
+    pub fn arc_hits(&self, p: Vec2, v: f32, omega: f32, horizon: f32, margin: f32) -> bool {
+        let now = self.clearance(p);
+        // NaN compares false: an unknown point or velocity blocks nothing.
+        let known = now.is_finite() && (v * omega * horizon).is_finite();
+        if !known {
+            return false;
+        }
+        (1..=ARC_STEPS).any(|k| {
+            let t = horizon * k as f32 / ARC_STEPS as f32;
+            let turned = omega * t;
+            let (sin, cos) = math::sin_cos(turned);
+            // Where the unicycle is after `t`, in the frame it started in.
+            let moved = if turned.abs() < 1e-3 {
+                Vec2::new(v * t, v * t * turned / 2.0)
+            } else {
+                Vec2::new(v / omega * sin, v / omega * (1.0 - cos))
+            };
+            let d = p - moved;
+            let q = Vec2::new(cos * d.x + sin * d.y, cos * d.y - sin * d.x);
+            let clearance = self.clearance(q);
+            clearance < margin && clearance < now
+        })
+    }
+
+    /// The first of `steps` turn steps towards `sign` after which the body is within `margin`
+    /// of `p` and nearer than it is now (0 for the first step), if any.
+    fn first_turn_hit(&self, p: Vec2, sign: f32, margin: f32, steps: usize) -> Option<usize> {
         let reach = self.swept_radius() + margin;
         // NaN compares false: an unknown point blocks nothing.
         let within = p.norm_squared() <= reach * reach;
         if !within {
-            return false;
+            return None;
         }
         let now = self.clearance(p);
-        let steps = (angle.max(0.0) / TURN_STEP) as usize + 1;
         let (sin, cos) = math::sin_cos(-sign * TURN_STEP);
         let mut q = p;
-        for _ in 0..steps.min(64) {
+        (0..steps).find(|_| {
             q = Vec2::new(cos * q.x - sin * q.y, sin * q.x + cos * q.y);
             let clearance = self.clearance(q);
-            if clearance < margin && clearance < now {
-                return true;
-            }
-        }
-        false
+            clearance < margin && clearance < now
+        })
     }
 }
 
 /// The step a turn in place is checked in, rad (about 3°: a corner moves under 1.5 cm a step).
 pub const TURN_STEP: f32 = 0.05;
+
+/// Instants an arc is checked at.
+pub const ARC_STEPS: usize = 4;
+
+/// Steps in a whole turn, rounded up.
+const TURN_STEPS: usize = 126;
+
+/// What [`Footprint::turn_room`] reports for a turn that clears a point all the way round,
+/// rad: a whole turn.
+pub const FREE_TURN: f32 = TURN_STEPS as f32 * TURN_STEP;
+
+const _: () = assert!(FREE_TURN >= core::f32::consts::TAU);
 
 #[cfg(test)]
 mod tests {
@@ -132,6 +181,38 @@ mod tests {
         assert!((F.clearance(Vec2::new(0.0, -0.3)) - 0.12).abs() < 1e-6);
         assert_eq!(F.locate(Vec2::new(-0.5, 0.0)), (Zone::Behind, 0.3));
         assert_eq!(F.clearance(Vec2::new(0.1, 0.1)), 0.0, "inside");
+    }
+
+    #[test]
+    fn an_arc_that_swings_a_corner_into_a_post_hits_it() {
+        // A post 7 cm beside the left face, near its front: driving straight past it clears
+        // it, curving left swings the front-left corner into it, curving right takes it away.
+        let post = Vec2::new(0.15, 0.25);
+        assert!(!F.arc_hits(post, 0.2, 0.0, 0.4, 0.03));
+        assert!(F.arc_hits(post, 0.2, 1.2, 0.4, 0.03));
+        assert!(!F.arc_hits(post, 0.2, -1.2, 0.4, 0.03));
+        // Straight at a post ahead hits it; standing still, or unknown values, do not.
+        let ahead = Vec2::new(0.30, 0.0);
+        assert!(F.arc_hits(ahead, 0.3, 0.0, 0.4, 0.03));
+        assert!(!F.arc_hits(ahead, 0.0, 0.0, 0.4, 0.03));
+        assert!(!F.arc_hits(ahead, f32::NAN, 0.0, 0.4, 0.03));
+        assert!(!F.arc_hits(Vec2::new(f32::INFINITY, 0.0), 0.3, 0.0, 0.4, 0.03));
+    }
+
+    #[test]
+    fn the_turn_room_ends_where_a_turn_would_hit() {
+        // A point 7 cm beside the left face: a turn either way brings a corner to it after
+        // about half a radian; the turn check agrees on either side of that angle.
+        let p = Vec2::new(0.0, 0.25);
+        for sign in [1.0, -1.0] {
+            let room = F.turn_room(p, sign, 0.04);
+            assert!((0.35..0.55).contains(&room), "{room}");
+            assert!(!F.turn_hits(p, sign, 0.04, room - 2.0 * TURN_STEP));
+            assert!(F.turn_hits(p, sign, 0.04, room + TURN_STEP));
+        }
+        // Out of reach of any corner, or not a number: the whole turn is free.
+        assert_eq!(F.turn_room(Vec2::new(0.5, 0.0), 1.0, 0.04), FREE_TURN);
+        assert_eq!(F.turn_room(Vec2::new(f32::NAN, 0.0), 1.0, 0.04), FREE_TURN);
     }
 
     #[test]

@@ -27,6 +27,14 @@ pub const CELL: f32 = 0.06;
 /// a point, m.
 pub const ULTRASONIC_REACH: f32 = 1.0;
 
+/// Points within this of the robot's centre are kept [`NEAR_KEEP`] times as long, m: the
+/// infrared beams do not measure nearer than 0.10-0.20 m from the body, so a post the robot is
+/// pressed against is seen no more.
+pub const NEAR: f32 = 0.45;
+
+/// How many times as long near points are kept.
+pub const NEAR_KEEP: u32 = 4;
+
 /// How many remembered points are checked against this tick's beams each tick.
 const CARVE_PER_TICK: usize = 12;
 
@@ -134,8 +142,16 @@ impl ObstacleMemory {
             let i = used.trailing_zeros() as usize;
             used &= used - 1;
             let slot = &self.slots[i];
-            let old = now_ms.wrapping_sub(slot.seen_ms) > keep_ms;
-            if old || (slot.point - here).norm_squared() > MEMORY_RADIUS * MEMORY_RADIUS {
+            let distance_squared = (slot.point - here).norm_squared();
+            // Close by, a point may be inside the beams' minimum range, where nothing can
+            // see it again: it is kept longer.
+            let keep = if distance_squared < NEAR * NEAR {
+                keep_ms.saturating_mul(NEAR_KEEP)
+            } else {
+                keep_ms
+            };
+            let old = now_ms.wrapping_sub(slot.seen_ms) > keep;
+            if old || distance_squared > MEMORY_RADIUS * MEMORY_RADIUS {
                 self.used &= !(1 << i);
             }
         }
@@ -243,6 +259,25 @@ mod tests {
         memory.update(&sensors, &empty, &turned, 500, 1000);
         assert_eq!(memory.len(), 1);
         memory.update(&sensors, &empty, &turned, 1011, 1000);
+        assert!(memory.is_empty());
+    }
+
+    #[test]
+    fn a_point_close_by_is_kept_longer_than_one_farther_off() {
+        let sensors = geometry();
+        let mut memory = ObstacleMemory::new();
+        let mut frame = SensorFrame::empty();
+        // Two front beams: one 0.2 m from the front face (0.4 m from the centre), one 0.8 m.
+        frame.ranges[5] = 0.2;
+        frame.ranges[6] = 0.8;
+        memory.update(&sensors, &Scan::new(&sensors, &frame), &Pose2::default(), 0, 1000);
+        assert_eq!(memory.len(), 2);
+        let turned = Pose2::new(0.0, 0.0, 2.0);
+        let empty = Scan::new(&sensors, &SensorFrame::empty());
+        memory.update(&sensors, &empty, &turned, 1011, 1000);
+        assert_eq!(memory.len(), 1);
+        assert!(memory.points().all(|p| p.norm() < NEAR));
+        memory.update(&sensors, &empty, &turned, 1000 * NEAR_KEEP + 11, 1000);
         assert!(memory.is_empty());
     }
 

@@ -76,6 +76,14 @@ const TURN_MARGIN: f32 = 0.04;
 /// full rate goes on while the ramp stops it (about 0.17 rad), and some.
 const TURN_LOOKAHEAD: f32 = 0.25;
 
+/// Points this near the footprint are the ones the arc about to be driven is checked against,
+/// m: farther than cruise speed goes in the arc check's horizon, and a margin.
+const ARC_REACH: f32 = 0.25;
+
+/// A turn counts as possible only this much short of where the guard would stop it, rad: the
+/// guard looks [`TURN_LOOKAHEAD`] ahead, and an escape turn ends [`ESCAPE_ALIGNED`] short.
+const TURN_SLACK: f32 = TURN_LOOKAHEAD - ESCAPE_ALIGNED;
+
 /// The motion guard stops the robot this far short of what is ahead, m...
 const STOP_GAP: f32 = 0.03;
 
@@ -98,6 +106,17 @@ const ESCAPE_ALIGNED: f32 = 0.2;
 /// Directions the escape compares, evenly round the robot.
 const ESCAPE_DIRECTIONS: usize = 12;
 
+/// An away direction this far off the heading needs a turn, rad.
+const SLIDE_BEARING: f32 = 0.2;
+
+/// Away from something more nearly behind than this, rad, the robot does not slide on: ahead
+/// is where it came too close.
+const SLIDE_AWAY_MAX: f32 = 2.1;
+
+/// Room beyond the unsafe range ahead a direction needs to be worth an escape when none is
+/// open for the whole escape distance, m (the escape's drive stops at the unsafe range).
+const ESCAPE_ROOM: f32 = 0.1;
+
 /// The look-ahead runs every this many ticks while there is something in the lane.
 const PLAN_EVERY: u32 = 10;
 
@@ -119,6 +138,10 @@ const WAY_LOOKAHEAD: f32 = 0.7;
 /// A way to the goal this much longer than the shortest seen since the robot began heading
 /// for it is a local minimum: the obstacle is followed instead, m.
 const WAY_SLACK: f32 = 1.0;
+
+/// Heading for the goal this long without getting `stall_distance` nearer than before counts
+/// as a local minimum too, s.
+const DITHER_TIME: f32 = 15.0;
 
 /// A leave from a boundary may head this many bins either side of the goal's direction (70°).
 const LEAVE_SPAN: usize = 14;
@@ -256,6 +279,13 @@ pub struct Navigator {
     way: Option<PlannedWay>,
     /// The shortest way to the goal since the robot last began heading for it, m.
     way_best: f32,
+    /// The least distance to the goal since the robot last began heading for it, m, and the
+    /// time since it last came `stall_distance` nearer than that, s.
+    nearest: (f32, f32),
+    /// The side of the line to the target that the leg driven to the waypoint before it
+    /// points to: of two ways round about as long, the look-ahead's first goes on that way
+    /// (on through a door, not back out of it).
+    arrival: Option<Side>,
 }
 
 /// The heading's doubt when it learns the walls surveyed at rest, over its own, rad (the
@@ -357,6 +387,8 @@ impl Navigator {
             last_heading_error: 0.0,
             way: None,
             way_best: f32::INFINITY,
+            nearest: (f32::INFINITY, 0.0),
+            arrival: None,
         })
     }
 
@@ -527,8 +559,14 @@ impl Navigator {
         if self.target + 1 < self.route.len() && dist <= self.config.pass_radius {
             self.target += 1;
             events |= Events::WAYPOINT;
+            let passed = goal;
             (goal, dist) = self.target_and_distance(pose);
             self.retarget(pose, dist);
+            let leg = match self.target.checked_sub(2) {
+                Some(before) => passed - self.route.points()[before],
+                None => unit(pose.heading),
+            };
+            self.arrival = side_of(goal - passed, leg);
         }
         let final_goal = self.target + 1 == self.route.len();
         let gtg = go_to_goal(pose, goal);
@@ -573,6 +611,11 @@ impl Navigator {
         let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
         if !heading_to_goal {
             self.way_best = f32::INFINITY;
+            self.nearest = (f32::INFINITY, 0.0);
+        } else if dist < self.nearest.0 - c.stall_distance || !self.nearest.0.is_finite() {
+            self.nearest = (dist, 0.0);
+        } else {
+            self.nearest.1 += dt;
         }
         // Near obstacles the look-ahead steers even when the lane is clear for now: it sees a
         // way round what is beyond the lane's end, and steering by the lane until that blocks
@@ -590,14 +633,10 @@ impl Navigator {
             if stale {
                 let clearance = c.footprint.half_width + WAY_MARGIN;
                 // Keep to the side of the goal line the last way went round.
-                let side = self.way.and_then(|w| {
-                    let turn = cross(goal_dir, pose.to_local(w.towards));
-                    (!turn.is_nan()).then_some(if turn.is_sign_positive() {
-                        Side::Left
-                    } else {
-                        Side::Right
-                    })
-                });
+                let side = self
+                    .way
+                    .and_then(|w| side_of(goal_dir, pose.to_local(w.towards)))
+                    .or(self.arrival);
                 self.way = planner::find_way(around.points(), gtg, clearance, WAY_LOOKAHEAD, side)
                     .map(|way| PlannedWay {
                         towards: pose.to_world(way.towards),
@@ -616,7 +655,13 @@ impl Navigator {
         if heading_to_goal && !clear {
             self.way_best = self.way_best.min(way_length);
         }
-        let minimum = heading_to_goal && !clear && way_length > self.way_best + WAY_SLACK;
+        // Or the robot has been heading for the goal a long while without getting nearer:
+        // it goes to and fro along something between, as the look-ahead's way flips from one
+        // end of it to the other (what it saw of the far end forgotten by the time it comes
+        // back).
+        let dithering = self.nearest.1 > DITHER_TIME;
+        let minimum =
+            heading_to_goal && !clear && (way_length > self.way_best + WAY_SLACK || dithering);
         let blocked = !clear && (gap.is_none() || minimum);
         events.set(Events::BLOCKED, blocked);
 
@@ -796,11 +841,15 @@ impl Navigator {
                 };
                 towards(follow(around, c, wall.side, boundary), cruise)
             }
-            Mode::Unsafe(_) => towards(away(), c.unsafe_speed),
+            Mode::Unsafe(_) => {
+                let plan = towards(away(), c.unsafe_speed);
+                slide(&plan, &decision.limits).unwrap_or(plan)
+            }
             // Far too close: turn in place to face away, and only then crawl away.
             Mode::DoubleUnsafe(_) => {
                 let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
-                towards(away(), if facing_away { c.unsafe_speed } else { 0.0 })
+                let plan = towards(away(), if facing_away { c.unsafe_speed } else { 0.0 });
+                slide(&Plan { speed: c.unsafe_speed, ..plan }, &decision.limits).unwrap_or(plan)
             }
             Mode::Escape(escape) => {
                 let bearing = Some(angle_between(pose.heading, escape.heading));
@@ -888,6 +937,8 @@ impl Navigator {
         self.watchdog.retarget(pose.position(), dist);
         self.way = None;
         self.way_best = f32::INFINITY;
+        self.nearest = (f32::INFINITY, 0.0);
+        self.arrival = None;
         self.left_wall = None;
         if let Some(wall) = self.supervisor.mode_mut().wall_mut() {
             wall.followed_dist = dist;
@@ -1108,6 +1159,24 @@ fn follow(around: &Surroundings, c: &Config, side: Side, boundary: Option<Bounda
     }
 }
 
+/// Which side of a line along `line` the direction `towards` points to; `None` if it points
+/// along it (or nowhere, as a leg between two stops at one place) or is not a number.
+fn side_of(line: Vec2, towards: Vec2) -> Option<Side> {
+    let turn = cross(line, towards);
+    (turn.is_finite() && turn != 0.0).then_some(if turn > 0.0 { Side::Left } else { Side::Right })
+}
+
+/// Pressed against something beside it and unable to turn away (the turn would swing the body
+/// into it, or into something on the other side), the robot slides on straight ahead, slowly,
+/// while the way ahead is open: turning the other way round, or standing still, gets it nowhere.
+fn slide(plan: &Plan, limits: &MotionLimits) -> Option<Plan> {
+    let bearing = plan.bearing?;
+    let blocked = bearing.abs() > SLIDE_BEARING && !limits.turn_allowed(bearing);
+    let open = limits.forward >= plan.speed;
+    (blocked && open && bearing.abs() < SLIDE_AWAY_MAX)
+        .then_some(Plan { bearing: Some(0.0), ..*plan })
+}
+
 /// The motion guard: how fast the robot may drive and which way it may turn without its body
 /// meeting anything it remembers.
 fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
@@ -1117,6 +1186,7 @@ fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
         backward: APPROACH_RATE * (around.nearest_behind - STOP_GAP).max(0.0),
         turn_left: !around.turn_blocked(&c.footprint, 1.0, TURN_MARGIN, TURN_LOOKAHEAD),
         turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN, TURN_LOOKAHEAD),
+        near: around.near(&c.footprint, ARC_REACH),
     }
 }
 
@@ -1131,12 +1201,29 @@ fn plan_escape(
 ) -> EscapeState {
     let lane = c.footprint.half_width + PATH_MARGIN;
     let needed = c.footprint.front + c.escape_distance;
+    let pinned = !limits.turn_left && !limits.turn_right;
+    // How far the body can turn each way: a direction it cannot turn to face is no way out,
+    // however open (else it rocks between the two obstacles that stop the turn).
+    let room_left = around.turn_room(&c.footprint, 1.0, TURN_MARGIN) - TURN_SLACK;
+    let room_right = around.turn_room(&c.footprint, -1.0, TURN_MARGIN) - TURN_SLACK;
+    let tau = core::f32::consts::TAU;
+    // The best direction open for the whole escape distance, or failing that the most open
+    // one with some room at all.
     let mut best: Option<(f32, f32)> = None;
+    let mut roomiest: Option<(f32, f32)> = None;
     for k in 0..ESCAPE_DIRECTIONS {
-        let angle = wrap_angle(k as f32 * core::f32::consts::TAU / ESCAPE_DIRECTIONS as f32);
+        let angle = wrap_angle(k as f32 * tau / ESCAPE_DIRECTIONS as f32);
+        let (left, right) = if angle >= 0.0 { (angle, tau - angle) } else { (tau + angle, -angle) };
+        if k > 0 && left > room_left && right > room_right {
+            continue;
+        }
         let direction = unit(angle);
         let free = around.free_along(direction, lane);
         if free < needed {
+            let room = c.footprint.front + c.unsafe_range.front + ESCAPE_ROOM;
+            if free > room && roomiest.is_none_or(|(f, _)| free > f) {
+                roomiest = Some((free, angle));
+            }
             continue;
         }
         let score = free.min(2.0) + 0.5 * direction.dot(&goal_dir);
@@ -1144,7 +1231,7 @@ fn plan_escape(
             best = Some((score, angle));
         }
     }
-    let pinned = !limits.turn_left && !limits.turn_right;
+    let best = best.or(roomiest);
     let (stage, heading) = match best {
         Some((_, angle)) if !pinned => (EscapeStage::Turn, wrap_angle(pose.heading + angle)),
         _ => (EscapeStage::Back, pose.heading),
@@ -1183,6 +1270,67 @@ mod tests {
     fn navigator(goal: Vec2) -> Navigator {
         let route = Route::from_points(&[goal]).expect("one point fits");
         Navigator::new(config(), Pose2::default(), route).expect("valid")
+    }
+
+    #[test]
+    fn pressed_against_a_side_it_cannot_turn_from_it_slides_on() {
+        let plan = Plan { bearing: Some(-1.2), speed: 0.08, reverse: false };
+        let open = MotionLimits { forward: 0.3, turn_right: false, ..MotionLimits::FREE };
+        assert_eq!(slide(&plan, &open).and_then(|p| p.bearing), Some(0.0));
+        // A turn that is allowed is taken; with no room ahead it stays; away behind it is not
+        // slid towards; a plan already on its way needs no slide.
+        assert!(slide(&plan, &MotionLimits { turn_right: true, ..open }).is_none());
+        assert!(slide(&plan, &MotionLimits { forward: 0.02, ..open }).is_none());
+        assert!(slide(&Plan { bearing: Some(-2.8), ..plan }, &open).is_none());
+        assert!(slide(&Plan { bearing: Some(0.1), ..plan }, &open).is_none());
+    }
+
+    #[test]
+    fn an_escape_faces_only_a_way_the_body_can_turn_to() {
+        let c = config();
+        let pose = Pose2::default();
+        // A dead end: a wall 0.37 m ahead of the body and walls 0.27 m beside it; behind,
+        // all open.
+        let mut wall = [(0.0, 0.0); 25];
+        for (i, p) in wall.iter_mut().enumerate() {
+            let t = i as f32 * 0.1;
+            *p = match i {
+                0..=8 => (0.57, -0.4 + t),
+                9..=16 => (0.57 - (t - 0.9), 0.45),
+                _ => (0.57 - (t - 1.7), -0.45),
+            };
+        }
+        let around = Surroundings::of_points(&wall);
+        let free = MotionLimits::FREE;
+        let escape = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
+        assert_eq!(escape.stage, EscapeStage::Turn);
+        assert!(angle_between(pose.heading, escape.heading).abs() > 2.0, "{escape:?}");
+        // Posts close beside both sides stop any turn past half a radian: turning round is no
+        // way out, however open behind; ahead, short as it is, is the way it can take.
+        let mut pinned = wall.to_vec();
+        pinned.extend([(0.0, 0.25), (0.0, -0.25)]);
+        let around = Surroundings::of_points(&pinned);
+        let escape = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
+        assert_eq!(escape.stage, EscapeStage::Turn);
+        assert!(angle_between(pose.heading, escape.heading).abs() < 0.5, "{escape:?}");
+        // Nearer still, ahead is no way either: back off.
+        let closer: [(f32, f32); 9] = core::array::from_fn(|i| (0.45, -0.4 + 0.1 * i as f32));
+        let mut pinned = closer.to_vec();
+        pinned.extend([(0.0, 0.25), (0.0, -0.25)]);
+        let around = Surroundings::of_points(&pinned);
+        let escape = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
+        assert_eq!(escape.stage, EscapeStage::Back);
+    }
+
+    #[test]
+    fn a_leg_through_a_door_prefers_going_on_through() {
+        // Driven west through a door, the next stop north: the way on is to the left of the
+        // line to it, back out to the right.
+        let north = Vec2::new(0.0, 1.0);
+        assert_eq!(side_of(north, Vec2::new(-1.0, 0.0)), Some(Side::Left));
+        assert_eq!(side_of(north, Vec2::new(1.0, 0.0)), Some(Side::Right));
+        assert_eq!(side_of(north, Vec2::new(f32::NAN, 0.0)), None);
+        assert_eq!(side_of(north, Vec2::zeros()), None, "two stops at one place");
     }
 
     #[test]

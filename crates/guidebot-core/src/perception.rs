@@ -3,10 +3,73 @@
 //! nearest point in each zone round the footprint, which way is away, how far is a lane free,
 //! where is the boundary on one side.
 
-use crate::footprint::{Footprint, Zone};
+use crate::footprint::{FREE_TURN, Footprint, Zone};
 use crate::geometry::{Pose2, Side, Vec2, cross, length, normalize_or_zero, rotate};
 use crate::memory::{MEMORY_POINTS, ObstacleMemory};
 use crate::sensors::GroupRanges;
+
+/// Two near points closer together than this may hide an obstacle's corner between them, m.
+pub const CORNER_GAP: f32 = 0.12;
+
+/// How many of the points nearest the body the arc check looks at.
+pub const NEAR_POINTS: usize = 8;
+
+/// The few remembered points nearest the body, robot frame: all the next fraction of a second's
+/// driving can reach.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearPoints {
+    points: [Vec2; NEAR_POINTS],
+    /// Their clearances from the footprint, m, in ascending order.
+    clearances: [f32; NEAR_POINTS],
+    len: usize,
+}
+
+impl NearPoints {
+    /// No points.
+    pub const NONE: Self =
+        Self { points: [Vec2::new(0.0, 0.0); NEAR_POINTS], clearances: [0.0; NEAR_POINTS], len: 0 };
+
+    /// The points, nearest first.
+    pub fn points(&self) -> &[Vec2] {
+        &self.points[..self.len]
+    }
+
+    /// The points, and between each two of them closer together than [`CORNER_GAP`] the
+    /// corner an obstacle may have there, unseen: the beams see two faces of a box, not the
+    /// corner between them. The corner is taken half their distance apart from the middle of
+    /// the two, towards the robot (a right angle's corner, seen from across it).
+    pub fn with_corners(&self) -> impl Iterator<Item = Vec2> + '_ {
+        let points = self.points();
+        let pairs = points.iter().enumerate().flat_map(move |(i, a)| {
+            points[i + 1..].iter().filter_map(move |b| {
+                let apart = b - a;
+                let gap = length(apart);
+                if !(gap > 0.0 && gap < CORNER_GAP) {
+                    return None;
+                }
+                let middle = (a + b) / 2.0;
+                let normal = Vec2::new(-apart.y, apart.x) / gap;
+                let towards = if normal.dot(&middle) > 0.0 { -normal } else { normal };
+                Some(middle + towards * (gap / 2.0))
+            })
+        });
+        points.iter().copied().chain(pairs)
+    }
+
+    /// Takes in a point `clearance` m from the body, keeping the nearest.
+    fn offer(&mut self, p: Vec2, clearance: f32) {
+        let at = self.clearances[..self.len].partition_point(|c| *c <= clearance);
+        if at >= NEAR_POINTS {
+            return;
+        }
+        let end = (self.len + 1).min(NEAR_POINTS);
+        self.points.copy_within(at..end - 1, at + 1);
+        self.clearances.copy_within(at..end - 1, at + 1);
+        self.points[at] = p;
+        self.clearances[at] = clearance;
+        self.len = end;
+    }
+}
 
 /// The nearer of two points on a followed boundary must be within this of the other for the
 /// boundary to be taken as the straight piece between them, m.
@@ -81,6 +144,27 @@ impl Surroundings {
         Self { points, len, nearest: GroupRanges { front, corner, side }, nearest_behind, avoid }
     }
 
+    /// Surroundings of just these robot-frame points, nothing near counted (for tests).
+    #[cfg(test)]
+    pub(crate) fn of_points(points: &[(f32, f32)]) -> Self {
+        let mut s = Self {
+            points: [Vec2::zeros(); MEMORY_POINTS],
+            len: 0,
+            nearest: GroupRanges {
+                front: f32::INFINITY,
+                corner: f32::INFINITY,
+                side: f32::INFINITY,
+            },
+            nearest_behind: f32::INFINITY,
+            avoid: Vec2::zeros(),
+        };
+        for (slot, (x, y)) in s.points.iter_mut().zip(points) {
+            *slot = Vec2::new(*x, *y);
+            s.len += 1;
+        }
+        s
+    }
+
     /// The points, robot frame.
     pub fn points(&self) -> &[Vec2] {
         &self.points[..self.len]
@@ -113,6 +197,27 @@ impl Surroundings {
     /// would bring the body within `margin` m of a remembered point.
     pub fn turn_blocked(&self, footprint: &Footprint, sign: f32, margin: f32, angle: f32) -> bool {
         self.points().iter().any(|p| footprint.turn_hits(*p, sign, margin, angle))
+    }
+
+    /// How far the robot may turn in place towards `sign` (+1 counter-clockwise) before its
+    /// body comes within `margin` m of a remembered point, rad (a whole turn if nothing is in
+    /// the way).
+    pub fn turn_room(&self, footprint: &Footprint, sign: f32, margin: f32) -> f32 {
+        self.points()
+            .iter()
+            .fold(FREE_TURN, |room, p| room.min(footprint.turn_room(*p, sign, margin)))
+    }
+
+    /// The [`NEAR_POINTS`] points nearest the footprint among those within `reach` m of it.
+    pub fn near(&self, footprint: &Footprint, reach: f32) -> NearPoints {
+        let mut near = NearPoints::NONE;
+        for p in self.points() {
+            let clearance = footprint.clearance(*p);
+            if clearance < reach {
+                near.offer(*p, clearance);
+            }
+        }
+        near
     }
 
     /// The nearest point of the boundary on `side` (robot frame), and the direction along it
@@ -229,28 +334,47 @@ mod tests {
     use super::*;
     use crate::sensors::{Scan, SensorFrame, SensorGeometry, SensorLayout};
 
-    fn surroundings_of(points: &[(f32, f32)]) -> Surroundings {
-        let mut s = Surroundings {
-            points: [Vec2::zeros(); MEMORY_POINTS],
-            len: 0,
-            nearest: GroupRanges {
-                front: f32::INFINITY,
-                corner: f32::INFINITY,
-                side: f32::INFINITY,
-            },
-            nearest_behind: f32::INFINITY,
-            avoid: Vec2::zeros(),
-        };
-        for (i, (x, y)) in points.iter().enumerate() {
-            s.points[i] = Vec2::new(*x, *y);
-            s.len += 1;
+    #[test]
+    fn the_turn_room_is_the_least_over_the_points() {
+        let f = Footprint::PAPER_ROBOT;
+        let s = Surroundings::of_points(&[(0.0, 0.25), (0.0, -0.30), (3.0, 0.0)]);
+        let left = s.turn_room(&f, 1.0, 0.04);
+        let nearer = f.turn_room(Vec2::new(0.0, 0.25), 1.0, 0.04);
+        assert_eq!(left, nearer);
+        assert!(left < f.turn_room(Vec2::new(0.0, -0.30), 1.0, 0.04));
+        assert_eq!(Surroundings::of_points(&[(3.0, 0.0)]).turn_room(&f, -1.0, 0.04), FREE_TURN);
+    }
+
+    #[test]
+    fn the_near_points_are_the_nearest_in_reach() {
+        let f = Footprint::PAPER_ROBOT;
+        let mut points = [(0.0, 0.0); 12];
+        for (i, p) in points.iter_mut().enumerate() {
+            *p = (0.25 + 0.05 * (11 - i) as f32, 0.0);
         }
-        s
+        let near = Surroundings::of_points(&points).near(&f, 0.5);
+        assert_eq!(near.points().len(), NEAR_POINTS);
+        let xs: [f32; NEAR_POINTS] = core::array::from_fn(|i| near.points()[i].x);
+        let nearest_first = xs.windows(2).all(|w| w[0] < w[1]);
+        assert!(nearest_first && (xs[0] - 0.25).abs() < 1e-6, "{xs:?}");
+        assert!(Surroundings::of_points(&points).near(&f, 0.01).points().is_empty());
+    }
+
+    #[test]
+    fn a_corner_between_two_faces_is_assumed() {
+        // Two points on the faces of a box corner pointing at the robot: the corner is taken
+        // between them, nearer the robot; points far apart hide nothing.
+        let f = Footprint::PAPER_ROBOT;
+        let near =
+            Surroundings::of_points(&[(0.36, -0.30), (0.30, -0.36), (0.4, 0.9)]).near(&f, 1.0);
+        assert_eq!(near.with_corners().count(), 4);
+        let corner = near.with_corners().last().unwrap_or_default();
+        assert!((corner.x - 0.30).abs() < 1e-3 && (corner.y + 0.30).abs() < 1e-3, "{corner:?}");
     }
 
     #[test]
     fn free_along_a_lane() {
-        let s = surroundings_of(&[(1.0, 0.1), (0.5, 0.4), (-0.5, 0.0)]);
+        let s = Surroundings::of_points(&[(1.0, 0.1), (0.5, 0.4), (-0.5, 0.0)]);
         assert_eq!(s.free_along(Vec2::new(1.0, 0.0), 0.25), 1.0);
         assert_eq!(s.free_along(Vec2::new(0.0, 1.0), 0.25), f32::INFINITY);
         assert_eq!(s.free_along(Vec2::new(-1.0, 0.0), 0.25), 0.5);
@@ -259,7 +383,7 @@ mod tests {
     #[test]
     fn a_wall_on_the_left_is_followed_forwards() {
         let f = Footprint::PAPER_ROBOT;
-        let s = surroundings_of(&[(0.1, 0.45), (-0.05, 0.45), (0.3, -0.6)]);
+        let s = Surroundings::of_points(&[(0.1, 0.45), (-0.05, 0.45), (0.3, -0.6)]);
         let b = s.boundary(Side::Left, &f).expect("a wall on the left");
         assert!((b.foot - Vec2::new(0.0, 0.45)).norm() < 1e-5, "{b:?}");
         assert!((b.tangent - Vec2::new(1.0, 0.0)).norm() < 1e-5, "{b:?}");
@@ -274,7 +398,7 @@ mod tests {
     fn the_end_of_a_wall_is_circled() {
         let f = Footprint::PAPER_ROBOT;
         // A wall on the left that ended behind the robot: its end point is the boundary.
-        let s = surroundings_of(&[(-0.3, 0.45), (-0.5, 0.45)]);
+        let s = Surroundings::of_points(&[(-0.3, 0.45), (-0.5, 0.45)]);
         let b = s.boundary(Side::Left, &f).expect("the wall's end");
         assert!((b.foot - Vec2::new(-0.3, 0.45)).norm() < 1e-5);
         let u = b.follow(0.45);

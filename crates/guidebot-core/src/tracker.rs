@@ -4,6 +4,7 @@
 //! straight.
 
 use crate::config::Config;
+use crate::footprint::Footprint;
 use crate::geometry::{
     Side, Vec2, angle_between, cross, direction_defined, heading_of, length, normalize_with_norm,
     wrap_angle,
@@ -11,6 +12,7 @@ use crate::geometry::{
 use crate::kinematics::{MotorLimits, Unicycle, WheelSpeeds};
 use crate::math;
 use crate::odometry::WheelTravel;
+use crate::perception::NearPoints;
 use crate::pid::{Pid, PidOutput};
 use crate::ramp::Ramp;
 use crate::sensors::{Scan, SensorGeometry};
@@ -43,18 +45,51 @@ pub struct MotionLimits {
     pub turn_left: bool,
     /// Whether a turn to the right sweeps the body clear of everything.
     pub turn_right: bool,
+    /// What the arc about to be driven is checked against.
+    pub near: NearPoints,
 }
 
 impl MotionLimits {
     /// Nothing in the way.
-    pub const FREE: Self =
-        Self { forward: f32::INFINITY, backward: f32::INFINITY, turn_left: true, turn_right: true };
+    pub const FREE: Self = Self {
+        forward: f32::INFINITY,
+        backward: f32::INFINITY,
+        turn_left: true,
+        turn_right: true,
+        near: NearPoints::NONE,
+    };
 
     /// Whether a turn towards `sign` (+1 counter-clockwise) is allowed.
     pub fn turn_allowed(&self, sign: f32) -> bool {
         if sign > 0.0 { self.turn_left } else { self.turn_right }
     }
+
+    /// The velocity to drive instead of `v` m/s and `omega` rad/s: it, or at half the speed,
+    /// or the turn alone, whichever first keeps the body clear of the near points for
+    /// [`ARC_HORIZON`] (a curve that swings a corner into a post is slowed, then made a turn
+    /// in place, which the turn guard has checked).
+    pub fn admit(&self, footprint: &Footprint, v: f32, omega: f32) -> (f32, f32) {
+        let clear = |v: f32| {
+            self.near
+                .with_corners()
+                .all(|p| !footprint.arc_hits(p, v, omega, ARC_HORIZON, ARC_MARGIN))
+        };
+        if v == 0.0 || clear(v) {
+            (v, omega)
+        } else if clear(v / 2.0) {
+            (v / 2.0, omega)
+        } else {
+            (0.0, omega)
+        }
+    }
 }
+
+/// How far ahead the arc about to be driven is checked, s: the time to brake from cruise at
+/// the ramp's rate, and a little more.
+pub const ARC_HORIZON: f32 = 0.4;
+
+/// The least clearance the arc may leave from a near point it comes nearer to, m.
+pub const ARC_MARGIN: f32 = 0.03;
 
 /// A heading error beyond this (rad) commits the turn to one direction...
 const COMMIT_ABOVE: f32 = 2.6;
@@ -144,6 +179,7 @@ impl Tracker {
         };
         let omega = heading_pid.output;
         let omega = if omega != 0.0 && !limits.turn_allowed(omega) { 0.0 } else { omega };
+        let (v, omega) = limits.admit(&config.footprint, v, omega);
         let requested = Unicycle::new(v, omega);
         let target = config.motors.realize(&config.drive, requested);
         // Going faster than the guard allows: stop first, turn with what is left.

@@ -62,15 +62,16 @@ fn the_door_out_of_a_room_is_taken() {
 
 #[test]
 fn a_u_trap_is_left_round_an_arm() {
-    // 9 of 10 measured (19 of 20 over seeds 0..20, 40 of 40 held out).
-    assert!(run_family(Family::UTrap) >= 9);
+    // 10 of 10 measured (20 of 20 over seeds 0..20, 40 of 40 held out), since an escape
+    // faces only ways the body can turn to.
+    assert_eq!(run_family(Family::UTrap), SEEDS.count());
 }
 
 #[test]
 fn clutter_is_threaded_without_stalling() {
-    // 3 of 10 measured (about 45% over seeds 0..20); the rest time out or give up, blocked.
-    // (4 before the heading learnt known walls' directions: one world's path changed.)
-    assert!(run_family(Family::Clutter) >= 3);
+    // 6 of 10 measured (65% over seeds 0..20, 75% held out); the rest time out or give up,
+    // blocked, most of them pressed into a gap between two obstacles.
+    assert!(run_family(Family::Clutter) >= 6);
 }
 
 #[test]
@@ -82,7 +83,7 @@ fn a_crooked_robot_past_steel_ends_within_ten_centimetres() {
 
 #[test]
 fn a_crowd_is_waited_for_or_gone_round() {
-    // 9 of 10 measured (18 of 20 over seeds 0..20, 39 of 40 held out).
+    // 9 of 10 measured (19 of 20 over seeds 0..20, 39 of 40 held out).
     assert!(run_family(Family::Crowd) >= 9);
 }
 
