@@ -139,9 +139,9 @@ const WAY_LOOKAHEAD: f32 = 0.7;
 /// for it is a local minimum: the obstacle is followed instead, m.
 const WAY_SLACK: f32 = 1.0;
 
-/// Heading for the goal this long without getting `stall_distance` nearer than before counts
-/// as a local minimum too, s.
-const DITHER_TIME: f32 = 15.0;
+/// Heading for the goal this many stall times without getting `stall_distance` nearer than
+/// before counts as a local minimum too (15 s by default).
+const DITHER_STALLS: f32 = 3.0;
 
 /// A leave from a boundary may head this many bins either side of the goal's direction (70°).
 const LEAVE_SPAN: usize = 14;
@@ -659,7 +659,7 @@ impl Navigator {
         // it goes to and fro along something between, as the look-ahead's way flips from one
         // end of it to the other (what it saw of the far end forgotten by the time it comes
         // back).
-        let dithering = self.nearest.1 > DITHER_TIME;
+        let dithering = self.nearest.1 > DITHER_STALLS * c.stall_time;
         let minimum =
             heading_to_goal && !clear && (way_length > self.way_best + WAY_SLACK || dithering);
         let blocked = !clear && (gap.is_none() || minimum);
