@@ -30,7 +30,9 @@ use crate::perception::{Boundary, Surroundings};
 use crate::pid::PidOutput;
 use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
-use crate::tracker::{HeadingHold, MotionLimits, Tracker, TrackerOutput, WallSurvey, wall_angles};
+use crate::tracker::{
+    COMMIT_ABOVE, HeadingHold, MotionLimits, Tracker, TrackerOutput, WallSurvey, wall_angles,
+};
 use crate::watchdog::Watchdog;
 
 /// How many points a route can hold (waypoints plus the final goal).
@@ -112,6 +114,9 @@ const SLIDE_BEARING: f32 = 0.2;
 /// Away from something more nearly behind than this, rad, the robot does not slide on: ahead
 /// is where it came too close.
 const SLIDE_AWAY_MAX: f32 = 2.1;
+
+/// An escape drives at this many times the unsafe speed.
+const ESCAPE_SPEED: f32 = 2.0;
 
 /// Room beyond the unsafe range ahead a direction needs to be worth an escape when none is
 /// open for the whole escape distance, m (the escape's drive stops at the unsafe range).
@@ -856,7 +861,7 @@ impl Navigator {
                 match escape.stage {
                     EscapeStage::Turn => Plan { bearing, speed: 0.0, reverse: false },
                     EscapeStage::Drive => {
-                        Plan { bearing, speed: 2.0 * c.unsafe_speed, reverse: false }
+                        Plan { bearing, speed: ESCAPE_SPEED * c.unsafe_speed, reverse: false }
                     }
                     EscapeStage::Back => Plan {
                         bearing: Some(core::f32::consts::PI),
@@ -913,11 +918,21 @@ impl Navigator {
                     escape.stage = EscapeStage::Back;
                     escape.elapsed = 0.0;
                     escape.travelled = 0.0;
+                } else if !TurnReach::of(around, c)
+                    .reaches(angle_between(pose.heading, escape.heading))
+                {
+                    // What the turn swept into view stops it short: choose again from here.
+                    let next = plan_escape(around, limits, c, pose, goal_dir);
+                    return (EscapeState { wall: escape.wall, ..next }, false);
                 }
                 (escape, timed_out)
             }
             EscapeStage::Drive => {
-                let blocked = around.nearest.front < c.unsafe_range.front;
+                // The way is blocked once something is within the unsafe range ahead, or the
+                // arc guard will not let the robot drive on it.
+                let speed = ESCAPE_SPEED * c.unsafe_speed;
+                let guarded = limits.admit(&c.footprint, speed, 0.0).0 < speed;
+                let blocked = around.nearest.front < c.unsafe_range.front || guarded;
                 (escape, timed_out || blocked || escape.travelled >= c.escape_distance)
             }
             EscapeStage::Back => {
@@ -1204,8 +1219,7 @@ fn plan_escape(
     let pinned = !limits.turn_left && !limits.turn_right;
     // How far the body can turn each way: a direction it cannot turn to face is no way out,
     // however open (else it rocks between the two obstacles that stop the turn).
-    let room_left = around.turn_room(&c.footprint, 1.0, TURN_MARGIN) - TURN_SLACK;
-    let room_right = around.turn_room(&c.footprint, -1.0, TURN_MARGIN) - TURN_SLACK;
+    let reach = TurnReach::of(around, c);
     let tau = core::f32::consts::TAU;
     // The best direction open for the whole escape distance, or failing that the most open
     // one with some room at all.
@@ -1213,8 +1227,7 @@ fn plan_escape(
     let mut roomiest: Option<(f32, f32)> = None;
     for k in 0..ESCAPE_DIRECTIONS {
         let angle = wrap_angle(k as f32 * tau / ESCAPE_DIRECTIONS as f32);
-        let (left, right) = if angle >= 0.0 { (angle, tau - angle) } else { (tau + angle, -angle) };
-        if k > 0 && left > room_left && right > room_right {
+        if k > 0 && !reach.reaches(angle) {
             continue;
         }
         let direction = unit(angle);
@@ -1237,6 +1250,38 @@ fn plan_escape(
         _ => (EscapeStage::Back, pose.heading),
     };
     EscapeState { stage, heading, travelled: 0.0, elapsed: 0.0, wall: None }
+}
+
+/// How far the body can turn in place each way, rad, short of where the turn guard would stop
+/// it.
+struct TurnReach {
+    left: f32,
+    right: f32,
+}
+
+impl TurnReach {
+    fn of(around: &Surroundings, c: &Config) -> Self {
+        Self {
+            left: around.turn_room(&c.footprint, 1.0, TURN_MARGIN) - TURN_SLACK,
+            right: around.turn_room(&c.footprint, -1.0, TURN_MARGIN) - TURN_SLACK,
+        }
+    }
+
+    /// Whether the robot can turn to face `angle` (robot frame, rad) the way the tracker
+    /// turns: the shorter way round, or either way for a direction nearly behind, where the
+    /// tracker commits to one way and takes the other if that one is blocked.
+    fn reaches(&self, angle: f32) -> bool {
+        let angle = wrap_angle(angle);
+        let tau = core::f32::consts::TAU;
+        let (left, right) = if angle >= 0.0 { (angle, tau - angle) } else { (tau + angle, -angle) };
+        if angle.abs() > COMMIT_ABOVE {
+            left <= self.left || right <= self.right
+        } else if angle >= 0.0 {
+            left <= self.left
+        } else {
+            right <= self.right
+        }
+    }
 }
 
 fn check_start(pose: &Pose2) -> Result<(), ConfigError> {
@@ -1320,6 +1365,18 @@ mod tests {
         let around = Surroundings::of_points(&pinned);
         let escape = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
         assert_eq!(escape.stage, EscapeStage::Back);
+    }
+
+    #[test]
+    fn a_turn_reaches_the_way_the_tracker_turns() {
+        let reach = TurnReach { left: 0.5, right: 2.0 };
+        // Left up to half a radian, right up to two; short of behind, only the shorter way
+        // counts (the tracker turns that way); nearly behind, either.
+        assert!(reach.reaches(0.4) && !reach.reaches(0.6));
+        assert!(reach.reaches(-1.9) && !reach.reaches(-2.1));
+        assert!(!reach.reaches(1.5), "1.5 rad left is 4.8 rad right, and not the tracker's way");
+        assert!(!reach.reaches(-2.9) && !TurnReach { left: 0.5, right: 0.5 }.reaches(3.0));
+        assert!(TurnReach { left: 3.5, right: 0.0 }.reaches(-2.9), "the long way, committed");
     }
 
     #[test]

@@ -92,7 +92,7 @@ pub const ARC_HORIZON: f32 = 0.4;
 pub const ARC_MARGIN: f32 = 0.03;
 
 /// A heading error beyond this (rad) commits the turn to one direction...
-const COMMIT_ABOVE: f32 = 2.6;
+pub(crate) const COMMIT_ABOVE: f32 = 2.6;
 /// ...until the error is back under this, rad.
 const RELEASE_BELOW: f32 = 1.6;
 
