@@ -88,6 +88,13 @@ fn a_crowd_is_waited_for_or_gone_round() {
 }
 
 #[test]
+fn an_office_tour_goes_in_and_out_of_the_offices() {
+    // 8 of 10 measured (90% over seeds 0..20, 90% held out): one misses a stop by its true
+    // position (the estimate 0.15 m off after 200 m), one gives up between furniture and a wall.
+    assert!(run_family(Family::OfficeTour) >= 8);
+}
+
+#[test]
 fn a_tour_of_40_stops_is_driven_in_order() {
     // Up and down a gallery's aisles past a pillar in each: 61 m, 195 s when measured.
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/museum-tour-40.toml");
