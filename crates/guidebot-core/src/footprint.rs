@@ -92,8 +92,9 @@ impl Footprint {
     /// way about the axle centre in the robot frame. A turn that only takes a face away from a
     /// point already near is allowed: that is the way out.
     pub fn turn_hits(&self, p: Vec2, sign: f32, margin: f32, angle: f32) -> bool {
-        let steps = (angle.max(0.0) / TURN_STEP) as usize + 1;
-        self.first_turn_hit(p, sign, margin, steps.min(64)).is_some()
+        // A NaN or huge angle saturates the cast; the cap keeps the `+ 1` from overflowing.
+        let steps = ((angle.max(0.0) / TURN_STEP) as usize).min(63) + 1;
+        self.first_turn_hit(p, sign, margin, steps).is_some()
     }
 
     /// How far the body may turn in place towards `sign` (+1 counter-clockwise) before it comes

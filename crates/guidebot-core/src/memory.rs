@@ -30,7 +30,7 @@ pub const ULTRASONIC_REACH: f32 = 1.0;
 /// Points within this of the robot's centre are kept [`NEAR_KEEP`] times as long, m: the
 /// infrared beams do not measure nearer than 0.10-0.20 m from the body, so a post the robot is
 /// pressed against is seen no more.
-pub const NEAR: f32 = 0.45;
+pub const NEAR_RADIUS: f32 = 0.45;
 
 /// How many times as long near points are kept.
 pub const NEAR_KEEP: u32 = 4;
@@ -145,7 +145,7 @@ impl ObstacleMemory {
             let distance_squared = (slot.point - here).norm_squared();
             // Close by, a point may be inside the beams' minimum range, where nothing can
             // see it again: it is kept longer.
-            let keep = if distance_squared < NEAR * NEAR {
+            let keep = if distance_squared < NEAR_RADIUS * NEAR_RADIUS {
                 keep_ms.saturating_mul(NEAR_KEEP)
             } else {
                 keep_ms
@@ -276,7 +276,7 @@ mod tests {
         let empty = Scan::new(&sensors, &SensorFrame::empty());
         memory.update(&sensors, &empty, &turned, 1011, 1000);
         assert_eq!(memory.len(), 1);
-        assert!(memory.points().all(|p| p.norm() < NEAR));
+        assert!(memory.points().all(|p| p.norm() < NEAR_RADIUS));
         memory.update(&sensors, &empty, &turned, 1000 * NEAR_KEEP + 11, 1000);
         assert!(memory.is_empty());
     }

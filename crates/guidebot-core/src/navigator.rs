@@ -8,13 +8,15 @@
 //! - **act**: the active behavior's vector, the motion guard, the tracker (eqs. 16-18), motor
 //!   limits, ramp and crooked-drive compensation, giving the wheel command.
 
+use core::f32::consts::TAU;
+
 use crate::automaton::{
     Behavior, BlockReason, Blockage, Entries, EscapeStage, EscapeState, Events, Mode, Supervisor,
     Transition, WallState,
 };
 use crate::behaviors::go_to_goal;
 use crate::config::{Config, ConfigError};
-use crate::footprint::PATH_MARGIN;
+use crate::footprint::{PATH_MARGIN, TURN_STEP};
 use crate::free_space::FreeSpace;
 use crate::geometry::{
     Pose2, Side, Vec2, angle_between, cross, heading_of, length, normalize_or_zero, rotate, unit,
@@ -31,7 +33,8 @@ use crate::pid::PidOutput;
 use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
 use crate::tracker::{
-    COMMIT_ABOVE, HeadingHold, MotionLimits, Tracker, TrackerOutput, WallSurvey, wall_angles,
+    ARC_HORIZON, ARC_MARGIN, COMMIT_ABOVE, HeadingHold, MotionLimits, Tracker, TrackerOutput,
+    WallSurvey, wall_angles,
 };
 use crate::watchdog::Watchdog;
 
@@ -79,12 +82,13 @@ const TURN_MARGIN: f32 = 0.04;
 const TURN_LOOKAHEAD: f32 = 0.25;
 
 /// Points this near the footprint are the ones the arc about to be driven is checked against,
-/// m: farther than cruise speed goes in the arc check's horizon, and a margin.
+/// m (or farther, if cruise speed goes farther in the arc check's horizon).
 const ARC_REACH: f32 = 0.25;
 
 /// A turn counts as possible only this much short of where the guard would stop it, rad: the
-/// guard looks [`TURN_LOOKAHEAD`] ahead, and an escape turn ends [`ESCAPE_ALIGNED`] short.
-const TURN_SLACK: f32 = TURN_LOOKAHEAD - ESCAPE_ALIGNED;
+/// guard looks [`TURN_LOOKAHEAD`] and one more check step ahead, and an escape turn ends
+/// [`ESCAPE_ALIGNED`] short.
+const TURN_SLACK: f32 = TURN_LOOKAHEAD + TURN_STEP - ESCAPE_ALIGNED;
 
 /// The motion guard stops the robot this far short of what is ahead, m...
 const STOP_GAP: f32 = 0.03;
@@ -284,12 +288,12 @@ pub struct Navigator {
     way: Option<PlannedWay>,
     /// The shortest way to the goal since the robot last began heading for it, m.
     way_best: f32,
-    /// The least distance to the goal since the robot last began heading for it, m, and the
-    /// time since it last came `stall_distance` nearer than that, s.
-    nearest: (f32, f32),
+    /// Heading for the goal: its distance when the robot last got `stall_distance` nearer to
+    /// it, m, and the time since, s.
+    goal_progress: (f32, f32),
     /// The side of the line to the target that the leg driven to the waypoint before it
-    /// points to: of two ways round about as long, the look-ahead's first goes on that way
-    /// (on through a door, not back out of it).
+    /// points to: of two ways round about as long, the look-ahead keeps to it whenever it has
+    /// no way of its own to keep to, for the whole leg (on through a door, not back out).
     arrival: Option<Side>,
 }
 
@@ -392,7 +396,7 @@ impl Navigator {
             last_heading_error: 0.0,
             way: None,
             way_best: f32::INFINITY,
-            nearest: (f32::INFINITY, 0.0),
+            goal_progress: (f32::INFINITY, 0.0),
             arrival: None,
         })
     }
@@ -616,11 +620,13 @@ impl Navigator {
         let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
         if !heading_to_goal {
             self.way_best = f32::INFINITY;
-            self.nearest = (f32::INFINITY, 0.0);
-        } else if dist < self.nearest.0 - c.stall_distance || !self.nearest.0.is_finite() {
-            self.nearest = (dist, 0.0);
+            self.goal_progress = (f32::INFINITY, 0.0);
+        } else if dist < self.goal_progress.0 - c.stall_distance
+            || !self.goal_progress.0.is_finite()
+        {
+            self.goal_progress = (dist, 0.0);
         } else {
-            self.nearest.1 += dt;
+            self.goal_progress.1 += dt;
         }
         // Near obstacles the look-ahead steers even when the lane is clear for now: it sees a
         // way round what is beyond the lane's end, and steering by the lane until that blocks
@@ -664,7 +670,7 @@ impl Navigator {
         // it goes to and fro along something between, as the look-ahead's way flips from one
         // end of it to the other (what it saw of the far end forgotten by the time it comes
         // back).
-        let dithering = self.nearest.1 > DITHER_STALLS * c.stall_time;
+        let dithering = self.goal_progress.1 > DITHER_STALLS * c.stall_time;
         let minimum =
             heading_to_goal && !clear && (way_length > self.way_best + WAY_SLACK || dithering);
         let blocked = !clear && (gap.is_none() || minimum);
@@ -779,6 +785,7 @@ impl Navigator {
         if let Mode::Escape(escape) = mode {
             let (next, done) =
                 self.advance_escape(escape, pose, around, &limits, goal_dir, estimate.moved, dt);
+
             if let Mode::Escape(e) = self.supervisor.mode_mut() {
                 *e = next;
             }
@@ -923,13 +930,14 @@ impl Navigator {
                 {
                     // What the turn swept into view stops it short: choose again from here.
                     let next = plan_escape(around, limits, c, pose, goal_dir);
-                    return (EscapeState { wall: escape.wall, ..next }, false);
+                    let elapsed = escape.elapsed;
+                    return (EscapeState { wall: escape.wall, elapsed, ..next }, timed_out);
                 }
                 (escape, timed_out)
             }
             EscapeStage::Drive => {
                 // The way is blocked once something is within the unsafe range ahead, or the
-                // arc guard will not let the robot drive on it.
+                // arc guard will not let the robot drive on at the escape's speed.
                 let speed = ESCAPE_SPEED * c.unsafe_speed;
                 let guarded = limits.admit(&c.footprint, speed, 0.0).0 < speed;
                 let blocked = around.nearest.front < c.unsafe_range.front || guarded;
@@ -952,7 +960,7 @@ impl Navigator {
         self.watchdog.retarget(pose.position(), dist);
         self.way = None;
         self.way_best = f32::INFINITY;
-        self.nearest = (f32::INFINITY, 0.0);
+        self.goal_progress = (f32::INFINITY, 0.0);
         self.arrival = None;
         self.left_wall = None;
         if let Some(wall) = self.supervisor.mode_mut().wall_mut() {
@@ -1201,7 +1209,8 @@ fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
         backward: APPROACH_RATE * (around.nearest_behind - STOP_GAP).max(0.0),
         turn_left: !around.turn_blocked(&c.footprint, 1.0, TURN_MARGIN, TURN_LOOKAHEAD),
         turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN, TURN_LOOKAHEAD),
-        near: around.near(&c.footprint, ARC_REACH),
+        arc_points: around
+            .nearest_points(&c.footprint, ARC_REACH.max(c.cruise_speed * ARC_HORIZON + ARC_MARGIN)),
     }
 }
 
@@ -1220,20 +1229,20 @@ fn plan_escape(
     // How far the body can turn each way: a direction it cannot turn to face is no way out,
     // however open (else it rocks between the two obstacles that stop the turn).
     let reach = TurnReach::of(around, c);
-    let tau = core::f32::consts::TAU;
+    let room = c.footprint.front + c.unsafe_range.front + ESCAPE_ROOM;
     // The best direction open for the whole escape distance, or failing that the most open
     // one with some room at all.
     let mut best: Option<(f32, f32)> = None;
     let mut roomiest: Option<(f32, f32)> = None;
     for k in 0..ESCAPE_DIRECTIONS {
-        let angle = wrap_angle(k as f32 * tau / ESCAPE_DIRECTIONS as f32);
+        let angle = wrap_angle(k as f32 * TAU / ESCAPE_DIRECTIONS as f32);
+        // Straight ahead needs no turn, however little room there is to turn.
         if k > 0 && !reach.reaches(angle) {
             continue;
         }
         let direction = unit(angle);
         let free = around.free_along(direction, lane);
         if free < needed {
-            let room = c.footprint.front + c.unsafe_range.front + ESCAPE_ROOM;
             if free > room && roomiest.is_none_or(|(f, _)| free > f) {
                 roomiest = Some((free, angle));
             }
@@ -1272,8 +1281,7 @@ impl TurnReach {
     /// tracker commits to one way and takes the other if that one is blocked.
     fn reaches(&self, angle: f32) -> bool {
         let angle = wrap_angle(angle);
-        let tau = core::f32::consts::TAU;
-        let (left, right) = if angle >= 0.0 { (angle, tau - angle) } else { (tau + angle, -angle) };
+        let (left, right) = if angle >= 0.0 { (angle, TAU - angle) } else { (TAU + angle, -angle) };
         if angle.abs() > COMMIT_ABOVE {
             left <= self.left || right <= self.right
         } else if angle >= 0.0 {

@@ -209,7 +209,7 @@ impl Surroundings {
     }
 
     /// The [`NEAR_POINTS`] points nearest the footprint among those within `reach` m of it.
-    pub fn near(&self, footprint: &Footprint, reach: f32) -> NearPoints {
+    pub fn nearest_points(&self, footprint: &Footprint, reach: f32) -> NearPoints {
         let mut near = NearPoints::NONE;
         for p in self.points() {
             let clearance = footprint.clearance(*p);
@@ -352,12 +352,12 @@ mod tests {
         for (i, p) in points.iter_mut().enumerate() {
             *p = (0.25 + 0.05 * (11 - i) as f32, 0.0);
         }
-        let near = Surroundings::of_points(&points).near(&f, 0.5);
+        let near = Surroundings::of_points(&points).nearest_points(&f, 0.5);
         assert_eq!(near.points().len(), NEAR_POINTS);
         let xs: [f32; NEAR_POINTS] = core::array::from_fn(|i| near.points()[i].x);
         let nearest_first = xs.windows(2).all(|w| w[0] < w[1]);
         assert!(nearest_first && (xs[0] - 0.25).abs() < 1e-6, "{xs:?}");
-        assert!(Surroundings::of_points(&points).near(&f, 0.01).points().is_empty());
+        assert!(Surroundings::of_points(&points).nearest_points(&f, 0.01).points().is_empty());
     }
 
     #[test]
@@ -365,8 +365,8 @@ mod tests {
         // Two points on the faces of a box corner pointing at the robot: the corner is taken
         // between them, nearer the robot; points far apart hide nothing.
         let f = Footprint::PAPER_ROBOT;
-        let near =
-            Surroundings::of_points(&[(0.36, -0.30), (0.30, -0.36), (0.4, 0.9)]).near(&f, 1.0);
+        let near = Surroundings::of_points(&[(0.36, -0.30), (0.30, -0.36), (0.4, 0.9)])
+            .nearest_points(&f, 1.0);
         assert_eq!(near.with_corners().count(), 4);
         let corner = near.with_corners().last().unwrap_or_default();
         assert!((corner.x - 0.30).abs() < 1e-3 && (corner.y + 0.30).abs() < 1e-3, "{corner:?}");

@@ -45,8 +45,8 @@ pub struct MotionLimits {
     pub turn_left: bool,
     /// Whether a turn to the right sweeps the body clear of everything.
     pub turn_right: bool,
-    /// What the arc about to be driven is checked against.
-    pub near: NearPoints,
+    /// The remembered points the arc about to be driven is checked against.
+    pub arc_points: NearPoints,
 }
 
 impl MotionLimits {
@@ -56,7 +56,7 @@ impl MotionLimits {
         backward: f32::INFINITY,
         turn_left: true,
         turn_right: true,
-        near: NearPoints::NONE,
+        arc_points: NearPoints::NONE,
     };
 
     /// Whether a turn towards `sign` (+1 counter-clockwise) is allowed.
@@ -65,12 +65,13 @@ impl MotionLimits {
     }
 
     /// The velocity to drive instead of `v` m/s and `omega` rad/s: it, or at half the speed,
-    /// or the turn alone, whichever first keeps the body clear of the near points for
-    /// [`ARC_HORIZON`] (a curve that swings a corner into a post is slowed, then made a turn
-    /// in place, which the turn guard has checked).
+    /// or the turn alone, whichever first keeps the body clear of the arc points (and the
+    /// corners they may hide) for [`ARC_HORIZON`]: a curve that swings a corner into a post is
+    /// slowed, then made a turn in place, which the turn guard has checked against the points
+    /// themselves.
     pub fn admit(&self, footprint: &Footprint, v: f32, omega: f32) -> (f32, f32) {
         let clear = |v: f32| {
-            self.near
+            self.arc_points
                 .with_corners()
                 .all(|p| !footprint.arc_hits(p, v, omega, ARC_HORIZON, ARC_MARGIN))
         };
@@ -126,8 +127,9 @@ impl Tracker {
     /// direction it started in until it is nearly done (the wrapped error flips sign at ±π,
     /// which would turn the robot back and forth on the spot), unless `limits` forbid that way
     /// and allow the other. With `reverse`, a direction behind the robot is backed along
-    /// instead (its rear turned to face it). `limits` then cap the speeds and forbid turns
-    /// that would sweep the body into something. Then eq. 18, the motor limits (turn first),
+    /// instead (its rear turned to face it). `limits` then cap the speeds, forbid turns that
+    /// would sweep the body into something, and slow or stop a curve whose arc would
+    /// ([`MotionLimits::admit`]). Then eq. 18, the motor limits (turn first),
     /// the ramp, and the crooked-drive correction from the `measured` wheel speeds.
     #[allow(clippy::too_many_arguments)]
     pub fn track(

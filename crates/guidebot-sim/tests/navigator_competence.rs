@@ -69,7 +69,7 @@ fn a_u_trap_is_left_round_an_arm() {
 
 #[test]
 fn clutter_is_threaded_without_stalling() {
-    // 5 of 10 measured (60% over seeds 0..20, 80% held out); the rest time out or give up,
+    // 5 of 10 measured (60% over seeds 0..20, 82.5% held out); the rest time out or give up,
     // blocked, most of them pressed into a gap between two obstacles.
     assert!(run_family(Family::Clutter) >= 5);
 }
