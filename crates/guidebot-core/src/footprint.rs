@@ -213,6 +213,9 @@ mod tests {
         }
         // Out of reach of any corner, or not a number: the whole turn is free.
         assert_eq!(F.turn_room(Vec2::new(0.5, 0.0), 1.0, 0.04), FREE_TURN);
+        // An infinite or NaN turn is checked as far as a turn is ever checked (no overflow).
+        assert!(F.turn_hits(p, 1.0, 0.04, f32::INFINITY));
+        assert!(!F.turn_hits(p, 1.0, 0.04, f32::NAN));
         assert_eq!(F.turn_room(Vec2::new(f32::NAN, 0.0), 1.0, 0.04), FREE_TURN);
     }
 
