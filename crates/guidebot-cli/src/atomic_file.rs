@@ -10,6 +10,11 @@
 //! from the start: removed on failure or interrupt, but left by a SIGKILL. Either way the
 //! target path never holds a partial file.
 //!
+//! A target that exists and is not a regular file — a device such as `/dev/null`, a FIFO, a
+//! terminal or `/dev/fd/N` — is written to directly instead: renaming over it would replace
+//! the device node or pipe with a plain file. What reaches such a target is streamed, so it
+//! cannot be withdrawn if the run fails.
+//!
 //! Nothing is synced to disk: the guarantee is against the process dying, not the machine.
 
 use std::fs::File;
@@ -24,6 +29,8 @@ pub struct AtomicFile {
     /// The temporary name, which holds the bytes from the start unless the file is anonymous.
     temp: PathBuf,
     anonymous: bool,
+    /// Whether the bytes go straight to the target (not a regular file: nothing is renamed).
+    direct: bool,
     committed: bool,
 }
 
@@ -32,8 +39,22 @@ impl AtomicFile {
     /// not writable, or the target is a directory.
     pub fn create(target: impl AsRef<Path>) -> io::Result<Self> {
         let target = target.as_ref().to_path_buf();
-        if target.is_dir() {
-            return Err(io::Error::new(io::ErrorKind::IsADirectory, "it is a directory"));
+        if let Ok(meta) = std::fs::metadata(&target) {
+            if meta.is_dir() {
+                return Err(io::Error::new(io::ErrorKind::IsADirectory, "it is a directory"));
+            }
+            if !meta.is_file() {
+                let file = std::fs::OpenOptions::new().write(true).open(&target)?;
+                let temp = PathBuf::new();
+                return Ok(Self {
+                    file,
+                    target,
+                    temp,
+                    anonymous: false,
+                    direct: true,
+                    committed: false,
+                });
+            }
         }
         let name = target
             .file_name()
@@ -44,10 +65,17 @@ impl AtomicFile {
         };
         let temp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
         if let Some(file) = anonymous_in(&dir) {
-            return Ok(Self { file, target, temp, anonymous: true, committed: false });
+            return Ok(Self {
+                file,
+                target,
+                temp,
+                anonymous: true,
+                direct: false,
+                committed: false,
+            });
         }
         let file = File::create(&temp)?;
-        Ok(Self { file, target, temp, anonymous: false, committed: false })
+        Ok(Self { file, target, temp, anonymous: false, direct: false, committed: false })
     }
 
     /// The path the file will have.
@@ -60,9 +88,19 @@ impl AtomicFile {
         self.anonymous
     }
 
-    /// Puts the complete file at its path, replacing whatever was there.
+    /// Whether the bytes go straight to a target that is not a regular file.
+    pub fn is_direct(&self) -> bool {
+        self.direct
+    }
+
+    /// Puts the complete file at its path, replacing whatever was there (a target that is not
+    /// a regular file has had the bytes all along, and stays what it is).
     pub fn commit(mut self) -> io::Result<()> {
         self.file.flush()?;
+        if self.direct {
+            self.committed = true;
+            return Ok(());
+        }
         if self.anonymous {
             // A stale temporary of a dead process with our pid would block the link.
             let _ = std::fs::remove_file(&self.temp);
@@ -94,7 +132,7 @@ impl Seek for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if !self.committed && !self.anonymous {
+        if !self.committed && !self.anonymous && !self.direct {
             let _ = std::fs::remove_file(&self.temp);
         }
     }
@@ -140,6 +178,36 @@ fn link_anonymous(_file: &File, _name: &Path) -> io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_device_is_written_to_not_replaced() {
+        use std::os::unix::fs::FileTypeExt;
+        let mut out = AtomicFile::create("/dev/null").expect("writable");
+        assert!(out.is_direct());
+        out.write_all(b"nothing").expect("written");
+        out.commit().expect("committed");
+        let kind = std::fs::metadata("/dev/null").expect("there").file_type();
+        assert!(kind.is_char_device(), "still the device");
+    }
+
+    #[test]
+    fn a_fifo_is_streamed_into() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().expect("temp dir");
+        let fifo = dir.path().join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(&fifo).expect("read"))
+        };
+        let mut out = AtomicFile::create(&fifo).expect("opens");
+        out.write_all(b"streamed").expect("written");
+        out.commit().expect("committed");
+        assert_eq!(reader.join().expect("reader"), b"streamed");
+        assert!(std::fs::metadata(&fifo).expect("there").file_type().is_fifo(), "still a FIFO");
+        assert_eq!(entries(dir.path()), ["pipe"], "no temporary beside it");
+    }
 
     fn entries(dir: &Path) -> Vec<String> {
         let mut names: Vec<String> = std::fs::read_dir(dir)

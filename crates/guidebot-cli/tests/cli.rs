@@ -791,3 +791,37 @@ fn ctrl_c_stops_a_suite_within_a_second_and_leaves_nothing() {
     assert!(stderr(&output).contains("interrupted"), "{}", stderr(&output));
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
+
+#[test]
+fn an_output_that_is_not_a_regular_file_is_written_to_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().expect("temp dir");
+    // A pipe, or a device: the suite's CSV streams into it, and it stays what it is (renaming
+    // over it, as root, made /dev/null a regular file).
+    let out = guidebot(&["suite", "u-trap:1", "-q", "--csv", "/dev/stdout"], dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    assert!(stdout(&out).contains("u-trap-0,u-trap,"), "{}", stdout(&out));
+    let out = guidebot(&["suite", "u-trap:1", "-q", "--json", "/dev/null"], dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let kind = std::fs::metadata("/dev/null").expect("there").file_type();
+    assert!(kind.is_char_device());
+    // An MCAP log cannot stream (it seeks back to fill in its index): refused before anything
+    // is written, naming the path, and the device or pipe left as it was.
+    let out = guidebot(&["run", "--out", "/dev/null"], dir.path());
+    assert_eq!(code(&out), exit_codes::OUTPUT_FAILED);
+    assert!(stderr(&out).contains("/dev/null") && stderr(&out).contains("regular file"));
+    assert!(std::fs::metadata("/dev/null").expect("there").file_type().is_char_device());
+    let fifo = dir.path().join("pipe");
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+    assert!(made.success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(&fifo).expect("read"))
+    };
+    let out = guidebot(&["run", "--out", "pipe"], dir.path());
+    assert_eq!(code(&out), exit_codes::OUTPUT_FAILED);
+    assert!(stderr(&out).contains("pipe") && stderr(&out).contains("regular file"));
+    assert!(reader.join().expect("reader").is_empty());
+    assert!(std::fs::metadata(&fifo).expect("there").file_type().is_fifo());
+    assert_eq!(entries(dir.path()), ["pipe"]);
+}

@@ -94,6 +94,13 @@ impl McapLog {
     /// has finished).
     pub fn create(path: &Path, scenario: &Scenario) -> Result<Self, CliError> {
         let file = AtomicFile::create(path).map_err(|e| CliError::output(path, e))?;
+        // MCAP seeks back to fill in its offsets: a pipe or terminal cannot take that, and a
+        // device such as /dev/null answers every seek with 0.
+        if file.is_direct() {
+            let why = "an MCAP log needs a regular file (it seeks back to fill in its index), \
+                       not a device, pipe or terminal";
+            return Err(CliError::output(path, why));
+        }
         // A context of our own: the global default would mix runs (tests run several at once).
         let context = Context::new();
         // zstd's fastest level, on the log's thread (see `crate::background`): for this
