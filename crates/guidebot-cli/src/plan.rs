@@ -114,7 +114,10 @@ impl Plan {
             Command::List(args) => Ok(if args.families { Plan::Families } else { Plan::List }),
             Command::Validate(args) => Ok(Plan::Validate(args.files)),
             Command::Sweep(args) => resolve_sweep(args).map(Plan::Sweep),
-            Command::Plot(args) => Ok(Plan::Plot(args)),
+            Command::Plot(args) => {
+                distinct(&[("the log", &args.log)], &[("--out", &args.out.path)])?;
+                Ok(Plan::Plot(args))
+            }
             Command::Generate(args) => resolve_generate(args),
             Command::Suite(args) => resolve_suite(args).map(Plan::Suite),
         }
@@ -132,6 +135,11 @@ fn resolve_suite(args: SuiteArgs) -> Result<SuiteCommand, CliError> {
         }
         worlds.extend(found);
     }
+    let outputs: Vec<(&str, &PathBuf)> = [("--csv", &args.csv), ("--json", &args.json)]
+        .into_iter()
+        .filter_map(|(n, p)| Some((n, p.as_ref()?)))
+        .collect();
+    distinct(&[], &outputs)?;
     Ok(SuiteCommand {
         sources: args.sources,
         worlds,
@@ -194,6 +202,13 @@ pub fn load_scenario(name: &str, args: &ScenarioArgs) -> Result<Scenario, CliErr
 }
 
 fn resolve_run(args: RunArgs) -> Result<RunPlan, CliError> {
+    let scenario = PathBuf::from(&args.scenario);
+    let outputs: Vec<(&str, &PathBuf)> =
+        [("--out", args.out.as_ref()), ("--plot", args.plot.as_ref().map(|p| &p.path))]
+            .into_iter()
+            .filter_map(|(n, p)| Some((n, p?)))
+            .collect();
+    distinct(&[("the scenario file", &scenario)], &outputs)?;
     Ok(RunPlan {
         scenario: load_scenario(&args.scenario, &args.scenario_args)?,
         log: args.out,
@@ -203,7 +218,52 @@ fn resolve_run(args: RunArgs) -> Result<RunPlan, CliError> {
     })
 }
 
+/// Refuses an output that is one of the inputs, or another output: writing it would destroy
+/// the input (a scenario overwritten with its own log) or lose the other output. Outputs that
+/// are not regular files (a device, a pipe) are streamed, not replaced, and may be shared.
+fn distinct(inputs: &[(&str, &PathBuf)], outputs: &[(&str, &PathBuf)]) -> Result<(), CliError> {
+    for (k, (flag, out)) in outputs.iter().enumerate() {
+        if std::fs::metadata(out).is_ok_and(|m| !m.is_file()) {
+            continue;
+        }
+        let earlier = outputs[..k].iter().map(|(name, path)| (*name, *path));
+        let clash = inputs
+            .iter()
+            .map(|(name, path)| (*name, *path))
+            .chain(earlier)
+            .find(|(_, p)| same_file(p, out));
+        if let Some((what, _)) = clash {
+            return Err(CliError::Argument(format!(
+                "{flag} {}: that is also {what}; give it a path of its own",
+                out.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Whether two paths name one file: the same inode if both exist, else the same directory
+/// (symbolic links resolved) and name.
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    #[cfg(unix)]
+    if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+        use std::os::unix::fs::MetadataExt;
+        return x.dev() == y.dev() && x.ino() == y.ino();
+    }
+    let resolve = |p: &std::path::Path| {
+        let dir = match p.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        Some((dir.canonicalize().ok()?, p.file_name()?.to_os_string()))
+    };
+    resolve(a).is_some_and(|x| Some(x) == resolve(b))
+}
+
 fn resolve_sweep(args: SweepArgs) -> Result<SweepCommand, CliError> {
+    if let Some(csv) = &args.csv {
+        distinct(&[("the scenario file", &PathBuf::from(&args.scenario))], &[("--csv", csv)])?;
+    }
     let scenario = load_scenario(&args.scenario, &args.scenario_args)?;
     let runs = usize::try_from(args.runs).unwrap_or(usize::MAX);
     let base_seed = scenario.seed;

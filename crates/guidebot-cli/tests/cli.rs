@@ -825,3 +825,25 @@ fn an_output_that_is_not_a_regular_file_is_written_to_not_replaced() {
     assert!(std::fs::metadata(&fifo).expect("there").file_type().is_fifo());
     assert_eq!(entries(dir.path()), ["pipe"]);
 }
+
+#[test]
+fn an_output_that_is_an_input_or_another_output_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let made = guidebot(&["generate", "u-trap", "--count", "1", "--out", "."], dir.path());
+    assert_eq!(code(&made), exit_codes::OK, "{}", stderr(&made));
+    let before = std::fs::read(dir.path().join("u-trap-0.toml")).expect("written");
+    for args in [
+        // The log over its own scenario (the same file by another name, too).
+        &["run", "u-trap-0.toml", "--out", "./u-trap-0.toml"][..],
+        // Two outputs at one path: one would be lost.
+        &["run", "u-trap-0.toml", "--out", "x.svg", "--plot", "x.svg"][..],
+        &["suite", "u-trap:1", "-q", "--csv", "r.csv", "--json", "./r.csv"][..],
+        &["sweep", "u-trap-0.toml", "--runs", "1", "--csv", "u-trap-0.toml"][..],
+    ] {
+        let out = guidebot(args, dir.path());
+        assert_eq!(code(&out), exit_codes::BAD_INPUT, "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains("that is also"), "{}", stderr(&out));
+    }
+    assert_eq!(std::fs::read(dir.path().join("u-trap-0.toml")).expect("there"), before);
+    assert_eq!(entries(dir.path()), ["u-trap-0.toml"], "nothing written");
+}
