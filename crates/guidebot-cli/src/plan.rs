@@ -208,7 +208,10 @@ fn resolve_run(args: RunArgs) -> Result<RunPlan, CliError> {
             .into_iter()
             .filter_map(|(n, p)| Some((n, p?)))
             .collect();
-    distinct(&[("the scenario file", &scenario)], &outputs)?;
+    // A built-in scenario's name is no file to protect.
+    let inputs: &[(&str, &PathBuf)] =
+        if scenario.exists() { &[("the scenario file", &scenario)] } else { &[] };
+    distinct(inputs, &outputs)?;
     Ok(RunPlan {
         scenario: load_scenario(&args.scenario, &args.scenario_args)?,
         log: args.out,
@@ -261,8 +264,9 @@ fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
 }
 
 fn resolve_sweep(args: SweepArgs) -> Result<SweepCommand, CliError> {
-    if let Some(csv) = &args.csv {
-        distinct(&[("the scenario file", &PathBuf::from(&args.scenario))], &[("--csv", csv)])?;
+    let scenario_file = PathBuf::from(&args.scenario);
+    if let Some(csv) = args.csv.as_ref().filter(|_| scenario_file.exists()) {
+        distinct(&[("the scenario file", &scenario_file)], &[("--csv", csv)])?;
     }
     let scenario = load_scenario(&args.scenario, &args.scenario_args)?;
     let runs = usize::try_from(args.runs).unwrap_or(usize::MAX);
