@@ -1255,7 +1255,10 @@ fn plan_escape(
     }
     let best = best.or(roomiest);
     let (stage, heading) = match best {
-        Some((_, angle)) if !pinned => (EscapeStage::Turn, wrap_angle(pose.heading + angle)),
+        // Pinned, the robot can still drive straight on if that is the way.
+        Some((_, angle)) if !pinned || angle == 0.0 => {
+            (EscapeStage::Turn, wrap_angle(pose.heading + angle))
+        }
         _ => (EscapeStage::Back, pose.heading),
     };
     EscapeState { stage, heading, travelled: 0.0, elapsed: 0.0, wall: None }
@@ -1366,6 +1369,10 @@ mod tests {
         let escape = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
         assert_eq!(escape.stage, EscapeStage::Turn);
         assert!(angle_between(pose.heading, escape.heading).abs() < 0.5, "{escape:?}");
+        // The turn guard refusing both turns does not stop it driving straight on.
+        let no_turn = MotionLimits { turn_left: false, turn_right: false, ..MotionLimits::FREE };
+        let escape = plan_escape(&around, &no_turn, &c, &pose, Vec2::new(1.0, 0.0));
+        assert_eq!((escape.stage, escape.heading), (EscapeStage::Turn, pose.heading));
         // Nearer still, ahead is no way either: back off.
         let closer: [(f32, f32); 9] = core::array::from_fn(|i| (0.45, -0.4 + 0.1 * i as f32));
         let mut pinned = closer.to_vec();
