@@ -38,7 +38,7 @@ fn exactly_symmetric_wall_still_gets_a_way_round() {
 fn the_way_round_is_kept_as_noise_flips() {
     let mut nav = navigator();
     for _ in 0..20 {
-        nav.step(&wall_ahead(0.01), 0.01);
+        let _ = nav.step(&wall_ahead(0.01), 0.01);
     }
     let side = nav.step(&wall_ahead(0.01), 0.01).desired_heading.signum();
     // Readings jitter so the left looks nearer now and then: the way round must not flip.

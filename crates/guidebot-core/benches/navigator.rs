@@ -30,7 +30,7 @@ fn setup(wall: bool) -> (Navigator, SensorFrame) {
     }
     // Past the start-up compass calibration and the dwell of any transition.
     for _ in 0..80 {
-        nav.step(&frame, 0.01);
+        let _ = nav.step(&frame, 0.01);
     }
     (nav, frame)
 }
@@ -54,7 +54,7 @@ fn bench(c: &mut Criterion) {
         let mut check = nav.clone();
         for k in 0..1_000_000 {
             frame.encoders = Some(encoders(k));
-            check.step(&frame, 0.01);
+            let _ = check.step(&frame, 0.01);
         }
         assert_eq!(check.mode().behavior(), behavior, "the bench stays in {behavior}");
         group.bench_function(format!("{case} ({})", behavior.name()), |b| {

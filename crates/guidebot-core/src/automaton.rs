@@ -326,7 +326,7 @@ impl Mode {
     }
 
     /// The remembered wall, mutably.
-    pub fn wall_mut(&mut self) -> Option<&mut WallState> {
+    pub(crate) fn wall_mut(&mut self) -> Option<&mut WallState> {
         match self {
             Mode::FollowWall(wall) => Some(wall),
             Mode::Unsafe(wall) | Mode::DoubleUnsafe(wall) => wall.as_mut(),
@@ -454,7 +454,7 @@ pub fn transition(mode: &Mode, events: Events, entries: &Entries) -> Mode {
 /// double-unsafe, escape or a final mode, which are never delayed. A followed wall unseen for
 /// `wall_lost_ticks` ticks in a row raises [`Events::WALL_LOST`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Supervisor {
+pub(crate) struct Supervisor {
     mode: Mode,
     ticks_in_mode: u32,
     min_dwell: u32,
@@ -464,39 +464,34 @@ pub struct Supervisor {
 
 impl Supervisor {
     /// A supervisor starting in go-to-goal.
-    pub const fn new(min_dwell: u32, wall_lost_ticks: u32) -> Self {
+    pub(crate) const fn new(min_dwell: u32, wall_lost_ticks: u32) -> Self {
         Self { mode: Mode::GoToGoal, ticks_in_mode: 0, min_dwell, wall_lost_ticks, switches: 0 }
     }
 
     /// The current mode.
-    pub const fn mode(&self) -> &Mode {
+    pub(crate) const fn mode(&self) -> &Mode {
         &self.mode
     }
 
     /// The current mode, mutably: for the navigator's bookkeeping of the state it carries.
-    pub fn mode_mut(&mut self) -> &mut Mode {
+    pub(crate) fn mode_mut(&mut self) -> &mut Mode {
         &mut self.mode
     }
 
-    /// Ticks spent in the current mode.
-    pub const fn ticks_in_mode(&self) -> u32 {
-        self.ticks_in_mode
-    }
-
     /// Behavior changes so far.
-    pub const fn switches(&self) -> u32 {
+    pub(crate) const fn switches(&self) -> u32 {
         self.switches
     }
 
     /// Starts the route again from go-to-goal (the tallies are kept).
-    pub fn restart(&mut self) {
+    pub(crate) fn restart(&mut self) {
         self.mode = Mode::GoToGoal;
         self.ticks_in_mode = 0;
     }
 
     /// Advances one tick with this tick's events (adding [`Events::WALL_LOST`] when due);
     /// returns the transition taken, if any.
-    pub fn update(&mut self, events: &mut Events, entries: &Entries) -> Option<Transition> {
+    pub(crate) fn update(&mut self, events: &mut Events, entries: &Entries) -> Option<Transition> {
         self.ticks_in_mode = self.ticks_in_mode.saturating_add(1);
         if let Mode::FollowWall(wall) = &mut self.mode {
             wall.unseen_ticks = if events.contains(Events::WALL_UNSEEN) {

@@ -8,10 +8,10 @@ use core::f32::consts::{PI, TAU};
 use crate::geometry::Vec2;
 
 /// Directions in the histogram, evenly round the robot (5° apart).
-pub const FREE_BINS: usize = 72;
+pub(crate) const FREE_BINS: usize = 72;
 
 /// The angle between neighbouring directions, rad.
-pub const BIN_WIDTH: f32 = TAU / FREE_BINS as f32;
+pub(crate) const BIN_WIDTH: f32 = TAU / FREE_BINS as f32;
 
 // A quarter turn is a whole number of bins.
 const _: () = assert!(FREE_BINS.is_multiple_of(4));
@@ -44,7 +44,7 @@ const COS: [f32; QUARTER + 1] = [
 
 /// How far a lane is free in each direction, robot frame.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FreeSpace {
+pub(crate) struct FreeSpace {
     free: [f32; FREE_BINS],
 }
 
@@ -55,7 +55,7 @@ impl FreeSpace {
     /// A point at range `r` and bearing `β` lies in the lanes whose direction is within
     /// `asin(half_width / r)` of `β` (all those ahead of it when `r` is within the half-width),
     /// at `r · cos(θ - β)` along the lane of direction `θ`.
-    pub fn new(points: &[Vec2], half_width: f32) -> Self {
+    pub(crate) fn new(points: &[Vec2], half_width: f32) -> Self {
         let mut free = [f32::INFINITY; FREE_BINS];
         let half_width = if half_width.is_finite() { half_width.max(0.0) } else { 0.0 };
         for p in points {
@@ -77,7 +77,7 @@ impl FreeSpace {
     }
 
     /// The bin nearest a direction (rad, robot frame).
-    pub fn bin_of(angle: f32) -> usize {
+    pub(crate) fn bin_of(angle: f32) -> usize {
         if !angle.is_finite() {
             return 0;
         }
@@ -86,19 +86,19 @@ impl FreeSpace {
     }
 
     /// The direction of a bin, rad in (-π, π].
-    pub fn angle_of(bin: usize) -> f32 {
+    pub(crate) fn angle_of(bin: usize) -> f32 {
         let angle = (bin % FREE_BINS) as f32 * BIN_WIDTH;
         if angle > PI { angle - TAU } else { angle }
     }
 
     /// How far the lane in bin `bin`'s direction is free, m (infinite if nothing is in it).
-    pub fn free(&self, bin: usize) -> f32 {
+    pub(crate) fn free(&self, bin: usize) -> f32 {
         self.free[bin % FREE_BINS]
     }
 
     /// The bins within `span` bins either side of `centre`, nearest first (at each distance,
     /// the side of `prefer`'s sign first: +1 counter-clockwise).
-    pub fn around(centre: usize, span: usize, prefer: f32) -> impl Iterator<Item = usize> {
+    pub(crate) fn around(centre: usize, span: usize, prefer: f32) -> impl Iterator<Item = usize> {
         let first_ccw = prefer >= 0.0;
         (0..=span.min(FREE_BINS / 2)).flat_map(move |k| {
             let ccw = (centre + k) % FREE_BINS;

@@ -12,14 +12,14 @@ use crate::geometry::{angle_between, wrap_angle};
 /// not 358°. Over times much shorter than `tau` the prediction (odometry) dominates; over
 /// longer times the measurement does.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HeadingFusion {
+pub(crate) struct HeadingFusion {
     /// Time constant, s. Zero trusts the measurement completely.
     pub time_constant: f32,
 }
 
 impl HeadingFusion {
     /// The fraction of the innovation applied over `dt` seconds, in `[0, 1]`.
-    pub fn gain(&self, dt: f32) -> f32 {
+    pub(crate) fn gain(&self, dt: f32) -> f32 {
         if !(dt > 0.0 && dt.is_finite()) {
             return 0.0;
         }
@@ -30,7 +30,7 @@ impl HeadingFusion {
     /// The fused heading from a prediction and a measurement, both in rad, over `dt` seconds.
     ///
     /// A non-finite measurement leaves the prediction unchanged.
-    pub fn fuse(&self, predicted: f32, measured: f32, dt: f32) -> f32 {
+    pub(crate) fn fuse(&self, predicted: f32, measured: f32, dt: f32) -> f32 {
         if !measured.is_finite() {
             return wrap_angle(predicted);
         }
@@ -54,7 +54,7 @@ const LEARN_RATE: f32 = 3.0;
 /// the distance the right wheel covers, so a robot that will not drive straight is not also
 /// short of its goal. The left wheel is the reference: its radius is the configured one.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct WheelScaleLearner {
+pub(crate) struct WheelScaleLearner {
     /// The learnt scale's deviation from 1.
     error: f32,
     /// How far the right wheel has travelled under an absolute heading so far, m.
@@ -71,20 +71,20 @@ const LEARNING_DISTANCE: f32 = 5.0;
 
 impl WheelScaleLearner {
     /// The right wheel's learnt radius over the left's.
-    pub fn scale(&self) -> f32 {
+    pub(crate) fn scale(&self) -> f32 {
         1.0 + self.error
     }
 
     /// How much heading drift per metre of travel odometry may still show against a true
     /// compass, rad/m: large before the scale is learnt, small after.
-    pub fn drift_allowance(&self) -> f32 {
+    pub(crate) fn drift_allowance(&self) -> f32 {
         let learnt = (self.learnt_over / LEARNING_DISTANCE).min(1.0);
         DRIFT_UNLEARNT + (DRIFT_LEARNT - DRIFT_UNLEARNT) * learnt
     }
 
     /// Takes one correction: `innovation` (absolute heading minus estimate, rad) seen while
     /// the right wheel travelled `right_travel` m; returns the new scale (within ±10%).
-    pub fn learn(&mut self, innovation: f32, right_travel: f32) -> f32 {
+    pub(crate) fn learn(&mut self, innovation: f32, right_travel: f32) -> f32 {
         let step = LEARN_RATE * innovation * right_travel;
         if step.is_finite() {
             let (lo, hi) = crate::odometry::RIGHT_SCALE_RANGE;
@@ -139,7 +139,7 @@ const GATE_FILTER: f32 = 0.15;
 /// heading integrated from odometry alone, not the compass itself: a filtered compass lags a
 /// turning robot, and that lag would read as a disturbance on every turn.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct CompassGate {
+pub(crate) struct CompassGate {
     /// The heading odometry alone has turned through since the gate began, rad.
     turned: f32,
     /// The filtered difference of the compass and `turned`, rad.
@@ -151,8 +151,9 @@ pub struct CompassGate {
 }
 
 impl CompassGate {
+    #[cfg(test)]
     /// Whether the compass is held to be disturbed now.
-    pub fn is_disturbed(&self) -> bool {
+    pub(crate) fn is_disturbed(&self) -> bool {
         self.disturbed
     }
 
@@ -161,7 +162,7 @@ impl CompassGate {
     /// nothing to judge the compass by, and it is passed), and how much heading drift per metre
     /// odometry may show ([`WheelScaleLearner::drift_allowance`]); returns the reading if it
     /// may be fused.
-    pub fn check(
+    pub(crate) fn check(
         &mut self,
         compass: Option<f32>,
         estimate: f32,
@@ -211,7 +212,7 @@ impl CompassGate {
 }
 
 /// How many wall directions [`KnownWalls`] keeps.
-pub const KNOWN_WALLS: usize = 4;
+pub(crate) const KNOWN_WALLS: usize = 4;
 /// A wall is learnt only while the heading is this sure, rad.
 const LEARN_DOUBT: f32 = 0.05;
 /// Two walls learnt within this of each other are one, rad.
@@ -223,7 +224,7 @@ const SIGHTING: f32 = 0.12;
 const RECOGNISE_AT_MOST: f32 = 0.3;
 
 /// The difference `to - from` of two line directions (angles modulo π), in `(-π/2, π/2]`.
-pub fn direction_between(from: f32, to: f32) -> f32 {
+pub(crate) fn direction_between(from: f32, to: f32) -> f32 {
     wrap_angle(2.0 * angle_between(from, to)) / 2.0
 }
 
@@ -236,7 +237,7 @@ pub fn direction_between(from: f32, to: f32) -> f32 {
 /// puts it) is near a known one is taken to be parallel to it, and the difference is the
 /// heading's error. Directions are lines, modulo π.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct KnownWalls {
+pub(crate) struct KnownWalls {
     /// Direction (rad, modulo π) and the heading's doubt when it was learnt (rad).
     walls: [(f32, f32); KNOWN_WALLS],
     len: u8,
@@ -247,8 +248,9 @@ pub struct KnownWalls {
 }
 
 impl KnownWalls {
+    #[cfg(test)]
     /// The directions known, rad modulo π, with the doubt each was learnt with.
-    pub fn directions(&self) -> &[(f32, f32)] {
+    pub(crate) fn directions(&self) -> &[(f32, f32)] {
         &self.walls[..usize::from(self.len)]
     }
 
@@ -256,7 +258,7 @@ impl KnownWalls {
     /// was `doubt` (rad); returns whether it was kept. A direction already known is not
     /// learnt twice (the surer of the two is kept); with the table full, the least sure
     /// direction gives way to a surer one. Not while the heading is unsure.
-    pub fn learn(&mut self, direction: f32, doubt: f32) -> bool {
+    pub(crate) fn learn(&mut self, direction: f32, doubt: f32) -> bool {
         if !(direction.is_finite() && doubt.is_finite() && (0.0..LEARN_DOUBT).contains(&doubt)) {
             return false;
         }
@@ -299,7 +301,7 @@ impl KnownWalls {
     /// the robot turns, and taken for a wall it would hold the heading estimate still while
     /// the robot circles on. A side whose surface failed that test makes no sighting for a
     /// cool-down distance.
-    pub fn heading_from(
+    pub(crate) fn heading_from(
         &mut self,
         heading: f32,
         angles: [Option<f32>; 2],
@@ -350,8 +352,9 @@ impl KnownWalls {
         (count > 0.0).then(|| (wrap_angle(heading + sum / count), learnt))
     }
 
+    #[cfg(test)]
     /// Forgets the sightings under way (the heading estimate was set anew).
-    pub fn lose_sight(&mut self) {
+    pub(crate) fn lose_sight(&mut self) {
         self.sightings = [None; 2];
     }
 }
@@ -413,7 +416,7 @@ impl Sighting {
 
 /// Ticks in a row a side's wall must be taken for the same known wall before it corrects the
 /// heading (0.2 s at 100 Hz)...
-pub const SIGHTING_TICKS: u16 = 20;
+pub(crate) const SIGHTING_TICKS: u16 = 20;
 /// ...each reading within this of the smoothed correction, rad (one echo pair reads an angle
 /// to about 0.05 rad)...
 const SIGHTING_STEADY: f32 = 0.15;
@@ -424,16 +427,16 @@ const SIGHTING_SMOOTHING: f32 = 0.1;
 /// allowance for each metre the right wheel travels, and set back when a known wall is
 /// recognised.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct HeadingDoubt(f32);
+pub(crate) struct HeadingDoubt(f32);
 
 impl HeadingDoubt {
     /// The doubt, rad.
-    pub fn get(self) -> f32 {
+    pub(crate) fn get(self) -> f32 {
         self.0
     }
 
     /// Grows the doubt by `drift_allowance` (rad/m) for `right_travel` m.
-    pub fn grow(&mut self, drift_allowance: f32, right_travel: f32) {
+    pub(crate) fn grow(&mut self, drift_allowance: f32, right_travel: f32) {
         let grown = self.0 + drift_allowance * right_travel.abs();
         if grown.is_finite() {
             self.0 = grown;
@@ -441,7 +444,7 @@ impl HeadingDoubt {
     }
 
     /// Sets the doubt (a known pose, a recognised wall), rad.
-    pub fn set(&mut self, doubt: f32) {
+    pub(crate) fn set(&mut self, doubt: f32) {
         if doubt.is_finite() {
             self.0 = doubt.max(0.0);
         }
@@ -453,7 +456,7 @@ impl HeadingDoubt {
 /// A single reading would bake its noise into every heading after it; the circular mean of
 /// `heading - compass` over the readings of a calibration window does not.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum CompassOffset {
+pub(crate) enum CompassOffset {
     /// Summing unit vectors of `heading - compass` so far.
     Collecting {
         /// Sum of the sines.
@@ -475,7 +478,7 @@ impl Default for CompassOffset {
 
 impl CompassOffset {
     /// Adds a reading taken while the heading is known to be `heading` (rad).
-    pub fn collect(&mut self, compass: f32, heading: f32) {
+    pub(crate) fn collect(&mut self, compass: f32, heading: f32) {
         if let Self::Collecting { sin, cos, count } = self
             && compass.is_finite()
             && heading.is_finite()
@@ -490,7 +493,7 @@ impl CompassOffset {
 
     /// Ends collecting: the mean of what was collected, or, if nothing was, the offset that
     /// maps `compass` to `heading` now.
-    pub fn fix(&mut self, compass: f32, heading: f32) -> f32 {
+    pub(crate) fn fix(&mut self, compass: f32, heading: f32) -> f32 {
         let offset = match *self {
             Self::Fixed(offset) => offset,
             Self::Collecting { sin, cos, count } if count > 0 => crate::math::atan2(sin, cos),

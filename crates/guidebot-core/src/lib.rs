@@ -6,13 +6,21 @@
 //! The layers, bottom up:
 //! - [`geometry`], [`kinematics`]: poses, frames, unicycle and differential-drive models, motor
 //!   limits.
-//! - [`odometry`], [`quadrature`], [`heading`]: the pose estimate from encoders and compass.
+//! - [`odometry`], [`quadrature`]: the pose estimate from encoders (the compass and wall
+//!   heading corrections are the navigator's own).
 //! - [`sensors`]: the range-sensor layout, infrared curves, validity, obstacle points.
 //! - [`pid`], [`ramp`]: the controllers.
 //! - [`behaviors`]: go-to-goal, avoid-obstacles, blended, follow-wall as pure functions.
 //! - [`automaton`]: events, modes and the transition table.
-//! - [`tracker`]: from a reference vector to wheel set-points, with the paper's field fixes.
-//! - [`navigator`]: the whole pipeline over a route; [`config`] holds every parameter.
+//! - [`Navigator`]: the whole pipeline over a route — estimate, decide, act — with the
+//!   tracker that turns a reference vector into wheel set-points; [`config`] holds every
+//!   parameter.
+//!
+//! The root exports what a robot's firmware uses: [`Navigator`], [`Route`], [`Config`] and
+//! its parts, [`SensorFrame`], [`Command`] and the geometry types. The modules above are
+//! building blocks with no state of their own beyond what their types hold; the navigator's
+//! machinery (its obstacle memory, look-ahead, heading fusion, tracker and watchdog) is
+//! private, so its invariants are the navigator's to keep.
 //!
 //! ```
 //! use guidebot_core::{Config, Navigator, Pose2, Route, SensorFrame, Vec2};
@@ -37,28 +45,28 @@ pub mod automaton;
 pub mod behaviors;
 pub mod config;
 pub mod footprint;
-pub mod free_space;
+mod free_space;
 pub mod geometry;
-pub mod heading;
+mod heading;
 pub mod kinematics;
-pub mod memory;
-pub mod navigator;
+mod memory;
+mod navigator;
 pub mod odometry;
-pub mod perception;
+mod perception;
 pub mod pid;
-pub mod planner;
+mod planner;
 pub mod quadrature;
 pub mod ramp;
 pub mod sensors;
-pub mod tracker;
-pub mod watchdog;
+mod tracker;
+mod watchdog;
 
 pub use automaton::{Behavior, BlockReason, Blockage, Events, Mode, Transition};
 pub use config::{Config, ConfigError, Mitigations};
 pub use footprint::Footprint;
 pub use geometry::{Pose2, Side, Vec2, wrap_angle};
 pub use kinematics::{DiffDrive, MotorLimits, Unicycle, WheelSpeeds};
-pub use navigator::{Command, MAX_WAYPOINTS, Navigator, Route, RouteFull};
+pub use navigator::{Command, MAX_WAYPOINTS, Navigator, NavigatorError, Route, RouteFull};
 pub use odometry::EncoderCounts;
 pub use sensors::{
     MAX_RANGE_SENSORS, SensorFrame, SensorGeometry, SensorGroup, SensorKind, SensorLayout,

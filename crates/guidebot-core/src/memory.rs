@@ -14,26 +14,26 @@ use crate::perception::LocalFrame;
 use crate::sensors::{Ray, Scan, SensorGeometry};
 
 /// How many points the memory holds.
-pub const MEMORY_POINTS: usize = 128;
+pub(crate) const MEMORY_POINTS: usize = 128;
 
 /// Points farther than this from the robot are forgotten, m.
-pub const MEMORY_RADIUS: f32 = 2.0;
+pub(crate) const MEMORY_RADIUS: f32 = 2.0;
 
 /// The memory keeps one point per square cell this wide: a newer reading in a cell replaces
 /// the older, m.
-pub const CELL: f32 = 0.06;
+pub(crate) const CELL: f32 = 0.06;
 
 /// Ultrasonic echoes farther than this are not remembered: the cone is too wide there to place
 /// a point, m.
-pub const ULTRASONIC_REACH: f32 = 1.0;
+pub(crate) const ULTRASONIC_REACH: f32 = 1.0;
 
 /// Points within this of the robot's centre are kept [`NEAR_KEEP`] times as long, m: the
 /// infrared beams do not measure nearer than 0.10-0.20 m from the body, so a post the robot is
 /// pressed against is seen no more.
-pub const NEAR_RADIUS: f32 = 0.45;
+pub(crate) const NEAR_RADIUS: f32 = 0.45;
 
 /// How many times as long near points are kept.
-pub const NEAR_KEEP: u32 = 4;
+pub(crate) const NEAR_KEEP: u32 = 4;
 
 /// How many remembered points are checked against this tick's beams each tick.
 const CARVE_PER_TICK: usize = 12;
@@ -60,7 +60,7 @@ struct Slot {
 
 /// The remembered obstacle points, in the odometry (world) frame.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ObstacleMemory {
+pub(crate) struct ObstacleMemory {
     slots: [Slot; MEMORY_POINTS],
     /// Whether each slot holds a point, a bit per slot.
     used: u128,
@@ -85,7 +85,7 @@ impl Default for ObstacleMemory {
 
 impl ObstacleMemory {
     /// An empty memory.
-    pub const fn new() -> Self {
+    pub(crate) const fn new() -> Self {
         Self {
             slots: [Slot { point: Vec2::new(0.0, 0.0), cell: (0, 0), seen_ms: 0 }; MEMORY_POINTS],
             used: 0,
@@ -96,22 +96,24 @@ impl ObstacleMemory {
     }
 
     /// Forgets everything.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         *self = Self::new();
     }
 
     /// How many points are held.
-    pub fn len(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
         self.used.count_ones() as usize
     }
 
     /// Whether no point is held.
-    pub fn is_empty(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn is_empty(&self) -> bool {
         self.used == 0
     }
 
     /// The held points, odometry frame.
-    pub fn points(&self) -> impl Iterator<Item = Vec2> + '_ {
+    pub(crate) fn points(&self) -> impl Iterator<Item = Vec2> + '_ {
         let mut used = self.used;
         core::iter::from_fn(move || {
             if used == 0 {
@@ -125,7 +127,7 @@ impl ObstacleMemory {
 
     /// Takes in one tick: drops points older than `keep_ms` or beyond [`MEMORY_RADIUS`] of
     /// `pose`, erases points this tick's beams see through, and adds the points they hit.
-    pub fn update(
+    pub(crate) fn update(
         &mut self,
         sensors: &SensorGeometry,
         scan: &Scan,

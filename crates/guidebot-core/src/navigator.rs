@@ -42,7 +42,7 @@ use crate::watchdog::Watchdog;
 pub const MAX_WAYPOINTS: usize = 64;
 
 /// Longest control period the navigator integrates over, s; a longer `dt` is clamped.
-pub const MAX_DT: f32 = 1.0;
+pub(crate) const MAX_DT: f32 = 1.0;
 
 /// In double-unsafe, the robot crawls away only once it faces within this of away, rad.
 const DOUBLE_UNSAFE_ALIGNED: f32 = 0.3;
@@ -178,6 +178,65 @@ impl core::fmt::Display for RouteFull {
 }
 
 impl core::error::Error for RouteFull {}
+
+/// Why a navigator could not be made, or could not take a new route or pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NavigatorError {
+    /// A configuration value is out of its range.
+    Config(ConfigError),
+    /// The route holds no point.
+    EmptyRoute,
+    /// The route point at this index is NaN or infinite.
+    RoutePoint(usize),
+    /// The start pose (or the pose set) is NaN or infinite.
+    Pose,
+}
+
+impl NavigatorError {
+    /// What the error is about: a dotted `Config` field, `"route"` or `"start"`.
+    pub fn field(&self) -> &'static str {
+        match self {
+            NavigatorError::Config(e) => e.field,
+            NavigatorError::EmptyRoute | NavigatorError::RoutePoint(_) => "route",
+            NavigatorError::Pose => "start",
+        }
+    }
+
+    /// What is wrong with it.
+    pub fn problem(&self) -> &'static str {
+        match self {
+            NavigatorError::Config(e) => e.problem,
+            NavigatorError::EmptyRoute => "must hold at least one point",
+            NavigatorError::RoutePoint(_) => "every point must be finite",
+            NavigatorError::Pose => "pose must be finite",
+        }
+    }
+}
+
+impl From<ConfigError> for NavigatorError {
+    fn from(e: ConfigError) -> Self {
+        NavigatorError::Config(e)
+    }
+}
+
+impl core::fmt::Display for NavigatorError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            NavigatorError::RoutePoint(i) => write!(f, "route point {i}: must be finite"),
+            _ => write!(f, "{}: {}", self.field(), self.problem()),
+        }
+    }
+}
+
+impl core::error::Error for NavigatorError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            NavigatorError::Config(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 impl Route {
     /// An empty route.
@@ -364,7 +423,7 @@ impl Navigator {
     /// A navigator for a robot at `start` that will drive `route`.
     ///
     /// Fails if the configuration is invalid or the route is empty or not finite.
-    pub fn new(config: Config, start: Pose2, route: Route) -> Result<Self, ConfigError> {
+    pub fn new(config: Config, start: Pose2, route: Route) -> Result<Self, NavigatorError> {
         config.validate()?;
         check_start(&start)?;
         check_route(&route)?;
@@ -441,9 +500,9 @@ impl Navigator {
         self.odometry.right_scale()
     }
 
-    /// The obstacle points remembered now, odometry frame.
-    pub fn memory(&self) -> &ObstacleMemory {
-        &self.memory
+    /// The obstacle points remembered now, odometry frame, m.
+    pub fn remembered_points(&self) -> impl Iterator<Item = Vec2> + '_ {
+        self.memory.points()
     }
 
     /// Whether the final goal has been reached.
@@ -461,7 +520,7 @@ impl Navigator {
 
     /// Replaces the route and starts it from its first point (the pose estimate and what the
     /// robot remembers of its surroundings are kept).
-    pub fn set_route(&mut self, route: Route) -> Result<(), ConfigError> {
+    pub fn set_route(&mut self, route: Route) -> Result<(), NavigatorError> {
         check_route(&route)?;
         self.route = route;
         self.target = 0;
@@ -476,7 +535,7 @@ impl Navigator {
     /// Overrides the pose estimate (e.g. from a beacon at the goal) and calibrates the
     /// compass offset again (the robot is held at rest for `compass_calibration_ticks`).
     /// The obstacle memory, kept in the old estimate's frame, is forgotten.
-    pub fn set_pose(&mut self, pose: Pose2) -> Result<(), ConfigError> {
+    pub fn set_pose(&mut self, pose: Pose2) -> Result<(), NavigatorError> {
         check_start(&pose)?;
         self.odometry.set_pose(pose);
         self.compass = CompassOffset::default();
@@ -496,6 +555,7 @@ impl Navigator {
 
     /// Runs one control tick on this tick's sensor frame; `dt` is the time since the last
     /// tick, s. Never panics; every output is finite and within the motor limits.
+    #[must_use = "the command holds the wheel set-points to drive"]
     pub fn step(&mut self, frame: &SensorFrame, dt: f32) -> Command {
         let dt = if dt.is_finite() && dt > 0.0 { dt.min(MAX_DT) } else { 0.0 };
         let scan = Scan::new(&self.sensors, frame);
@@ -1295,22 +1355,18 @@ impl TurnReach {
     }
 }
 
-fn check_start(pose: &Pose2) -> Result<(), ConfigError> {
-    if pose.is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError { field: "start", problem: "pose must be finite" })
-    }
+fn check_start(pose: &Pose2) -> Result<(), NavigatorError> {
+    if pose.is_finite() { Ok(()) } else { Err(NavigatorError::Pose) }
 }
 
-fn check_route(route: &Route) -> Result<(), ConfigError> {
+fn check_route(route: &Route) -> Result<(), NavigatorError> {
     if route.is_empty() {
-        return Err(ConfigError { field: "route", problem: "must hold at least one point" });
+        return Err(NavigatorError::EmptyRoute);
     }
-    if !route.points().iter().all(|p| p.x.is_finite() && p.y.is_finite()) {
-        return Err(ConfigError { field: "route", problem: "every point must be finite" });
+    match route.points().iter().position(|p| !(p.x.is_finite() && p.y.is_finite())) {
+        Some(i) => Err(NavigatorError::RoutePoint(i)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -1406,17 +1462,26 @@ mod tests {
     }
 
     #[test]
-    fn rejects_empty_route_and_bad_config() {
-        let e = Navigator::new(Config::paper_robot(), Pose2::default(), Route::new())
-            .expect_err("empty");
-        assert_eq!(e.field, "route");
+    fn rejects_empty_route_bad_points_poses_and_config() {
+        let start = Pose2::default();
+        let e = Navigator::new(Config::paper_robot(), start, Route::new()).expect_err("empty");
+        assert_eq!(e, NavigatorError::EmptyRoute);
+        assert_eq!(e.field(), "route");
+        let bad = Route::from_points(&[Vec2::new(1.0, 0.0), Vec2::new(f32::NAN, 0.0)]);
+        let e = Navigator::new(Config::paper_robot(), start, bad.expect("fits")).expect_err("NaN");
+        assert_eq!(e, NavigatorError::RoutePoint(1));
+        let route = Route::from_points(&[Vec2::new(1.0, 0.0)]).expect("fits");
+        let nowhere = Pose2::new(f32::INFINITY, 0.0, 0.0);
+        let e = Navigator::new(Config::paper_robot(), nowhere, route.clone()).expect_err("inf");
+        assert_eq!(e, NavigatorError::Pose);
         let mut c = Config::paper_robot();
         c.cruise_speed = 0.0;
-        let route = Route::from_points(&[Vec2::new(1.0, 0.0)]).expect("fits");
-        assert_eq!(
-            Navigator::new(c, Pose2::default(), route).expect_err("bad").field,
-            "cruise_speed"
-        );
+        let e = Navigator::new(c, start, route.clone()).expect_err("bad");
+        assert!(matches!(e, NavigatorError::Config(ConfigError { field: "cruise_speed", .. })));
+        let mut nav = Navigator::new(Config::paper_robot(), start, route).expect("valid");
+        assert_eq!(nav.set_pose(nowhere), Err(NavigatorError::Pose));
+        assert_eq!(nav.set_route(Route::new()), Err(NavigatorError::EmptyRoute));
+        assert_eq!(nav.pose(), start, "a refused pose changes nothing");
     }
 
     #[test]
@@ -1490,7 +1555,7 @@ mod tests {
         // The compass says the robot turned 0.5 rad; with no odometry the estimate follows it.
         frame.compass = Some(1.8);
         for _ in 0..1000 {
-            nav.step(&frame, 0.01);
+            let _ = nav.step(&frame, 0.01);
         }
         assert!((nav.pose().heading - 0.5).abs() < 1e-3, "{:?}", nav.pose());
     }

@@ -9,15 +9,15 @@ use crate::memory::{MEMORY_POINTS, ObstacleMemory};
 use crate::sensors::GroupRanges;
 
 /// Two near points closer together than this may hide an obstacle's corner between them, m.
-pub const CORNER_GAP: f32 = 0.12;
+pub(crate) const CORNER_GAP: f32 = 0.12;
 
 /// How many of the points nearest the body the arc check looks at.
-pub const NEAR_POINTS: usize = 8;
+pub(crate) const NEAR_POINTS: usize = 8;
 
 /// The few remembered points nearest the body, robot frame: all the next fraction of a second's
 /// driving can reach.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NearPoints {
+pub(crate) struct NearPoints {
     points: [Vec2; NEAR_POINTS],
     /// Their clearances from the footprint, m, in ascending order.
     clearances: [f32; NEAR_POINTS],
@@ -26,11 +26,11 @@ pub struct NearPoints {
 
 impl NearPoints {
     /// No points.
-    pub const NONE: Self =
+    pub(crate) const NONE: Self =
         Self { points: [Vec2::new(0.0, 0.0); NEAR_POINTS], clearances: [0.0; NEAR_POINTS], len: 0 };
 
     /// The points, nearest first.
-    pub fn points(&self) -> &[Vec2] {
+    pub(crate) fn points(&self) -> &[Vec2] {
         &self.points[..self.len]
     }
 
@@ -38,7 +38,7 @@ impl NearPoints {
     /// corner an obstacle may have there, unseen: the beams see two faces of a box, not the
     /// corner between them. The corner is taken half their distance apart from the middle of
     /// the two, towards the robot (a right angle's corner, seen from across it).
-    pub fn with_corners(&self) -> impl Iterator<Item = Vec2> + '_ {
+    pub(crate) fn with_corners(&self) -> impl Iterator<Item = Vec2> + '_ {
         let points = self.points();
         let pairs = points.iter().enumerate().flat_map(move |(i, a)| {
             points[i + 1..].iter().filter_map(move |b| {
@@ -82,7 +82,7 @@ const AHEAD_BAND: f32 = 0.5;
 
 /// The remembered obstacle points in the robot frame, and what they say.
 #[derive(Debug, Clone)]
-pub struct Surroundings {
+pub(crate) struct Surroundings {
     points: [Vec2; MEMORY_POINTS],
     len: usize,
     /// The least clearance from the footprint in each zone that raises events (ahead, corner,
@@ -98,7 +98,7 @@ pub struct Surroundings {
 impl Surroundings {
     /// The memory's points as seen from `pose`, with obstacles nearer than `influence` m
     /// pushing the avoid vector.
-    pub fn new(
+    pub(crate) fn new(
         memory: &ObstacleMemory,
         pose: &Pose2,
         footprint: &Footprint,
@@ -166,13 +166,13 @@ impl Surroundings {
     }
 
     /// The points, robot frame.
-    pub fn points(&self) -> &[Vec2] {
+    pub(crate) fn points(&self) -> &[Vec2] {
         &self.points[..self.len]
     }
 
     /// How far from the robot centre along the unit direction `along` the lane of half-width
     /// `half_width` is free: the distance to the first point in it, m (infinite if none).
-    pub fn free_along(&self, along: Vec2, half_width: f32) -> f32 {
+    pub(crate) fn free_along(&self, along: Vec2, half_width: f32) -> f32 {
         let mut free = f32::INFINITY;
         for p in self.points() {
             let ahead = p.dot(&along);
@@ -185,7 +185,7 @@ impl Surroundings {
 
     /// The least distance sideways to a point on `side` beside the body (within `reach` m
     /// fore and aft of the axle), m: how much room there is on that side.
-    pub fn lateral(&self, side: Side, reach: f32) -> f32 {
+    pub(crate) fn lateral(&self, side: Side, reach: f32) -> f32 {
         let sign = side.sign();
         self.points()
             .iter()
@@ -195,21 +195,27 @@ impl Surroundings {
 
     /// Whether a turn in place of up to `angle` rad towards `sign` (+1 counter-clockwise)
     /// would bring the body within `margin` m of a remembered point.
-    pub fn turn_blocked(&self, footprint: &Footprint, sign: f32, margin: f32, angle: f32) -> bool {
+    pub(crate) fn turn_blocked(
+        &self,
+        footprint: &Footprint,
+        sign: f32,
+        margin: f32,
+        angle: f32,
+    ) -> bool {
         self.points().iter().any(|p| footprint.turn_hits(*p, sign, margin, angle))
     }
 
     /// How far the robot may turn in place towards `sign` (+1 counter-clockwise) before its
     /// body comes within `margin` m of a remembered point, rad (a whole turn if nothing is in
     /// the way).
-    pub fn turn_room(&self, footprint: &Footprint, sign: f32, margin: f32) -> f32 {
+    pub(crate) fn turn_room(&self, footprint: &Footprint, sign: f32, margin: f32) -> f32 {
         self.points()
             .iter()
             .fold(FREE_TURN, |room, p| room.min(footprint.turn_room(*p, sign, margin)))
     }
 
     /// The [`NEAR_POINTS`] points nearest the footprint among those within `reach` m of it.
-    pub fn nearest_points(&self, footprint: &Footprint, reach: f32) -> NearPoints {
+    pub(crate) fn nearest_points(&self, footprint: &Footprint, reach: f32) -> NearPoints {
         let mut near = NearPoints::NONE;
         for p in self.points() {
             let clearance = footprint.clearance(*p);
@@ -228,7 +234,7 @@ impl Surroundings {
     /// piece between them and the nearest point is the foot of the perpendicular on it; else
     /// it is the nearest point alone, and the direction is square to the line of sight (round
     /// the end of a wall, round a post).
-    pub fn boundary(&self, side: Side, footprint: &Footprint) -> Option<Boundary> {
+    pub(crate) fn boundary(&self, side: Side, footprint: &Footprint) -> Option<Boundary> {
         let sign = side.sign();
         let band = footprint.half_width * AHEAD_BAND;
         let mut first: Option<(f32, Vec2)> = None;
@@ -307,7 +313,7 @@ impl LocalFrame {
 
 /// The nearest piece of a boundary being followed.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Boundary {
+pub(crate) struct Boundary {
     /// Its nearest point, robot frame, m.
     pub foot: Vec2,
     /// Unit direction along it with the boundary on the followed side.
@@ -316,13 +322,13 @@ pub struct Boundary {
 
 impl Boundary {
     /// Distance from the robot centre, m.
-    pub fn distance(&self) -> f32 {
+    pub(crate) fn distance(&self) -> f32 {
         length(self.foot)
     }
 
     /// The follow-wall vector (eqs. 8-12 as corrected in DESIGN.md) keeping `wall_distance`
     /// from the boundary: `d t̂ + (|p| - d) p̂`, with `p` the foot of the perpendicular.
-    pub fn follow(&self, wall_distance: f32) -> Vec2 {
+    pub(crate) fn follow(&self, wall_distance: f32) -> Vec2 {
         let distance = self.distance();
         let towards = normalize_or_zero(self.foot);
         self.tangent * wall_distance + towards * (distance - wall_distance)

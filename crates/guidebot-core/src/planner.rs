@@ -16,9 +16,9 @@ const SIDE: usize = 32;
 /// Cells in the grid.
 const CELLS: usize = SIDE * SIDE;
 /// Width of a cell, m.
-pub const CELL: f32 = 0.1;
+pub(crate) const CELL: f32 = 0.1;
 /// Half the grid's width: it reaches this far from the robot each way, m.
-pub const REACH: f32 = SIDE as f32 * CELL / 2.0;
+pub(crate) const REACH: f32 = SIDE as f32 * CELL / 2.0;
 /// Cost units per metre (a straight step between cells costs 10, a diagonal one 14).
 const PER_METRE: f32 = 100.0;
 /// How many cells the search may have waiting at once; a search that needs more gives up.
@@ -46,7 +46,7 @@ const NEIGHBOURS: [(i32, i32, u32); 8] = [
 
 /// The look-ahead's answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Way {
+pub(crate) struct Way {
     /// A point on the way, about `lookahead` m along it, robot frame.
     pub towards: Vec2,
     /// Length of the way: along the grid to its edge (or the goal), then straight to the
@@ -64,7 +64,7 @@ pub struct Way {
 /// robot pressed against something can still find the way out. With a `side`, the cells on
 /// that side of the line to the goal cost a fifth less than the others, so of two ways round
 /// an obstacle about as long, the search keeps to the one taken before.
-pub fn find_way(
+pub(crate) fn find_way(
     obstacles: &[Vec2],
     goal: Vec2,
     clearance: f32,

@@ -6,8 +6,7 @@
 use crate::config::Config;
 use crate::footprint::Footprint;
 use crate::geometry::{
-    Side, Vec2, angle_between, cross, direction_defined, heading_of, length, normalize_with_norm,
-    wrap_angle,
+    Side, angle_between, cross, direction_defined, length, normalize_with_norm, wrap_angle,
 };
 use crate::kinematics::{MotorLimits, Unicycle, WheelSpeeds};
 use crate::math;
@@ -19,7 +18,7 @@ use crate::sensors::{Scan, SensorGeometry};
 
 /// What the tracker commanded and why.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct TrackerOutput {
+pub(crate) struct TrackerOutput {
     /// Wheel set-points, rad/s: within the motor limits.
     pub wheels: WheelSpeeds,
     /// The unicycle velocity asked for, before motor limits.
@@ -36,7 +35,7 @@ pub struct TrackerOutput {
 
 /// What the surroundings allow the robot to do this tick: the motion guard's verdict.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MotionLimits {
+pub(crate) struct MotionLimits {
     /// Fastest forward speed that stops short of what is ahead, m/s.
     pub forward: f32,
     /// Fastest backward speed that stops short of what is remembered behind, m/s.
@@ -50,8 +49,9 @@ pub struct MotionLimits {
 }
 
 impl MotionLimits {
+    #[cfg(test)]
     /// Nothing in the way.
-    pub const FREE: Self = Self {
+    pub(crate) const FREE: Self = Self {
         forward: f32::INFINITY,
         backward: f32::INFINITY,
         turn_left: true,
@@ -60,7 +60,7 @@ impl MotionLimits {
     };
 
     /// Whether a turn towards `sign` (+1 counter-clockwise) is allowed.
-    pub fn turn_allowed(&self, sign: f32) -> bool {
+    pub(crate) fn turn_allowed(&self, sign: f32) -> bool {
         if sign > 0.0 { self.turn_left } else { self.turn_right }
     }
 
@@ -69,7 +69,7 @@ impl MotionLimits {
     /// corners they may hide) for [`ARC_HORIZON`]: a curve that swings a corner into a post is
     /// slowed, then made a turn in place, which the turn guard has checked against the points
     /// themselves.
-    pub fn admit(&self, footprint: &Footprint, v: f32, omega: f32) -> (f32, f32) {
+    pub(crate) fn admit(&self, footprint: &Footprint, v: f32, omega: f32) -> (f32, f32) {
         let clear = |v: f32| {
             self.arc_points
                 .with_corners()
@@ -87,10 +87,10 @@ impl MotionLimits {
 
 /// How far ahead the arc about to be driven is checked, s: the time to brake from cruise at
 /// the ramp's rate, and a little more.
-pub const ARC_HORIZON: f32 = 0.4;
+pub(crate) const ARC_HORIZON: f32 = 0.4;
 
 /// The least clearance the arc may leave from a near point it comes nearer to, m.
-pub const ARC_MARGIN: f32 = 0.03;
+pub(crate) const ARC_MARGIN: f32 = 0.03;
 
 /// A heading error beyond this (rad) commits the turn to one direction...
 pub(crate) const COMMIT_ABOVE: f32 = 2.6;
@@ -99,7 +99,7 @@ const RELEASE_BELOW: f32 = 1.6;
 
 /// Heading PID, speed rule, motor limits, ramp and crooked-drive compensation.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tracker {
+pub(crate) struct Tracker {
     heading_pid: Pid,
     crooked_pid: Pid,
     ramped: WheelSpeeds,
@@ -110,7 +110,7 @@ pub struct Tracker {
 
 impl Tracker {
     /// A tracker at rest.
-    pub fn new(config: &Config) -> Self {
+    pub(crate) fn new(config: &Config) -> Self {
         Self {
             heading_pid: Pid::new(config.heading_pid),
             crooked_pid: Pid::new(config.crooked_pid),
@@ -119,9 +119,29 @@ impl Tracker {
         }
     }
 
-    /// Tracks `direction` (robot frame; zero means "hold the heading") at up to `speed` m/s.
+    /// [`track_bearing`](Self::track_bearing) given the direction itself (the tests steer by
+    /// vectors).
+    #[cfg(test)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn track(
+        &mut self,
+        config: &Config,
+        heading: f32,
+        direction: crate::geometry::Vec2,
+        speed: f32,
+        reverse: bool,
+        limits: &MotionLimits,
+        measured: Option<WheelSpeeds>,
+        dt: f32,
+    ) -> TrackerOutput {
+        let bearing = crate::geometry::heading_of(direction);
+        self.track_bearing(config, heading, bearing, speed, reverse, limits, measured, dt)
+    }
+
+    /// Tracks `bearing` (robot frame, rad; `None` means "hold the heading") at up to `speed`
+    /// m/s.
     ///
-    /// `φ_d = φ + atan2(u_y, u_x)`; `ω = PID(wrap(φ_d - φ))`; the forward speed is `speed`
+    /// `φ_d = φ + atan2(u_y, u_x)` (the bearing); `ω = PID(wrap(φ_d - φ))`; the forward speed is `speed`
     /// scaled by `max(0, cos(φ_d - φ))`, so the robot turns towards a goal behind it before
     /// driving rather than sweeping a wide arc. A turn of more than about 150° keeps the
     /// direction it started in until it is nearly done (the wrapped error flips sign at ±π,
@@ -131,24 +151,6 @@ impl Tracker {
     /// would sweep the body into something, and slow or stop a curve whose arc would
     /// ([`MotionLimits::admit`]). Then eq. 18, the motor limits (turn first),
     /// the ramp, and the crooked-drive correction from the `measured` wheel speeds.
-    #[allow(clippy::too_many_arguments)]
-    pub fn track(
-        &mut self,
-        config: &Config,
-        heading: f32,
-        direction: Vec2,
-        speed: f32,
-        reverse: bool,
-        limits: &MotionLimits,
-        measured: Option<WheelSpeeds>,
-        dt: f32,
-    ) -> TrackerOutput {
-        let bearing = heading_of(direction);
-        self.track_bearing(config, heading, bearing, speed, reverse, limits, measured, dt)
-    }
-
-    /// [`track`](Self::track) given the direction's bearing in the robot frame
-    /// ([`heading_of`] the direction) rather than the direction itself.
     #[allow(clippy::too_many_arguments)]
     // Inlined into `Navigator::step`, with `drive`, `MotorLimits::realize` and `Pid::step`,
     // so their outputs stay in registers: a few ns a tick.
@@ -223,7 +225,7 @@ impl Tracker {
     }
 
     /// Brings the wheels to rest (through the ramp when it is on), holding nothing.
-    pub fn stop(&mut self, config: &Config, heading: f32, dt: f32) -> TrackerOutput {
+    pub(crate) fn stop(&mut self, config: &Config, heading: f32, dt: f32) -> TrackerOutput {
         self.heading_pid.reset();
         self.turn_sign = 0.0;
         let heading = wrap_angle(heading);
@@ -330,7 +332,7 @@ const HALVES: f32 = 0.05;
 /// pillar or a passing person turns much faster than any crooked drive drifts, so it is
 /// dropped before it is used, and no new wall is taken for a cool-down distance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct HeadingHold {
+pub(crate) struct HeadingHold {
     reference: Option<WallReference>,
     cooldown: f32,
 }
@@ -356,26 +358,27 @@ const PROBATION: f32 = 0.15;
 pub(crate) const COOLDOWN: f32 = 0.5;
 
 impl HeadingHold {
+    #[cfg(test)]
     /// Whether a wall reference is held (possibly still on probation).
-    pub fn is_holding(&self) -> bool {
+    pub(crate) fn is_holding(&self) -> bool {
         self.reference.is_some()
     }
 
     /// Whether a wall past its probation is held: the hold measures the heading now.
-    pub fn is_measuring(&self) -> bool {
+    pub(crate) fn is_measuring(&self) -> bool {
         self.reference.is_some_and(|r| r.travelled >= PROBATION)
     }
 
     /// The held wall's direction in the world frame (rad, modulo π) as the heading estimate
     /// put it when the hold began, once the probation is over and until the wall is placed.
-    pub fn unplaced(&self) -> Option<f32> {
+    pub(crate) fn unplaced(&self) -> Option<f32> {
         self.reference
             .filter(|r| !r.placed && r.travelled >= PROBATION)
             .map(|r| wrap_angle(r.heading + r.wall_angle))
     }
 
     /// Marks the held wall placed: offered to the known walls, learnt or not.
-    pub fn place(&mut self) {
+    pub(crate) fn place(&mut self) {
         if let Some(r) = &mut self.reference {
             r.placed = true;
         }
@@ -386,7 +389,7 @@ impl HeadingHold {
     ///
     /// `travel` is this tick's raw odometry; `straight` says whether a straight move is under
     /// way, and when it is not the reference is dropped.
-    pub fn observe(
+    pub(crate) fn observe(
         &mut self,
         config: &Config,
         walls: [Option<f32>; 2],
@@ -470,7 +473,7 @@ const SURVEY_AGREEMENT: f32 = 0.95;
 /// The walls beside a robot at rest (the start-up calibration window), their angles in the
 /// robot frame averaged over the ticks it stands: the first known walls.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct WallSurvey {
+pub(crate) struct WallSurvey {
     /// Per side (left, right): the sums of the cosine and sine of twice the angle, and the
     /// readings summed (angles of lines are averaged doubled).
     sums: [(f32, f32, u16); 2],
@@ -478,7 +481,7 @@ pub struct WallSurvey {
 
 impl WallSurvey {
     /// Takes one tick's walls, as [`wall_angles`] reads them.
-    pub fn observe(&mut self, walls: [Option<f32>; 2]) {
+    pub(crate) fn observe(&mut self, walls: [Option<f32>; 2]) {
         for (wall, sums) in walls.into_iter().zip(&mut self.sums) {
             if let Some(angle) = wall {
                 let (sin, cos) = math::sin_cos(2.0 * angle);
@@ -492,7 +495,7 @@ impl WallSurvey {
 
     /// The walls surveyed, as angles in the robot frame (rad), if seen often enough and
     /// steadily.
-    pub fn walls(&self) -> [Option<f32>; 2] {
+    pub(crate) fn walls(&self) -> [Option<f32>; 2] {
         self.sums.map(|(c, s, n)| {
             let steady = n >= SURVEY_TICKS && math::hypot(c, s) >= SURVEY_AGREEMENT * f32::from(n);
             steady.then(|| math::atan2(s, c) / 2.0)
@@ -525,11 +528,13 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
     let (front, rear) = sensors.ultrasonic_pair(side)?;
     let rays = sensors.rays();
     let readings = scan.readings();
-    let (df, dr) = (readings[front]?, readings[rear]?);
+    // A scan read with another layout may be shorter than these indices: no wall then.
+    let (df, dr) = ((*readings.get(front)?)?, (*readings.get(rear)?)?);
+    let (ray_front, ray_rear) = (rays.get(front)?, rays.get(rear)?);
     if df > max_range || dr > max_range {
         return None;
     }
-    let (pf, pr) = (rays[front].point_at(df), rays[rear].point_at(dr));
+    let (pf, pr) = (ray_front.point_at(df), ray_rear.point_at(dr));
     let norm = length(pf - pr);
     let along = normalize_with_norm(pf - pr, norm);
     let nearest = df.min(dr);
@@ -564,6 +569,7 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Vec2;
     use crate::sensors::SensorFrame;
 
     #[test]

@@ -10,7 +10,7 @@ const ESCAPED_FAR: f32 = 1.5;
 
 /// What the watchdog says about this tick.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Verdict {
+pub(crate) struct Verdict {
     /// No net progress for the stall time.
     pub stuck: bool,
     /// Stuck again after the allowed number of escapes.
@@ -19,7 +19,7 @@ pub struct Verdict {
 
 /// Progress bookkeeping for the stall watchdog.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Watchdog {
+pub(crate) struct Watchdog {
     /// Where the robot was when it last made progress, odometry frame, m.
     anchor: Vec2,
     /// Its distance to the goal then, m.
@@ -36,7 +36,7 @@ pub struct Watchdog {
 
 impl Watchdog {
     /// A watchdog that counts progress from `position`, `dist` m from the goal.
-    pub fn new(position: Vec2, dist: f32) -> Self {
+    pub(crate) fn new(position: Vec2, dist: f32) -> Self {
         Self {
             anchor: position,
             anchor_dist: dist,
@@ -47,8 +47,9 @@ impl Watchdog {
         }
     }
 
+    #[cfg(test)]
     /// Escapes run since the robot last got anywhere.
-    pub fn escapes(&self) -> u32 {
+    pub(crate) fn escapes(&self) -> u32 {
         self.escapes
     }
 
@@ -57,7 +58,7 @@ impl Watchdog {
     /// Progress is moving `stall_distance` from where the last progress was, or getting that
     /// much nearer the goal; none for `stall_time` is a stall. Escapes are forgiven once the
     /// robot gets well away from where they began or nearer the goal than it was then.
-    pub fn observe(
+    pub(crate) fn observe(
         &mut self,
         position: Vec2,
         dist: f32,
@@ -85,7 +86,7 @@ impl Watchdog {
     }
 
     /// An escape begins at `position`, `dist` m from the goal: the stall clock starts over.
-    pub fn escape_started(&mut self, position: Vec2, dist: f32) {
+    pub(crate) fn escape_started(&mut self, position: Vec2, dist: f32) {
         if self.escapes == 0 {
             self.escape_origin = position;
             self.best_dist = dist;
@@ -98,7 +99,7 @@ impl Watchdog {
     }
 
     /// A new goal: progress is counted afresh from `position`, `dist` m away.
-    pub fn retarget(&mut self, position: Vec2, dist: f32) {
+    pub(crate) fn retarget(&mut self, position: Vec2, dist: f32) {
         *self = Self::new(position, dist);
     }
 }

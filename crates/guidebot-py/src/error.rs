@@ -107,6 +107,11 @@ pub(crate) fn core_config_error(py: Python<'_>, e: guidebot_core::ConfigError) -
     config_error(py, e.field, e.problem)
 }
 
+/// The exception for a navigator the core refused: its config, route or start pose.
+pub(crate) fn navigator_error(py: Python<'_>, e: guidebot_core::NavigatorError) -> PyErr {
+    config_error(py, e.field(), e.problem())
+}
+
 /// Runs `f`, turning a panic into `guidebot.InternalError` naming `what` was running.
 pub(crate) fn guard<T>(what: &str, f: impl FnOnce() -> T) -> PyResult<T> {
     catch_unwind(AssertUnwindSafe(f)).map_err(|payload| internal_error(what, payload.as_ref()))

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 
 use crate::config::{Config, config_arg};
 use crate::convert::{nice, py_float};
-use crate::error::{config_error, core_config_error, guard};
+use crate::error::{config_error, guard, navigator_error};
 use crate::scenario::scenario_arg;
 use crate::types::{PidOutput, Pose, PoseArg, WheelSpeeds, points};
 
@@ -239,8 +239,7 @@ impl Navigator {
         let config = config_arg(py, config)?;
         let route = route_arg(py, route)?;
         let start = start.map(|s| s.0).unwrap_or_default();
-        let inner =
-            CoreNavigator::new(config, start, route).map_err(|e| core_config_error(py, e))?;
+        let inner = CoreNavigator::new(config, start, route).map_err(|e| navigator_error(py, e))?;
         Ok(Self { inner })
     }
 
@@ -249,7 +248,7 @@ impl Navigator {
     fn from_scenario(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = scenario_arg(py, scenario)?;
         let inner = CoreNavigator::new(s.config.clone(), s.start, s.route())
-            .map_err(|e| core_config_error(py, e))?;
+            .map_err(|e| navigator_error(py, e))?;
         Ok(Self { inner })
     }
 
@@ -310,12 +309,12 @@ impl Navigator {
     /// Replaces the route and starts it from its first point (the pose estimate is kept).
     fn set_route(&mut self, py: Python<'_>, route: Vec<(f32, f32)>) -> PyResult<()> {
         let route = route_arg(py, route)?;
-        self.inner.set_route(route).map_err(|e| core_config_error(py, e))
+        self.inner.set_route(route).map_err(|e| navigator_error(py, e))
     }
 
     /// Overrides the pose estimate and calibrates the compass again.
     fn set_pose(&mut self, py: Python<'_>, pose: PoseArg) -> PyResult<()> {
-        self.inner.set_pose(pose.0).map_err(|e| core_config_error(py, e))
+        self.inner.set_pose(pose.0).map_err(|e| navigator_error(py, e))
     }
 
     fn __copy__(&self) -> Self {

@@ -26,7 +26,11 @@ impl Controller {
         route: Route,
     ) -> Result<Self, ConfigError> {
         Ok(match dash {
-            None => Controller::Navigator(Box::new(Navigator::new(config.clone(), start, route)?)),
+            None => {
+                let navigator = Navigator::new(config.clone(), start, route)
+                    .map_err(|e| ConfigError { field: e.field(), problem: e.problem() })?;
+                Controller::Navigator(Box::new(navigator))
+            }
             Some(params) => {
                 Controller::Dash(Box::new(DashDriver::new(config, params, start, &route)))
             }
