@@ -105,8 +105,8 @@ pub(crate) fn nearest_wall_points(sensors: &SensorGeometry, scan: &Scan, side: S
     nearest
 }
 
-/// Follow-wall (eqs. 8-12 as corrected in DESIGN.md), keeping the wall on `side` at
-/// `wall_distance` m from the robot centre.
+/// Follow-wall (eqs. 8-12 as corrected in docs/design.md, "Corrections and deviations"),
+/// keeping the wall on `side` at `wall_distance` m from the robot centre.
 ///
 /// With wall points p1, p2: tangent `t = p2 - p1`, oriented so the wall is on `side` of the
 /// direction of travel; perpendicular `p = p1 - (p1·t̂) t̂` (the robot is the origin);

@@ -123,7 +123,8 @@ impl Default for Config {
 }
 
 impl Config {
-    /// The paper's robot with guidebot's default parameters (DESIGN.md "Default parameters").
+    /// The paper's robot with guidebot's default parameters (docs/design.md, "Default
+    /// parameters", gives each one's source).
     pub fn paper_robot() -> Self {
         Self {
             drive: DiffDrive { wheel_radius: 0.05, axle_length: 0.30 },

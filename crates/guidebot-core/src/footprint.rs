@@ -48,7 +48,8 @@ impl Zone {
 pub const PATH_MARGIN: f32 = 0.03;
 
 impl Footprint {
-    /// The paper's robot: 0.40 m long and 0.36 m wide, centred on the axle (DESIGN.md).
+    /// The paper's robot: 0.40 m long and 0.36 m wide, centred on the axle (docs/design.md,
+    /// "Default parameters").
     pub const PAPER_ROBOT: Footprint = Footprint { front: 0.20, rear: 0.20, half_width: 0.18 };
 
     /// Whether every extent is finite and positive.

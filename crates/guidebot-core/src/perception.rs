@@ -320,8 +320,9 @@ impl Boundary {
         length(self.foot)
     }
 
-    /// The follow-wall vector (eqs. 8-12 as corrected in DESIGN.md) keeping `wall_distance`
-    /// from the boundary: `d t̂ + (|p| - d) p̂`, with `p` the foot of the perpendicular.
+    /// The follow-wall vector (eqs. 8-12 as corrected in docs/design.md, "Corrections and
+    /// deviations") keeping `wall_distance` from the boundary: `d t̂ + (|p| - d) p̂`, with `p`
+    /// the foot of the perpendicular.
     pub fn follow(&self, wall_distance: f32) -> Vec2 {
         let distance = self.distance();
         let towards = normalize_or_zero(self.foot);
