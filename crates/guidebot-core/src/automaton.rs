@@ -32,9 +32,10 @@ bitflags! {
         const CLEAR_SHOT = 1 << 7;
         /// An intermediary waypoint was passed this tick.
         const WAYPOINT = 1 << 8;
-        /// Guard: an obstacle is in the lane towards the goal within `blocked_distance`, so
-        /// going on means going round it. Nearer than the clear-shot distance, so entering
-        /// and leaving follow-wall have a margin between them.
+        /// Guard: the lane towards the goal is not clear and the look-ahead finds no way round,
+        /// or its way has grown longer than the shortest seen (TangentBug's local minimum), or
+        /// the robot has headed for the goal for a long while without getting nearer: going
+        /// on means following the boundary.
         const BLOCKED = 1 << 9;
         /// While following: nothing of the boundary is remembered near enough this tick.
         const WALL_UNSEEN = 1 << 10;

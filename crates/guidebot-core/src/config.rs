@@ -90,9 +90,6 @@ pub struct Config {
     pub escape_distance: f32,
     /// Escapes in a row that get the robot nowhere before it reports itself boxed in.
     pub max_escapes: u32,
-    /// The goal is blocked (the obstacle is followed, not blended past) when an obstacle is
-    /// seen in the lane nearer than this (and than the goal), m from the robot centre.
-    pub blocked_distance: f32,
     /// A followed wall no sensor has seen for this many ticks in a row is given up, ticks.
     pub wall_lost_ticks: u32,
     /// Ramp limit of the wheel set-points, rad/s².
@@ -155,7 +152,6 @@ impl Config {
             stall_distance: 0.25,
             escape_distance: 0.4,
             max_escapes: 4,
-            blocked_distance: 0.8,
             wall_lost_ticks: 150,
             wheel_acceleration: 20.0,
             heading_pid: PidGains {
@@ -280,12 +276,6 @@ impl Config {
         c.positive("stall_distance", self.stall_distance);
         c.positive("escape_distance", self.escape_distance);
         c.check("max_escapes", self.max_escapes >= 1, "must be at least 1");
-        c.positive("blocked_distance", self.blocked_distance);
-        c.check(
-            "blocked_distance",
-            self.blocked_distance <= self.clear_distance,
-            "must not exceed clear_distance",
-        );
         c.check("wall_lost_ticks", self.wall_lost_ticks >= 1, "must be at least 1");
         c.positive("wheel_acceleration", self.wheel_acceleration);
         c.gains("heading_pid", &self.heading_pid);

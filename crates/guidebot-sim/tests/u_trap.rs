@@ -26,11 +26,8 @@ fn follow_wall_escapes_the_trap() {
 fn without_follow_wall_the_robot_stays_trapped() {
     // A goal that never counts as blocked is never followed round: only go-to-goal, blended
     // and the unsafe behaviors are left.
-    let overrides = [
-        Override::new("config.blocked_distance", 0.001),
-        Override::new("config.clear_distance", 0.001),
-        Override::new("duration", 90.0),
-    ];
+    let overrides =
+        [Override::new("config.clear_distance", 0.001), Override::new("duration", 90.0)];
     let s = trap().with_overrides(overrides).expect("valid");
     let m = Simulation::new(&s).expect("valid").run().metrics;
     println!(
