@@ -14,11 +14,15 @@ pub const OUTPUT_FAILED: u8 = 3;
 /// Interrupted by Ctrl-C (128 + SIGINT, as shells report it); no partial output was left.
 pub const INTERRUPTED: u8 = 130;
 
-/// The table printed at the end of `guidebot --help`.
+/// The exit codes and environment printed at the end of `guidebot --help`.
 pub(crate) const HELP: &str = "\
 Exit codes:
     0    ok (a run that is not a success still exits 0 without --require-success)
     1    --require-success: a run was not a success; --min-success: a suite's family fell short
     2    bad input: usage, unknown scenario, scenario problems, unreadable file or log
     3    an output file could not be written (nothing is left at its path)
-  130    interrupted (Ctrl-C); no partial output is left";
+  130    interrupted (Ctrl-C); no partial output is left
+
+Environment:
+    GUIDEBOT_MAX_INPUT_BYTES    the largest input file read (scenario, world, log), in bytes
+                                or with KiB, MiB, GiB (default 64MiB)";

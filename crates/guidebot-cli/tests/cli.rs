@@ -847,3 +847,66 @@ fn an_output_that_is_an_input_or_another_output_is_refused() {
     assert_eq!(std::fs::read(dir.path().join("u-trap-0.toml")).expect("there"), before);
     assert_eq!(entries(dir.path()), ["u-trap-0.toml"], "nothing written");
 }
+
+#[test]
+fn endless_inputs_stop_at_the_input_limit() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for args in [
+        &["run", "/dev/zero"][..],
+        &["validate", "/dev/zero"],
+        &["plot", "/dev/zero", "-o", "x.svg"],
+    ] {
+        let out = guidebot(args, dir.path());
+        assert_eq!(code(&out), exit_codes::BAD_INPUT, "{args:?}: {}", stderr(&out));
+        let text = stderr(&out) + &stdout(&out);
+        assert!(text.contains("/dev/zero") && text.contains("input limit of 64 MiB"), "{text}");
+    }
+    assert!(entries(dir.path()).is_empty());
+}
+
+#[test]
+fn the_input_limit_is_set_by_the_environment() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = scenarios_dir().join("table2-test5.toml");
+    let file = file.to_str().expect("a UTF-8 path");
+    let with = |limit: &str| {
+        Command::new(env!("CARGO_BIN_EXE_guidebot"))
+            .args(["validate", file])
+            .env("GUIDEBOT_MAX_INPUT_BYTES", limit)
+            .current_dir(dir.path())
+            .output()
+            .expect("the binary runs")
+    };
+    let out = with("100");
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stdout(&out).contains("input limit of 100 bytes"), "{}", stdout(&out));
+    assert_eq!(code(&with("1MiB")), exit_codes::OK);
+    let out = with("lots");
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stdout(&out).contains("GUIDEBOT_MAX_INPUT_BYTES=lots: not a size"), "{}", stdout(&out));
+    let help = stdout(&guidebot(&["--help"], dir.path()));
+    assert!(help.contains("GUIDEBOT_MAX_INPUT_BYTES"), "{help}");
+}
+
+#[test]
+fn huge_counts_in_an_irsim_world_are_refused_before_allocating() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let world = "world: {height: 10, width: 10, step_time: 0.02}
+robot:
+  - shape: {name: 'circle', radius: 0.2}
+    state: [1, 1, 0]
+    goal: [8, 8, 0]
+obstacle:
+  - number: 100000000000
+    shape: {name: 'circle', radius: 0.3}
+    state: [5, 5, 0]
+";
+    std::fs::write(dir.path().join("many.yaml"), world).expect("write");
+    let out = guidebot(&["validate", "many.yaml"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT, "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("obstacle[0].number: a world holds at most 10000 obstacles"),
+        "{}",
+        stdout(&out)
+    );
+}

@@ -93,7 +93,7 @@ impl Barn {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, BarnError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| BarnError {
+        let text = crate::input::read_to_string(path).map_err(|e| BarnError {
             origin: origin.clone(),
             message: format!("cannot read the file: {e}"),
         })?;

@@ -27,6 +27,7 @@ mod crowd;
 pub mod extras;
 pub mod faults;
 pub mod generate;
+pub mod input;
 mod instruments;
 pub mod judge;
 pub mod metrics;

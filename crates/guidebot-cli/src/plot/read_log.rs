@@ -40,7 +40,7 @@ struct NavRow {
 
 /// Reads the figure of the run logged at `path`.
 pub fn read_log(path: &Path) -> Result<Figure, CliError> {
-    let bytes = std::fs::read(path)
+    let bytes = guidebot_sim::input::read(path)
         .map_err(|source| CliError::Input { path: path.to_path_buf(), source })?;
     let bad = |message: String| CliError::BadLog { path: path.to_path_buf(), message };
     let summary = Summary::read(&bytes)

@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 use serde::Deserialize;
 
 use super::error::{Problem, ScenarioError};
+use super::limits::{MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_ROBOTS};
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(default)]
@@ -115,6 +116,110 @@ struct File {
 const WHEEL_RADIUS: f32 = 0.1;
 const AXLE_LENGTH: f32 = 0.3;
 
+/// How deep a world's collections may nest. IR-SIM's own worlds nest five or six levels;
+/// libyaml takes time quadratic in the depth of flow collections (`[[[[...`).
+const MAX_NESTING: usize = 64;
+
+/// `Err(line)` if the YAML nests collections deeper than `limit` (with the 1-based line where
+/// it does). Flow collections count one level per bracket outside quotes and comments, block
+/// collections one per indentation step and per `- ` that opens a line's entry: an upper
+/// bound of the depth the parser will see, computed in one pass over the text.
+fn nesting_within(yaml: &str, limit: usize) -> Result<(), usize> {
+    let mut indents: Vec<usize> = Vec::new();
+    let mut flow = 0usize;
+    let mut quote: Option<char> = None;
+    for (number, line) in yaml.lines().enumerate() {
+        let mut block = 0;
+        if flow == 0 && quote.is_none() {
+            let body = line.trim_start_matches(' ');
+            if body.is_empty() || body.starts_with('#') {
+                continue;
+            }
+            let indent = line.len() - body.len();
+            while indents.last().is_some_and(|&i| i > indent) {
+                indents.pop();
+            }
+            if indents.last() != Some(&indent) {
+                indents.push(indent);
+            }
+            let mut rest = body;
+            while let Some(after) = rest.strip_prefix('-').filter(|r| r.starts_with([' ', '\t'])) {
+                block += 1;
+                rest = after.trim_start();
+            }
+            block += indents.len();
+        }
+        let mut previous = ' ';
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match (quote, c) {
+                (Some('"'), '\\') => {
+                    chars.next();
+                }
+                (Some(q), c) if c == q => {
+                    // '' inside a single-quoted scalar is a quote, not its end.
+                    if q == '\'' && chars.peek() == Some(&'\'') {
+                        chars.next();
+                    } else {
+                        quote = None;
+                    }
+                }
+                (Some(_), _) => {}
+                (None, '#') if previous.is_whitespace() => break,
+                (None, '"' | '\'') if flow > 0 || previous.is_whitespace() || previous == ':' => {
+                    quote = Some(c);
+                }
+                // Outside flow collections, a bracket inside a plain scalar is text.
+                (None, '[' | '{') if flow > 0 || previous.is_whitespace() || previous == '-' => {
+                    flow += 1;
+                }
+                (None, ']' | '}') if flow > 0 => flow -= 1,
+                _ => {}
+            }
+            if block + flow > limit {
+                return Err(number + 1);
+            }
+            previous = c;
+        }
+    }
+    Ok(())
+}
+
+/// The field and problem of the first count past its limit, before anything is built.
+fn too_many(file: &File) -> Option<(String, String)> {
+    let mut robots = 0usize;
+    for (i, r) in file.robot.iter().enumerate() {
+        robots = robots.saturating_add(r.number.unwrap_or(1));
+        if robots > MAX_ROBOTS {
+            let message = format!("a world holds at most {MAX_ROBOTS} robots, not {robots}");
+            return Some((format!("robot[{i}].number"), message));
+        }
+        if r.sensors.len() > 1 {
+            let message = format!("a robot has at most one `lidar2d`, not {}", r.sensors.len());
+            return Some((format!("robot[{i}].sensors"), message));
+        }
+    }
+    let mut obstacles = 0usize;
+    for (i, o) in file.obstacle.iter().enumerate() {
+        obstacles = obstacles.saturating_add(o.number.unwrap_or(1));
+        if obstacles > MAX_OBSTACLES {
+            let message =
+                format!("a world holds at most {MAX_OBSTACLES} obstacles, not {obstacles}");
+            return Some((format!("obstacle[{i}].number"), message));
+        }
+        let shapes = match &o.shape {
+            OneOrMany::One(shape) => std::slice::from_ref(shape),
+            OneOrMany::Many(shapes) => shapes.as_slice(),
+        };
+        let longest = shapes.iter().filter_map(|s| s.vertices.as_ref()).map(Vec::len).max();
+        if let Some(n) = longest.filter(|&n| n > MAX_POLYGON_POINTS) {
+            let message = format!("at most {MAX_POLYGON_POINTS} points to a polygon, not {n}");
+            return Some((format!("obstacle[{i}].shape.vertices"), message));
+        }
+    }
+    None
+}
+
 /// The guidebot scenario TOML for an IR-SIM world file's text.
 pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError> {
     let fail = |field: String, message: String, location: Option<(usize, usize)>| {
@@ -122,10 +227,17 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
         p.location = location;
         ScenarioError::single(origin.to_owned(), p)
     };
+    if let Err(line) = nesting_within(yaml, MAX_NESTING) {
+        let message = format!("invalid IR-SIM world: nested more than {MAX_NESTING} levels deep");
+        return Err(fail(String::new(), message, Some((line, 1))));
+    }
     let file: File = serde_yaml_ng::from_str(yaml).map_err(|e| {
         let location = e.location().map(|l| (l.line(), l.column()));
         fail(String::new(), format!("invalid IR-SIM world: {e}"), location)
     })?;
+    if let Some((field, message)) = too_many(&file) {
+        return Err(fail(field, message, None));
+    }
     let mut robots = Vec::new();
     for (i, r) in file.robot.iter().enumerate() {
         for k in 0..r.number.unwrap_or(1) {
@@ -342,6 +454,34 @@ obstacle:
         let dash = s.dash.expect("dash");
         assert!(dash.shuttle && (dash.angle_tolerance - 0.05).abs() < 1e-6);
         assert!((s.body.wheel_radius * s.body.motor_max_speed - 1.0).abs() < 1e-5, "1 m/s");
+    }
+
+    #[test]
+    fn deep_nesting_is_refused_before_parsing() {
+        assert_eq!(nesting_within(WORLD, 8), Ok(()));
+        let deep = format!("world: {}{}", "[".repeat(100_000), "]".repeat(100_000));
+        let e = to_toml(&deep, "w.yaml").expect_err("too deep");
+        assert_eq!(
+            e.to_string(),
+            "w.yaml:1:1: invalid IR-SIM world: nested more than 64 levels deep"
+        );
+        let block: String = (0..70).map(|i| format!("{}a:\n", " ".repeat(i))).collect();
+        assert_eq!(nesting_within(&block, MAX_NESTING), Err(65));
+        let quoted = format!("world: {{name: '{}'}} # {}", "[".repeat(100), "{".repeat(100));
+        assert_eq!(nesting_within(&quoted, MAX_NESTING), Ok(()), "text is not nesting");
+    }
+
+    #[test]
+    fn counts_are_checked_before_anything_is_built() {
+        let many = WORLD.replace("  - number: 2\n", "  - number: 100000000000\n");
+        let e = to_toml(&many, "w.yaml").expect_err("too many");
+        assert_eq!(
+            e.to_string(),
+            "w.yaml: obstacle[0].number: a world holds at most 10000 obstacles, not 100000000000"
+        );
+        let robots = WORLD.replace("  - kinematics:", "  - number: 1000000\n    kinematics:");
+        let e = to_toml(&robots, "w.yaml").expect_err("too many");
+        assert!(e.to_string().contains("robot[0].number: a world holds at most 100 robots"), "{e}");
     }
 
     #[test]

@@ -11,6 +11,7 @@ mod builtin;
 mod document;
 mod error;
 mod irsim;
+pub mod limits;
 mod validate;
 
 use std::path::Path;
@@ -169,7 +170,7 @@ impl Scenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let text = crate::input::read_to_string(path).map_err(|e| {
             ScenarioError::single(
                 origin.clone(),
                 Problem::new("", format!("cannot read the file: {e}")),
@@ -295,7 +296,7 @@ impl Scenario {
 fn route_through(waypoints: &[Point], goal: Point) -> Route {
     let points: Vec<Vec2> =
         waypoints.iter().chain([&goal]).map(|p| Vec2::new(p[0], p[1])).collect();
-    // `validate` keeps the waypoints within MAX_WAYPOINTS - 1.
+    // `limits` keeps the waypoints within MAX_WAYPOINTS - 1.
     Route::from_points(&points).unwrap_or_default()
 }
 
@@ -314,6 +315,10 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         if let Err(p) = document::apply(&mut doc, o) {
             return fail(vec![p]);
         }
+    }
+    let too_many = limits::check(&doc);
+    if !too_many.is_empty() {
+        return fail(too_many);
     }
     let file: ScenarioFile = match typed(Value::Table(doc), "") {
         Ok(file) => file,

@@ -1,7 +1,6 @@
 //! Checks on a scenario's values that its types alone cannot express: signs and ranges, shapes
 //! that are not degenerate, goals that are not inside obstacles, a start pose that is clear.
 
-use guidebot_core::MAX_WAYPOINTS;
 use rapier2d::parry::shape::SharedShape;
 use rapier2d::prelude::{Pose, Vector};
 
@@ -58,11 +57,6 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
     for (i, w) in s.waypoints.iter().enumerate() {
         c.finite(format!("route.waypoints[{i}]"), w);
     }
-    c.require(
-        s.waypoints.len() < MAX_WAYPOINTS,
-        "route.waypoints",
-        format!("at most {} waypoints fit a route with its goal", MAX_WAYPOINTS - 1),
-    );
     if let Some(hall) = &s.hall {
         c.finite("world.hall", &[hall.min[0], hall.min[1], hall.max[0], hall.max[1]]);
         c.require(
@@ -254,11 +248,6 @@ fn check_extras(c: &mut Checks, s: &Scenario) {
         for (j, w) in r.waypoints.iter().enumerate() {
             c.finite(format!("{at}.waypoints[{j}]"), w);
         }
-        c.require(
-            r.waypoints.len() < MAX_WAYPOINTS,
-            format!("{at}.waypoints"),
-            format!("at most {} waypoints fit a route with its goal", MAX_WAYPOINTS - 1),
-        );
     }
 }
 
