@@ -85,6 +85,10 @@ pub struct RunArgs {
     /// the scenario's `[success]` rules).
     #[arg(long)]
     pub require_success: bool,
+    /// No progress bar of the simulated time (it is never drawn when standard error is not a
+    /// terminal).
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
 }
 
 /// `guidebot validate`.
@@ -265,7 +269,9 @@ mod tests {
         let cli = Cli::try_parse_from(["guidebot", "run"]).expect("parses");
         let Command::Run(run) = cli.command else { panic!("not run") };
         assert_eq!(run.scenario, DEFAULT_SCENARIO);
-        assert!(run.out.is_none() && !run.json && !run.require_success);
+        assert!(run.out.is_none() && !run.json && !run.require_success && !run.quiet);
+        let cli = Cli::try_parse_from(["guidebot", "run", "-q"]).expect("parses");
+        assert!(matches!(cli.command, Command::Run(RunArgs { quiet: true, .. })));
     }
 
     #[test]

@@ -64,7 +64,8 @@ fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, 
         listeners.push(figure);
     }
     listeners.push(&mut summary);
-    let metrics = run::run(scenario, &mut listeners, interrupt)?;
+    let progress = Progress::simulated(scenario.duration, plan.progress);
+    let metrics = run::run_showing(scenario, &mut listeners, interrupt, &progress)?;
     Ok(if plan.require_success && !metrics.success {
         exit_codes::GOAL_NOT_REACHED
     } else {

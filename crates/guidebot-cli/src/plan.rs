@@ -91,6 +91,8 @@ pub struct RunPlan {
     pub format: Format,
     /// Whether a run that is not a success fails the command.
     pub require_success: bool,
+    /// Whether the progress bar may be drawn (on standard error, when it is a terminal).
+    pub progress: bool,
 }
 
 /// A sweep and what to make of it.
@@ -218,6 +220,7 @@ fn resolve_run(args: RunArgs) -> Result<RunPlan, CliError> {
         plot: args.plot,
         format: if args.json { Format::Json } else { Format::Text },
         require_success: args.require_success,
+        progress: !args.quiet,
     })
 }
 

@@ -6,6 +6,7 @@ use guidebot_sim::{Metrics, Scenario, Simulation, Trace};
 
 use crate::error::CliError;
 use crate::interrupt::Interrupt;
+use crate::progress::Progress;
 
 /// Everything recorded at one control tick.
 #[derive(Debug, Clone, Copy)]
@@ -54,31 +55,32 @@ pub struct Tick<'a> {
 }
 
 impl<'a> Tick<'a> {
-    /// The tick `index` of a trace (which must have it) of a run with this control period; the
-    /// trace follows the first robot only, so `others` is empty.
-    pub fn of(trace: &'a Trace, index: usize, control_period: f32) -> Self {
+    /// Tick `index` of a run with this control period, from `row` of its trace (which must
+    /// have it: the last, when the trace holds the latest tick only); the trace follows the
+    /// first robot only, so `others` is empty.
+    pub fn of(trace: &'a Trace, row: usize, index: usize, control_period: f32) -> Self {
         let period_ns = (f64::from(control_period) * 1e9).round() as u64;
         Self {
             index,
             nanos: index as u64 * period_ns,
-            true_pose: trace.true_pose[index],
-            estimated_pose: trace.estimated_pose[index],
-            setpoints: trace.setpoints[index],
-            wheel_speeds: trace.wheel_speeds[index],
-            behavior: trace.behavior[index],
-            events: trace.events[index],
-            transition: trace.transitions[index],
-            target: trace.target[index],
-            dist_to_goal: trace.dist_to_goal[index],
-            heading_error: trace.heading_error[index],
-            ranges: trace.ranges_at(index),
-            true_ranges: &trace.true_ranges[index * trace.n_sensors()..][..trace.n_sensors()],
-            compass: trace.compass[index],
-            encoders: trace.encoders[index],
-            people: trace.people_at(index),
-            lidar: &trace.lidar[index * trace.lidar_beams..][..trace.lidar_beams],
+            true_pose: trace.true_pose[row],
+            estimated_pose: trace.estimated_pose[row],
+            setpoints: trace.setpoints[row],
+            wheel_speeds: trace.wheel_speeds[row],
+            behavior: trace.behavior[row],
+            events: trace.events[row],
+            transition: trace.transitions[row],
+            target: trace.target[row],
+            dist_to_goal: trace.dist_to_goal[row],
+            heading_error: trace.heading_error[row],
+            ranges: trace.ranges_at(row),
+            true_ranges: &trace.true_ranges[row * trace.n_sensors()..][..trace.n_sensors()],
+            compass: trace.compass[row],
+            encoders: trace.encoders[row],
+            people: trace.people_at(row),
+            lidar: &trace.lidar[row * trace.lidar_beams..][..trace.lidar_beams],
             others: &[],
-            collisions: trace.collisions[index],
+            collisions: trace.collisions[row],
         }
     }
 }
@@ -109,28 +111,44 @@ pub fn run(
     listeners: &mut [&mut dyn RunListener],
     interrupt: &Interrupt,
 ) -> Result<Metrics, CliError> {
+    run_showing(scenario, listeners, interrupt, &Progress::simulated(0.0, false))
+}
+
+/// [`run`], showing the simulated time on `progress`.
+pub fn run_showing(
+    scenario: &Scenario,
+    listeners: &mut [&mut dyn RunListener],
+    interrupt: &Interrupt,
+    progress: &Progress,
+) -> Result<Metrics, CliError> {
     let mut simulation = Simulation::new(scenario)
         .map_err(|source| CliError::Config { origin: scenario.origin().to_owned(), source })?;
     let wants_ticks = listeners.iter().any(|l| l.wants_ticks());
-    if !wants_ticks {
-        simulation = simulation.without_trace();
-    }
+    // Listeners take each tick as it happens: the trace need hold no more than that one.
+    simulation =
+        if wants_ticks { simulation.latest_tick_only() } else { simulation.without_trace() };
     let mut others = Vec::with_capacity(scenario.robots.len());
-    while simulation.step().is_some() {
+    for index in 0.. {
+        if simulation.step().is_none() {
+            break;
+        }
         interrupt.check()?;
+        progress.simulated_until(simulation.time());
         // Each tick is reported as it happens, while it is still in the cache: the log then
         // encodes it on its own thread while the next ticks run.
         // (The trace stays empty when no listener wants ticks.)
         let trace = simulation.trace();
-        if let Some(index) = trace.len().checked_sub(1) {
+        if let Some(row) = trace.len().checked_sub(1) {
             others.clear();
             others.extend(simulation.other_robot_poses());
-            let tick = Tick { others: &others, ..Tick::of(trace, index, scenario.control_period) };
+            let tick = Tick::of(trace, row, index, scenario.control_period);
+            let tick = Tick { others: &others, ..tick };
             for listener in listeners.iter_mut().filter(|l| l.wants_ticks()) {
                 listener.tick(&tick)?;
             }
         }
     }
+    progress.finish();
     let outcome = simulation.finish();
     for listener in listeners.iter_mut() {
         listener.finished(&outcome.metrics)?;

@@ -98,6 +98,8 @@ pub struct Simulation {
     /// Scratch for the robots' poses each tick (kept to spare an allocation a tick).
     poses: Vec<Pose>,
     record: bool,
+    /// The trace is cleared before each tick ([`Simulation::latest_tick_only`]).
+    latest_only: bool,
     trace: Trace,
     tally: Tally,
     judge: Judge,
@@ -215,6 +217,7 @@ impl Simulation {
             contacts: Vec::new(),
             poses: Vec::new(),
             record: true,
+            latest_only: false,
             trace,
             tally: Tally {
                 path_length: 0.0,
@@ -232,6 +235,13 @@ impl Simulation {
     /// Stops recording the trace (metrics are still kept): for long sweeps and benchmarks.
     pub fn without_trace(mut self) -> Self {
         self.record = false;
+        self
+    }
+
+    /// Keeps only the latest tick in the trace, so memory stays the same however long the
+    /// run: for a logger that reads each tick as it happens.
+    pub fn latest_tick_only(mut self) -> Self {
+        self.latest_only = true;
         self
     }
 
@@ -295,6 +305,9 @@ impl Simulation {
             return None;
         }
         let dt = self.scenario.control_period;
+        if self.latest_only {
+            self.trace.clear();
+        }
         self.update_moving();
         let mut first = None;
         for i in 0..self.robots.len() {

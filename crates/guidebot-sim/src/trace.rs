@@ -61,6 +61,53 @@ impl Trace {
         self.time.is_empty()
     }
 
+    /// Forgets every tick, keeping the layout (sensor names, people, lidar beams) and the
+    /// columns' capacity.
+    pub fn clear(&mut self) {
+        // Destructured, so a column added to the trace cannot be forgotten here.
+        let Self {
+            sensor_names: _,
+            n_people: _,
+            lidar_beams: _,
+            time,
+            true_pose,
+            estimated_pose,
+            setpoints,
+            wheel_speeds,
+            behavior,
+            events,
+            transitions,
+            target,
+            dist_to_goal,
+            heading_error,
+            ranges,
+            true_ranges,
+            compass,
+            encoders,
+            people,
+            collisions,
+            lidar,
+        } = self;
+        time.clear();
+        true_pose.clear();
+        estimated_pose.clear();
+        setpoints.clear();
+        wheel_speeds.clear();
+        behavior.clear();
+        events.clear();
+        transitions.clear();
+        target.clear();
+        dist_to_goal.clear();
+        heading_error.clear();
+        ranges.clear();
+        true_ranges.clear();
+        compass.clear();
+        encoders.clear();
+        people.clear();
+        collisions.clear();
+        lidar.clear();
+    }
+
     /// Number of range sensors.
     pub fn n_sensors(&self) -> usize {
         self.sensor_names.len()

@@ -99,3 +99,22 @@ fn trace_read_during_the_run_is_the_final_one() {
         assert_eq!(*ranges, bits);
     }
 }
+
+#[test]
+fn keeping_the_latest_tick_only_keeps_each_tick_as_it_was() {
+    let scenario = noisy(3).with_overrides(["duration=2".parse().expect("valid")]).expect("valid");
+    let full = run(&scenario);
+    let mut latest = Simulation::new(&scenario).expect("valid").latest_tick_only();
+    let mut ticks = 0;
+    while latest.step().is_some() {
+        let trace = latest.trace();
+        assert_eq!(trace.len(), 1, "one tick held, however long the run");
+        assert_eq!(trace.people.len(), trace.n_people);
+        let bits = |xs: &[f32]| xs.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(trace.ranges_at(0)), bits(full.ranges_at(ticks)));
+        assert_eq!(trace.true_pose[0], full.true_pose[ticks]);
+        assert_eq!(trace.collisions, [full.collisions[ticks]]);
+        ticks += 1;
+    }
+    assert_eq!(ticks, full.len());
+}

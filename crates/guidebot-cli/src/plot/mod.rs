@@ -6,6 +6,7 @@
 //! world from the same `/scene` entities the log holds, so the two figures of a run are the
 //! same.
 
+pub mod decimate;
 mod read_log;
 mod render;
 
@@ -18,6 +19,7 @@ use foxglove::messages::SceneEntity;
 use guidebot_core::Behavior;
 use guidebot_sim::{Metrics, Scenario};
 
+use self::decimate::{Decimated, MAX_POINTS};
 pub use self::read_log::read_log;
 pub use self::render::render;
 use crate::atomic_file::AtomicFile;
@@ -182,9 +184,10 @@ pub struct Figure {
     pub title: String,
     /// What the path is drawn over.
     pub world: World,
-    /// Every tick.
+    /// The ticks: every one, or of a long run every k-th and the last (at most
+    /// [`MAX_POINTS`] + 1).
     pub samples: Vec<Sample>,
-    /// Each person's positions, tick by tick.
+    /// Each person's positions at the same ticks.
     pub people: Vec<Vec<Point>>,
 }
 
@@ -199,11 +202,53 @@ impl Figure {
     }
 }
 
+/// A figure's ticks as they come, thinned to a bounded number.
+#[derive(Debug, Clone)]
+pub struct Series {
+    samples: Decimated<Sample>,
+    people: Vec<Decimated<Point>>,
+}
+
+impl Series {
+    /// No ticks yet, of `people` people.
+    pub fn new(people: usize) -> Self {
+        Self {
+            samples: Decimated::new(MAX_POINTS),
+            people: vec![Decimated::new(MAX_POINTS); people],
+        }
+    }
+
+    /// The next tick, with the people's positions at it (a person first seen now is taken
+    /// as having stood there from the start, so the series stay in step).
+    pub fn push(&mut self, sample: Sample, people: impl IntoIterator<Item = Point>) {
+        for (i, p) in people.into_iter().enumerate() {
+            if i == self.people.len() {
+                let mut path = Decimated::new(MAX_POINTS);
+                (0..self.samples.pushed()).for_each(|_| path.push(p));
+                self.people.push(path);
+            }
+            self.people[i].push(p);
+        }
+        self.samples.push(sample);
+    }
+
+    /// Whether no tick was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.samples.pushed() == 0
+    }
+
+    /// The samples and the people's paths kept.
+    pub fn into_parts(self) -> (Vec<Sample>, Vec<Vec<Point>>) {
+        (self.samples.into_vec(), self.people.into_iter().map(Decimated::into_vec).collect())
+    }
+}
+
 /// Builds the figure of a run from its ticks and draws it when the run finishes.
 pub struct FigureRecorder {
     out: FigurePath,
     file: Option<AtomicFile>,
     figure: Figure,
+    series: Series,
 }
 
 impl FigureRecorder {
@@ -216,9 +261,10 @@ impl FigureRecorder {
             title: format!("{}, seed {}", scenario.name, scenario.seed),
             world: World::from_entities(&entities),
             samples: Vec::new(),
-            people: vec![Vec::new(); scenario.people.len()],
+            people: Vec::new(),
         };
-        Ok(Self { out, file: Some(file), figure })
+        let series = Series::new(scenario.people.len());
+        Ok(Self { out, file: Some(file), figure, series })
     }
 }
 
@@ -242,19 +288,19 @@ impl RunListener for FigureRecorder {
     }
 
     fn tick(&mut self, tick: &Tick<'_>) -> Result<(), CliError> {
-        self.figure.samples.push(Sample {
+        let sample = Sample {
             time: tick.nanos as f64 / 1e9,
             true_pose: planar_of(tick.true_pose),
             estimated_pose: planar_of(tick.estimated_pose),
             behavior: tick.behavior,
-        });
-        for (path, p) in self.figure.people.iter_mut().zip(tick.people) {
-            path.push([f64::from(p[0]), f64::from(p[1])]);
-        }
+        };
+        self.series.push(sample, tick.people.iter().map(|p| p.map(f64::from)));
         Ok(())
     }
 
     fn finished(&mut self, _metrics: &Metrics) -> Result<(), CliError> {
+        let series = std::mem::replace(&mut self.series, Series::new(0));
+        (self.figure.samples, self.figure.people) = series.into_parts();
         match self.file.take() {
             Some(file) => write_figure(&self.figure, &self.out, file),
             None => Ok(()),

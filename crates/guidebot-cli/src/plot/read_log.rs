@@ -9,7 +9,7 @@ use guidebot_core::Behavior;
 use mcap::{MessageStream, Summary};
 use serde::Deserialize;
 
-use super::{Figure, Planar, Sample, World};
+use super::{Figure, Planar, Sample, Series, World};
 use crate::error::CliError;
 use crate::mcap_log::{METADATA_NAME, NAV_STATE, SCENE};
 
@@ -53,8 +53,7 @@ pub fn read_log(path: &Path) -> Result<Figure, CliError> {
     });
 
     let mut world = None;
-    let mut samples = Vec::new();
-    let mut people: Vec<Vec<[f64; 2]>> = Vec::new();
+    let mut series = Series::new(0);
     let stream =
         MessageStream::new(&bytes).map_err(|e| bad(format!("not a readable MCAP file ({e})")))?;
     for message in stream {
@@ -72,23 +71,21 @@ pub fn read_log(path: &Path) -> Result<Figure, CliError> {
                 let behavior = Behavior::from_name(&row.behavior).ok_or_else(|| {
                     bad(format!("unknown behavior `{}` in {NAV_STATE}", row.behavior))
                 })?;
-                samples.push(Sample {
+                let sample = Sample {
                     time: message.log_time as f64 / 1e9,
                     true_pose: row.true_pose.planar(),
                     estimated_pose: row.estimated_pose.planar(),
                     behavior,
-                });
-                people.resize_with(people.len().max(row.people.len()), Vec::new);
-                for (path, p) in people.iter_mut().zip(row.people) {
-                    path.push(p.map(f64::from));
-                }
+                };
+                series.push(sample, row.people.iter().map(|p| p.map(f64::from)));
             }
             _ => {}
         }
     }
-    if samples.is_empty() {
+    if series.is_empty() {
         return Err(bad(format!("not a guidebot log: no {NAV_STATE} messages")));
     }
+    let (samples, people) = series.into_parts();
     Ok(Figure { title, world: world.unwrap_or_default(), samples, people })
 }
 
