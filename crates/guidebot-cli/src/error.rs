@@ -23,7 +23,7 @@ pub enum CliError {
         source: ConfigError,
     },
     /// An input file could not be read.
-    #[error("cannot read {}: {source}", path.display())]
+    #[error("cannot read {}: {source}", shown(path))]
     Input {
         /// The file.
         path: PathBuf,
@@ -31,7 +31,7 @@ pub enum CliError {
         source: io::Error,
     },
     /// A log is not a guidebot MCAP log, or is damaged.
-    #[error("{}: {message}", path.display())]
+    #[error("{}: {message}", shown(path))]
     BadLog {
         /// The log file.
         path: PathBuf,
@@ -49,7 +49,7 @@ pub enum CliError {
         message: String,
     },
     /// An output file could not be written.
-    #[error("cannot write {}: {message}", path.display())]
+    #[error("cannot write {}: {message}", shown(path))]
     Output {
         /// The file asked for.
         path: PathBuf,
@@ -57,7 +57,7 @@ pub enum CliError {
         message: String,
     },
     /// An output file is there already and `--force` was not given.
-    #[error("{} exists already; give --force to replace it", path.display())]
+    #[error("{} exists already; give --force to replace it", shown(path))]
     OutputExists {
         /// The file.
         path: PathBuf,
@@ -74,6 +74,11 @@ pub enum CliError {
     /// Ctrl-C.
     #[error("interrupted")]
     Interrupted,
+}
+
+/// A path as printed in a message, its control characters escaped.
+fn shown(path: &std::path::Path) -> String {
+    guidebot_sim::scenario::printable(&path.display().to_string()).into_owned()
 }
 
 impl CliError {

@@ -241,7 +241,7 @@ fn distinct(inputs: &[(&str, &PathBuf)], outputs: &[(&str, &PathBuf)]) -> Result
         if let Some((what, _)) = clash {
             return Err(CliError::Argument(format!(
                 "{flag} {}: that is also {what}; give it a path of its own",
-                out.display()
+                guidebot_sim::scenario::printable(&out.display().to_string())
             )));
         }
     }

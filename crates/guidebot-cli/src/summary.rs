@@ -135,9 +135,12 @@ impl RunListener for Summary<'_> {
 /// The text summary.
 fn text(run: &RunInfo, m: &Metrics) -> String {
     let mut lines = Vec::new();
+    // A scenario's name and description are the file's text: escape what would drive the
+    // terminal.
+    let name = guidebot_sim::scenario::printable(&run.scenario);
     lines.push(match run.description.as_str() {
-        "" => run.scenario.clone(),
-        description => format!("{}: {description}", run.scenario),
+        "" => name.into_owned(),
+        description => format!("{name}: {}", guidebot_sim::scenario::printable(description)),
     });
     let mut how = format!("seed {}", run.seed);
     if !run.overrides.is_empty() {

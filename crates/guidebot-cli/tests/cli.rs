@@ -910,3 +910,66 @@ obstacle:
         stdout(&out)
     );
 }
+
+#[test]
+fn errors_point_to_the_right_place() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = guidebot(&["run", "/no/such/path"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    let text = stderr(&out);
+    assert!(
+        text.contains("/no/such/path: no such file (nor a built-in scenario: those are paper-sim,"),
+        "{text}"
+    );
+
+    let out = guidebot(&["run", "--set", "obstacles[-1].radius=0.4"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stderr(&out).contains("negative and appending indexes are not supported"),
+        "{}",
+        stderr(&out)
+    );
+
+    let out = guidebot(&["run", "--set", "config.alpha=1e308"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stderr(&out).contains("config.alpha (set by"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("1e308 is out of range for f32"), "{}", stderr(&out));
+
+    let out = guidebot(&[&["run"], &SHORT[..], &["--out", "run.mcap"]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let log = std::fs::read(dir.path().join("run.mcap")).expect("the log");
+    std::fs::write(dir.path().join("cut.mcap"), &log[..log.len() / 2]).expect("write");
+    let out = guidebot(&["plot", "cut.mcap", "-o", "cut.svg"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stderr(&out).contains("cut.mcap: the MCAP file is truncated"), "{}", stderr(&out));
+
+    std::fs::write(dir.path().join("y_nan.yaml"), "world: {step_time: .nan}\nrobot:\n  - {shape: {name: circle, radius: 0.2}, state: [1, 1, 0], goal: [8, 8, 0]}\n").expect("write");
+    let out = guidebot(&["validate", "y_nan.yaml"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stdout(&out).starts_with("y_nan.yaml: world.step_time: must be a finite number"),
+        "{}",
+        stdout(&out)
+    );
+
+    let name = "esc\u{1b}[31mred.toml";
+    std::fs::write(dir.path().join(name), "x").expect("write");
+    let out = guidebot(&["validate", name], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stdout(&out).starts_with("esc\\u{1b}[31mred.toml:1:2: invalid TOML"),
+        "{}",
+        stdout(&out)
+    );
+    assert!(!stdout(&out).contains('\u{1b}'));
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_says_so() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::os::unix::fs::symlink("/dev/full", dir.path().join("full.svg")).expect("symlink");
+    let out = guidebot(&[&["run"], &SHORT[..], &["--plot", "full.svg"]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OUTPUT_FAILED);
+    assert!(stderr(&out).contains("No space left on device"), "{}", stderr(&out));
+}

@@ -237,7 +237,11 @@ fn a_bad_override_names_itself() {
 #[test]
 fn missing_file_and_unknown_builtin() {
     let e = Scenario::from_file("/no/such/scenario.toml").expect_err("missing");
-    assert!(e.to_string().starts_with("/no/such/scenario.toml: cannot read the file"), "{e}");
+    let message = e.to_string();
+    assert!(message.starts_with("/no/such/scenario.toml: no such file (nor a built-in"), "{e}");
+    assert!(message.contains("table2-test5"), "lists the built-ins: {e}");
+    let e = Scenario::load("no/such/place").expect_err("a path");
+    assert!(e.to_string().starts_with("no/such/place: no such file"), "{e}");
     let e = Scenario::builtin("table9").expect_err("unknown");
     assert!(e.to_string().contains("table2-test5"), "lists the built-ins: {e}");
 }

@@ -43,6 +43,16 @@ pub fn read_log(path: &Path) -> Result<Figure, CliError> {
     let bytes = guidebot_sim::input::read(path)
         .map_err(|source| CliError::Input { path: path.to_path_buf(), source })?;
     let bad = |message: String| CliError::BadLog { path: path.to_path_buf(), message };
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(bad("not an MCAP file (it does not start with MCAP's magic bytes)".into()));
+    }
+    if !bytes.ends_with(mcap::MAGIC) {
+        return Err(bad(
+            "the MCAP file is truncated (it does not end with MCAP's magic bytes): was it \
+             written completely?"
+                .into(),
+        ));
+    }
     let summary = Summary::read(&bytes)
         .map_err(|e| bad(format!("not a readable MCAP file ({e})")))?
         .ok_or_else(|| {

@@ -35,6 +35,13 @@ impl FromStr for Override {
         if key.is_empty() || segments(key).is_empty() {
             return Err(format!("`{s}` has no key before `=`"));
         }
+        let indexes = key.split('[').skip(1).map(|rest| rest.split(']').next().unwrap_or(rest));
+        if let Some(bad) = indexes.into_iter().find(|i| i.trim().parse::<usize>().is_err()) {
+            return Err(format!(
+                "`{key}`: the index `[{bad}]` is not a whole number from 0 (negative and \
+                 appending indexes are not supported)"
+            ));
+        }
         let raw = raw.trim();
         let value = toml::from_str::<Table>(&format!("v = {raw}"))
             .ok()
@@ -123,6 +130,9 @@ mod tests {
         assert!(o.value.is_array());
         assert!("novalue".parse::<Override>().is_err());
         assert!("=3".parse::<Override>().is_err());
+        let e = "obstacles[-1].radius=0.4".parse::<Override>().expect_err("negative");
+        assert!(e.contains("the index `[-1]` is not a whole number from 0"), "{e}");
+        assert!("obstacles[].radius=0.4".parse::<Override>().is_err());
     }
 
     #[test]

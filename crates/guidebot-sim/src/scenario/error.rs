@@ -1,8 +1,27 @@
 //! Scenario errors that point at the file, line, column and field, and say what is wrong.
 
+use std::borrow::Cow;
 use std::fmt;
 
 use toml::de::{DeTable, DeValue};
+
+/// `text` with its control characters (terminal escapes, newlines, DEL) escaped as `\u{1b}`,
+/// `\n`: user text (a file name, a scenario's name) safe to print in a message.
+pub fn printable(text: &str) -> Cow<'_, str> {
+    if text.chars().any(char::is_control) {
+        let mut out = String::with_capacity(text.len() + 8);
+        for c in text.chars() {
+            if c.is_control() {
+                out.extend(c.escape_debug());
+            } else {
+                out.push(c);
+            }
+        }
+        Cow::Owned(out)
+    } else {
+        Cow::Borrowed(text)
+    }
+}
 
 /// One thing wrong with a scenario.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -46,7 +65,7 @@ impl fmt::Display for ScenarioError {
             if i > 0 {
                 writeln!(f)?;
             }
-            write!(f, "{}", self.origin)?;
+            write!(f, "{}", printable(&self.origin))?;
             if let Some((line, column)) = p.location {
                 write!(f, ":{line}:{column}")?;
             }
@@ -170,6 +189,17 @@ mod tests {
             Some(11),
             "the [[obstacles]] header"
         );
+    }
+
+    #[test]
+    fn control_characters_in_names_are_escaped() {
+        assert_eq!(printable("plain ö.toml"), "plain ö.toml");
+        assert_eq!(
+            printable("esc\u{1b}[31mred\nx\u{7f}.toml"),
+            "esc\\u{1b}[31mred\\nx\\u{7f}.toml"
+        );
+        let e = ScenarioError::single("a\u{1b}[2J.toml", Problem::new("", "bad"));
+        assert_eq!(e.to_string(), "a\\u{1b}[2J.toml: bad");
     }
 
     #[test]

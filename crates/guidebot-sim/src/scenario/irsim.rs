@@ -185,6 +185,35 @@ fn nesting_within(yaml: &str, limit: usize) -> Result<(), usize> {
     Ok(())
 }
 
+/// The first number the translation could not write as a TOML number (NaN, infinite, or too
+/// large to print without an exponent), with its field.
+fn unwritable_number(value: &serde_yaml_ng::Value, path: &mut String) -> Option<(String, f64)> {
+    use serde_yaml_ng::Value;
+    match value {
+        Value::Number(n) => {
+            let x = n.as_f64()?;
+            (!x.is_finite() || x.abs() > 1e18).then(|| (path.clone(), x))
+        }
+        Value::Sequence(items) => items.iter().enumerate().find_map(|(i, item)| {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            let found = unwritable_number(item, path);
+            path.truncate(len);
+            found
+        }),
+        Value::Mapping(map) => map.iter().find_map(|(key, item)| {
+            let len = path.len();
+            let key = key.as_str().map_or_else(|| format!("{key:?}"), str::to_owned);
+            path.push_str(&if len == 0 { key } else { format!(".{key}") });
+            let found = unwritable_number(item, path);
+            path.truncate(len);
+            found
+        }),
+        Value::Tagged(tagged) => unwritable_number(&tagged.value, path),
+        _ => None,
+    }
+}
+
 /// The field and problem of the first count past its limit, before anything is built.
 fn too_many(file: &File) -> Option<(String, String)> {
     let mut robots = 0usize;
@@ -231,10 +260,16 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
         let message = format!("invalid IR-SIM world: nested more than {MAX_NESTING} levels deep");
         return Err(fail(String::new(), message, Some((line, 1))));
     }
-    let file: File = serde_yaml_ng::from_str(yaml).map_err(|e| {
+    let value: serde_yaml_ng::Value = serde_yaml_ng::from_str(yaml).map_err(|e| {
         let location = e.location().map(|l| (l.line(), l.column()));
         fail(String::new(), format!("invalid IR-SIM world: {e}"), location)
     })?;
+    if let Some((field, x)) = unwritable_number(&value, &mut String::new()) {
+        let message = format!("must be a finite number of at most 1e18 in size, not {x}");
+        return Err(fail(field, message, None));
+    }
+    let file: File = serde_yaml_ng::from_value(value)
+        .map_err(|e| fail(String::new(), format!("invalid IR-SIM world: {e}"), None))?;
     if let Some((field, message)) = too_many(&file) {
         return Err(fail(field, message, None));
     }
@@ -252,11 +287,11 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
         .file_stem()
         .map_or("irsim".into(), |s| s.to_string_lossy().into_owned());
     let step = file.world.step_time.unwrap_or(0.01);
-    let _ = writeln!(t, "# Converted from the IR-SIM world {origin}.");
+    let _ = writeln!(t, "# Converted from the IR-SIM world {}.", origin.escape_debug());
     let _ = writeln!(
         t,
-        "name = {:?}\ncontrol_period = {step}\nphysics_substeps = 1\nduration = 200.0\n",
-        stem
+        "name = {}\ncontrol_period = {step}\nphysics_substeps = 1\nduration = 200.0\n",
+        toml::Value::String(stem)
     );
 
     let pose_of =
@@ -482,6 +517,24 @@ obstacle:
         let robots = WORLD.replace("  - kinematics:", "  - number: 1000000\n    kinematics:");
         let e = to_toml(&robots, "w.yaml").expect_err("too many");
         assert!(e.to_string().contains("robot[0].number: a world holds at most 100 robots"), "{e}");
+    }
+
+    #[test]
+    fn odd_numbers_and_file_names_are_named_not_mistranslated() {
+        let nan = WORLD.replace("step_time: 0.02", "step_time: .nan");
+        let e = to_toml(&nan, "w.yaml").expect_err("NaN");
+        assert_eq!(
+            e.to_string(),
+            "w.yaml: world.step_time: must be a finite number of at most 1e18 in size, not NaN"
+        );
+        let huge = WORLD.replace("radius: 0.3", "radius: 1e30");
+        let e = to_toml(&huge, "w.yaml").expect_err("huge");
+        assert!(e.to_string().contains("obstacle[0].shape[0].radius: must be a finite"), "{e}");
+        for name in ["odd\u{7f}name.yaml", "new\nline.yaml", "quote\"s.yaml"] {
+            let text = to_toml(WORLD, name).unwrap_or_else(|e| panic!("{e}"));
+            let s = Scenario::from_toml(&text, name).unwrap_or_else(|e| panic!("{name:?}: {e}"));
+            assert_eq!(s.name, name.trim_end_matches(".yaml"));
+        }
     }
 
     #[test]

@@ -1,6 +1,6 @@
-//! How many of each thing a scenario may hold, checked on the parsed document before anything
-//! is built from it: a hostile file gets an error naming the field and the limit instead of
-//! minutes of checks or an allocation that aborts the process.
+//! How many of each thing a scenario may hold, and how large its numbers may be, checked on the
+//! parsed document before anything is built from it: a hostile file gets an error naming the
+//! field and the limit instead of minutes of checks or an allocation that aborts the process.
 
 use guidebot_core::MAX_WAYPOINTS;
 use toml::{Table, Value};
@@ -55,6 +55,44 @@ pub(crate) fn check(doc: &Table) -> Vec<Problem> {
     problems
 }
 
+/// A problem for every finite number too large for the `f32` every real field is: typed,
+/// it would become infinite and be reported as "must be finite" or out of its range.
+pub(crate) fn beyond_f32(doc: &Table) -> Vec<Problem> {
+    fn walk(value: &Value, path: &mut String, problems: &mut Vec<Problem>) {
+        match value {
+            Value::Float(x) if x.is_finite() && x.abs() > f64::from(f32::MAX) => {
+                let message = format!("{x:e} is out of range for f32 (at most ±{:e})", f32::MAX);
+                problems.push(Problem::new(path.clone(), message));
+            }
+            Value::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    let len = path.len();
+                    path.push_str(&format!("[{i}]"));
+                    walk(item, path, problems);
+                    path.truncate(len);
+                }
+            }
+            Value::Table(table) => {
+                for (key, item) in table {
+                    let len = path.len();
+                    if !path.is_empty() {
+                        path.push('.');
+                    }
+                    path.push_str(key);
+                    walk(item, path, problems);
+                    path.truncate(len);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut problems = Vec::new();
+    for (key, value) in doc {
+        walk(value, &mut key.clone(), &mut problems);
+    }
+    problems
+}
+
 /// The value at a path of keys, if every step is a table holding the next.
 fn get<'a>(doc: &'a Table, path: &[&str]) -> Option<&'a Value> {
     let (last, parents) = path.split_last()?;
@@ -96,6 +134,23 @@ mod tests {
         assert_eq!(
             problems(&text),
             ["robots[0].waypoints: at most 63 waypoints fit a route with its goal, not 64"]
+        );
+    }
+
+    #[test]
+    fn numbers_too_large_for_f32_are_named() {
+        let doc: Table = toml::from_str(
+            "[config]\nalpha = 1e308\nbeta = 3e38\n[[obstacles]]\ncentre = [0, -1e39]\n",
+        )
+        .expect("TOML");
+        let found: Vec<String> =
+            beyond_f32(&doc).into_iter().map(|p| format!("{}: {}", p.field, p.message)).collect();
+        assert_eq!(
+            found,
+            [
+                "config.alpha: 1e308 is out of range for f32 (at most ±3.4028235e38)",
+                "obstacles[0].centre[1]: -1e39 is out of range for f32 (at most ±3.4028235e38)"
+            ]
         );
     }
 

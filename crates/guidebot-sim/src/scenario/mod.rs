@@ -22,7 +22,7 @@ use serde::{Deserialize, de::DeserializeOwned};
 use toml::{Table, Value};
 
 pub use document::Override;
-pub use error::{Problem, ScenarioError};
+pub use error::{Problem, ScenarioError, printable};
 
 use crate::body::Body;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
@@ -84,6 +84,9 @@ struct Source {
     origin: String,
     text: Arc<str>,
     overrides: Vec<Override>,
+    /// The text is guidebot's translation of another format (an IR-SIM world): its lines are
+    /// not the file's, so errors name fields only.
+    translated: bool,
 }
 
 /// The file's layout, before presets are applied.
@@ -155,15 +158,16 @@ struct WorldFile {
 impl Scenario {
     /// Reads a scenario from TOML text; `origin` names it in errors (a path, say).
     pub fn from_toml(text: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
-        resolve(Source { origin: origin.into(), text: text.into(), overrides: Vec::new() })
+        let overrides = Vec::new();
+        resolve(Source { origin: origin.into(), text: text.into(), overrides, translated: false })
     }
 
     /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
     /// robots with their `dash` behaviour and `lidar2d`.
     pub fn from_irsim(yaml: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
         let origin = origin.into();
-        let text = irsim::to_toml(yaml, &origin)?;
-        Self::from_toml(&text, origin)
+        let text = irsim::to_toml(yaml, &origin)?.into();
+        resolve(Source { origin, text, overrides: Vec::new(), translated: true })
     }
 
     /// Reads a scenario file: TOML, or an IR-SIM world if it ends in `.yaml` or `.yml`.
@@ -171,10 +175,13 @@ impl Scenario {
         let path = path.as_ref();
         let origin = path.display().to_string();
         let text = crate::input::read_to_string(path).map_err(|e| {
-            ScenarioError::single(
-                origin.clone(),
-                Problem::new("", format!("cannot read the file: {e}")),
-            )
+            let message = if e.kind() == std::io::ErrorKind::NotFound {
+                let names = Self::names().collect::<Vec<_>>().join(", ");
+                format!("no such file (nor a built-in scenario: those are {names})")
+            } else {
+                format!("cannot read the file: {e}")
+            };
+            ScenarioError::single(origin.clone(), Problem::new("", message))
         })?;
         match path.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Self::from_irsim(&text, origin),
@@ -195,11 +202,13 @@ impl Scenario {
         Self::from_toml(text, format!("builtin:{name}"))
     }
 
-    /// A file path if one exists there (or the argument ends in `.toml`, `.yaml` or `.yml`),
-    /// else a built-in name.
+    /// A file path if one exists there (or the argument ends in `.toml`, `.yaml` or `.yml`, or
+    /// holds a `/`), else a built-in name.
     pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
         let path = Path::new(name_or_path);
-        let file_like = [".toml", ".yaml", ".yml"].iter().any(|e| name_or_path.ends_with(e));
+        let file_like = [".toml", ".yaml", ".yml"].iter().any(|e| name_or_path.ends_with(e))
+            || name_or_path.contains(std::path::MAIN_SEPARATOR)
+            || name_or_path.contains('/');
         if path.exists() || file_like { Self::from_file(path) } else { Self::builtin(name_or_path) }
     }
 
@@ -307,7 +316,9 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         Ok(doc) => doc,
         Err(e) => {
             let mut p = Problem::new("", format!("invalid TOML: {}", e.message()));
-            p.location = e.span().map(|s| error::line_column(&source.text, s.start));
+            if !source.translated {
+                p.location = e.span().map(|s| error::line_column(&source.text, s.start));
+            }
             return Err(ScenarioError::single(source.origin.clone(), p));
         }
     };
@@ -316,7 +327,8 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
             return fail(vec![p]);
         }
     }
-    let too_many = limits::check(&doc);
+    let mut too_many = limits::check(&doc);
+    too_many.extend(limits::beyond_f32(&doc));
     if !too_many.is_empty() {
         return fail(too_many);
     }
@@ -436,7 +448,7 @@ fn locate_all(source: &Source, mut problems: Vec<Problem>) -> ScenarioError {
                 })
                 .map(|o| o.to_string());
         }
-        if p.location.is_none() && !p.field.is_empty() {
+        if p.location.is_none() && !p.field.is_empty() && !source.translated {
             p.location = error::locate_nearest(&source.text, &p.field);
         }
     }
