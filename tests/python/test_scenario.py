@@ -126,7 +126,7 @@ def test_unknown_mistyped_and_unparsable_fields(text: str, field: str) -> None:
 
 
 def test_missing_file_and_unknown_builtin(tmp_path: Path) -> None:
-    with pytest.raises(guidebot.ScenarioError, match="cannot read the file"):
+    with pytest.raises(guidebot.ScenarioError, match=r"no such file \(nor a built-in scenario"):
         guidebot.Scenario.from_file(tmp_path / "nope.toml")
     with pytest.raises(ValueError, match="no built-in scenario `nope`; the built-ins are: paper-sim"):
         guidebot.Scenario.builtin("nope")
