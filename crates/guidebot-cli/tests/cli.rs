@@ -847,3 +847,129 @@ fn an_output_that_is_an_input_or_another_output_is_refused() {
     assert_eq!(std::fs::read(dir.path().join("u-trap-0.toml")).expect("there"), before);
     assert_eq!(entries(dir.path()), ["u-trap-0.toml"], "nothing written");
 }
+
+#[test]
+fn endless_inputs_stop_at_the_input_limit() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for args in [
+        &["run", "/dev/zero"][..],
+        &["validate", "/dev/zero"],
+        &["plot", "/dev/zero", "-o", "x.svg"],
+    ] {
+        let out = guidebot(args, dir.path());
+        assert_eq!(code(&out), exit_codes::BAD_INPUT, "{args:?}: {}", stderr(&out));
+        let text = stderr(&out) + &stdout(&out);
+        assert!(text.contains("/dev/zero") && text.contains("input limit of 64 MiB"), "{text}");
+    }
+    assert!(entries(dir.path()).is_empty());
+}
+
+#[test]
+fn the_input_limit_is_set_by_the_environment() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = scenarios_dir().join("table2-test5.toml");
+    let file = file.to_str().expect("a UTF-8 path");
+    let with = |limit: &str| {
+        Command::new(env!("CARGO_BIN_EXE_guidebot"))
+            .args(["validate", file])
+            .env("GUIDEBOT_MAX_INPUT_BYTES", limit)
+            .current_dir(dir.path())
+            .output()
+            .expect("the binary runs")
+    };
+    let out = with("100");
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stdout(&out).contains("input limit of 100 bytes"), "{}", stdout(&out));
+    assert_eq!(code(&with("1MiB")), exit_codes::OK);
+    let out = with("lots");
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stdout(&out).contains("GUIDEBOT_MAX_INPUT_BYTES=lots: not a size"), "{}", stdout(&out));
+    let help = stdout(&guidebot(&["--help"], dir.path()));
+    assert!(help.contains("GUIDEBOT_MAX_INPUT_BYTES"), "{help}");
+}
+
+#[test]
+fn huge_counts_in_an_irsim_world_are_refused_before_allocating() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let world = "world: {height: 10, width: 10, step_time: 0.02}
+robot:
+  - shape: {name: 'circle', radius: 0.2}
+    state: [1, 1, 0]
+    goal: [8, 8, 0]
+obstacle:
+  - number: 100000000000
+    shape: {name: 'circle', radius: 0.3}
+    state: [5, 5, 0]
+";
+    std::fs::write(dir.path().join("many.yaml"), world).expect("write");
+    let out = guidebot(&["validate", "many.yaml"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT, "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("obstacle[0].number: a world holds at most 10000 obstacles"),
+        "{}",
+        stdout(&out)
+    );
+}
+
+#[test]
+fn errors_point_to_the_right_place() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = guidebot(&["run", "/no/such/path"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    let text = stderr(&out);
+    assert!(
+        text.contains("/no/such/path: no such file (nor a built-in scenario: those are paper-sim,"),
+        "{text}"
+    );
+
+    let out = guidebot(&["run", "--set", "obstacles[-1].radius=0.4"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stderr(&out).contains("negative and appending indexes are not supported"),
+        "{}",
+        stderr(&out)
+    );
+
+    let out = guidebot(&["run", "--set", "config.alpha=1e308"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stderr(&out).contains("config.alpha (set by"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("1e308 is out of range for f32"), "{}", stderr(&out));
+
+    let out = guidebot(&[&["run"], &SHORT[..], &["--out", "run.mcap"]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let log = std::fs::read(dir.path().join("run.mcap")).expect("the log");
+    std::fs::write(dir.path().join("cut.mcap"), &log[..log.len() / 2]).expect("write");
+    let out = guidebot(&["plot", "cut.mcap", "-o", "cut.svg"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(stderr(&out).contains("cut.mcap: the MCAP file is truncated"), "{}", stderr(&out));
+
+    std::fs::write(dir.path().join("y_nan.yaml"), "world: {step_time: .nan}\nrobot:\n  - {shape: {name: circle, radius: 0.2}, state: [1, 1, 0], goal: [8, 8, 0]}\n").expect("write");
+    let out = guidebot(&["validate", "y_nan.yaml"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stdout(&out).starts_with("y_nan.yaml: world.step_time: must be a finite number"),
+        "{}",
+        stdout(&out)
+    );
+
+    let name = "esc\u{1b}[31mred.toml";
+    std::fs::write(dir.path().join(name), "x").expect("write");
+    let out = guidebot(&["validate", name], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stdout(&out).starts_with("esc\\u{1b}[31mred.toml:1:2: invalid TOML"),
+        "{}",
+        stdout(&out)
+    );
+    assert!(!stdout(&out).contains('\u{1b}'));
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_says_so() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::os::unix::fs::symlink("/dev/full", dir.path().join("full.svg")).expect("symlink");
+    let out = guidebot(&[&["run"], &SHORT[..], &["--plot", "full.svg"]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::OUTPUT_FAILED);
+    assert!(stderr(&out).contains("No space left on device"), "{}", stderr(&out));
+}

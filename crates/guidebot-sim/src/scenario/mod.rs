@@ -11,6 +11,7 @@ mod builtin;
 mod document;
 mod error;
 mod irsim;
+pub mod limits;
 mod validate;
 
 use std::path::Path;
@@ -21,7 +22,7 @@ use serde::{Deserialize, de::DeserializeOwned};
 use toml::{Table, Value};
 
 pub use document::Override;
-pub use error::{Problem, ScenarioError};
+pub use error::{Problem, ScenarioError, printable};
 
 use crate::body::Body;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
@@ -83,6 +84,9 @@ struct Source {
     origin: String,
     text: Arc<str>,
     overrides: Vec<Override>,
+    /// The text is guidebot's translation of another format (an IR-SIM world): its lines are
+    /// not the file's, so errors name fields only.
+    translated: bool,
 }
 
 /// The file's layout, before presets are applied.
@@ -154,26 +158,30 @@ struct WorldFile {
 impl Scenario {
     /// Reads a scenario from TOML text; `origin` names it in errors (a path, say).
     pub fn from_toml(text: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
-        resolve(Source { origin: origin.into(), text: text.into(), overrides: Vec::new() })
+        let overrides = Vec::new();
+        resolve(Source { origin: origin.into(), text: text.into(), overrides, translated: false })
     }
 
     /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
     /// robots with their `dash` behaviour and `lidar2d`.
     pub fn from_irsim(yaml: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
         let origin = origin.into();
-        let text = irsim::to_toml(yaml, &origin)?;
-        Self::from_toml(&text, origin)
+        let text = irsim::to_toml(yaml, &origin)?.into();
+        resolve(Source { origin, text, overrides: Vec::new(), translated: true })
     }
 
     /// Reads a scenario file: TOML, or an IR-SIM world if it ends in `.yaml` or `.yml`.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            ScenarioError::single(
-                origin.clone(),
-                Problem::new("", format!("cannot read the file: {e}")),
-            )
+        let text = crate::input::read_to_string(path).map_err(|e| {
+            let message = if e.kind() == std::io::ErrorKind::NotFound {
+                let names = Self::names().collect::<Vec<_>>().join(", ");
+                format!("no such file (nor a built-in scenario: those are {names})")
+            } else {
+                format!("cannot read the file: {e}")
+            };
+            ScenarioError::single(origin.clone(), Problem::new("", message))
         })?;
         match path.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Self::from_irsim(&text, origin),
@@ -194,11 +202,13 @@ impl Scenario {
         Self::from_toml(text, format!("builtin:{name}"))
     }
 
-    /// A file path if one exists there (or the argument ends in `.toml`, `.yaml` or `.yml`),
-    /// else a built-in name.
+    /// A file path if one exists there (or the argument ends in `.toml`, `.yaml` or `.yml`, or
+    /// holds a `/`), else a built-in name.
     pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
         let path = Path::new(name_or_path);
-        let file_like = [".toml", ".yaml", ".yml"].iter().any(|e| name_or_path.ends_with(e));
+        let file_like = [".toml", ".yaml", ".yml"].iter().any(|e| name_or_path.ends_with(e))
+            || name_or_path.contains(std::path::MAIN_SEPARATOR)
+            || name_or_path.contains('/');
         if path.exists() || file_like { Self::from_file(path) } else { Self::builtin(name_or_path) }
     }
 
@@ -295,7 +305,7 @@ impl Scenario {
 fn route_through(waypoints: &[Point], goal: Point) -> Route {
     let points: Vec<Vec2> =
         waypoints.iter().chain([&goal]).map(|p| Vec2::new(p[0], p[1])).collect();
-    // `validate` keeps the waypoints within MAX_WAYPOINTS - 1.
+    // `limits` keeps the waypoints within MAX_WAYPOINTS - 1.
     Route::from_points(&points).unwrap_or_default()
 }
 
@@ -306,7 +316,9 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         Ok(doc) => doc,
         Err(e) => {
             let mut p = Problem::new("", format!("invalid TOML: {}", e.message()));
-            p.location = e.span().map(|s| error::line_column(&source.text, s.start));
+            if !source.translated {
+                p.location = e.span().map(|s| error::line_column(&source.text, s.start));
+            }
             return Err(ScenarioError::single(source.origin.clone(), p));
         }
     };
@@ -314,6 +326,11 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         if let Err(p) = document::apply(&mut doc, o) {
             return fail(vec![p]);
         }
+    }
+    let mut too_many = limits::check(&doc);
+    too_many.extend(limits::beyond_f32(&doc));
+    if !too_many.is_empty() {
+        return fail(too_many);
     }
     let file: ScenarioFile = match typed(Value::Table(doc), "") {
         Ok(file) => file,
@@ -431,7 +448,7 @@ fn locate_all(source: &Source, mut problems: Vec<Problem>) -> ScenarioError {
                 })
                 .map(|o| o.to_string());
         }
-        if p.location.is_none() && !p.field.is_empty() {
+        if p.location.is_none() && !p.field.is_empty() && !source.translated {
             p.location = error::locate_nearest(&source.text, &p.field);
         }
     }
