@@ -20,7 +20,7 @@ use guidebot_core::Behavior;
 use guidebot_sim::{Metrics, Scenario};
 
 use self::decimate::{Decimated, MAX_POINTS};
-pub use self::read_log::read_log;
+pub use self::read_log::{figure_of_log, read_log};
 pub use self::render::render;
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;

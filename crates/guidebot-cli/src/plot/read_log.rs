@@ -6,6 +6,7 @@ use std::path::Path;
 use foxglove::Decode;
 use foxglove::messages::SceneUpdate;
 use guidebot_core::Behavior;
+use mcap::records::Record;
 use mcap::{MessageStream, Summary};
 use serde::Deserialize;
 
@@ -42,6 +43,12 @@ struct NavRow {
 pub fn read_log(path: &Path) -> Result<Figure, CliError> {
     let bytes = guidebot_sim::input::read(path)
         .map_err(|source| CliError::Input { path: path.to_path_buf(), source })?;
+    figure_of_log(&bytes, path)
+}
+
+/// The figure of the run logged in `bytes`, an MCAP file read from `path` (which errors
+/// name, and whose stem is the title when the log gives none).
+pub fn figure_of_log(bytes: &[u8], path: &Path) -> Result<Figure, CliError> {
     let bad = |message: String| CliError::BadLog { path: path.to_path_buf(), message };
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(bad("not an MCAP file (it does not start with MCAP's magic bytes)".into()));
@@ -53,19 +60,20 @@ pub fn read_log(path: &Path) -> Result<Figure, CliError> {
                 .into(),
         ));
     }
-    let summary = Summary::read(&bytes)
+    check_records(bytes).map_err(bad)?;
+    let summary = Summary::read(bytes)
         .map_err(|e| bad(format!("not a readable MCAP file ({e})")))?
         .ok_or_else(|| {
             bad("the MCAP file has no summary section: was it written completely?".into())
         })?;
-    let title = title(&bytes, &summary).unwrap_or_else(|| {
+    let title = title(bytes, &summary).unwrap_or_else(|| {
         path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())
     });
 
     let mut world = None;
     let mut series = Series::new(0);
     let stream =
-        MessageStream::new(&bytes).map_err(|e| bad(format!("not a readable MCAP file ({e})")))?;
+        MessageStream::new(bytes).map_err(|e| bad(format!("not a readable MCAP file ({e})")))?;
     for message in stream {
         let message = message.map_err(|e| bad(format!("damaged MCAP file ({e})")))?;
         match message.channel.topic.as_str() {
@@ -106,4 +114,48 @@ fn title(bytes: &[u8], summary: &Summary) -> Option<String> {
     let scenario = record.metadata.get("scenario")?;
     let seed = record.metadata.get("seed")?;
     Some(format!("{scenario}, seed {seed}"))
+}
+
+/// Reads the file's records once, as they lie, and the records inside each chunk, refusing a
+/// damaged one before the mcap crate's message reader sees it: that reader reserves the
+/// length a record inside a chunk states before checking it against the chunk, so one flipped
+/// byte made it ask for exabytes and abort the process.
+fn check_records(bytes: &[u8]) -> Result<(), String> {
+    let limit = guidebot_sim::input::max_input_bytes()
+        .unwrap_or(guidebot_sim::input::DEFAULT_MAX_INPUT_BYTES);
+    let damaged = |what: String| format!("damaged MCAP file ({what})");
+    let records = mcap::read::LinearReader::new(bytes).map_err(|e| damaged(e.to_string()))?;
+    for record in records {
+        let Record::Chunk { header, data } = record.map_err(|e| damaged(e.to_string()))? else {
+            continue;
+        };
+        if header.uncompressed_size > limit {
+            return Err(damaged(format!(
+                "a chunk claims {} bytes uncompressed, more than the input limit of {limit}",
+                header.uncompressed_size
+            )));
+        }
+        let size = usize::try_from(header.uncompressed_size).map_err(|e| damaged(e.to_string()))?;
+        let inner = match header.compression.as_str() {
+            "" => data.into_owned(),
+            "zstd" => zstd::bulk::decompress(&data, size).map_err(|e| damaged(e.to_string()))?,
+            other => return Err(damaged(format!("a chunk compressed with {other:?}"))),
+        };
+        let mut rest = &inner[..];
+        // Each record: an opcode byte, a little-endian u64 length, then that many bytes.
+        while !rest.is_empty() {
+            let len = rest
+                .get(1..9)
+                .and_then(|b| <[u8; 8]>::try_from(b).ok())
+                .map(u64::from_le_bytes)
+                .ok_or_else(|| damaged("a chunk ends inside a record's header".into()))?;
+            let body = &rest[9..];
+            let len = usize::try_from(len)
+                .ok()
+                .filter(|&len| len <= body.len())
+                .ok_or_else(|| damaged(format!("a record in a chunk claims {len} bytes")))?;
+            rest = &body[len..];
+        }
+    }
+    Ok(())
 }
