@@ -86,8 +86,9 @@ def test_metrics_to_dict_and_repr(test5_outcome: guidebot.Outcome) -> None:
     m = test5_outcome.metrics
     d = m.to_dict()
     assert d["reached"] is True and d["ticks"] == m.ticks and d["time_in"] == m.time_in
+    assert d["believed_reached"] is m.believed_reached is True
     assert set(d["time_in"]) == set(guidebot.BEHAVIORS)
-    assert repr(m).startswith("Metrics(reached=True, ")
+    assert repr(m).startswith("Metrics(success=True, reached=True, believed_reached=True, ")
     assert d["success"] is m.success is True and d["blocked"] is m.blocked is None
     assert d["waypoints_visited"] == m.waypoints_visited and d["longest_stop"] == m.longest_stop >= 0.0
 
@@ -96,7 +97,8 @@ def test_success_is_judged_on_the_true_position() -> None:
     # The navigator believes its wheels are 4 cm; they are 5 cm: it stops 25% past the goal.
     floor = guidebot.Scenario.from_toml('[route]\ngoal = [3.0, 0.0]\n[robot]\nwheel_radius = 0.05\n')
     m = guidebot.Simulation(floor.with_overrides({"config.drive.wheel_radius": 0.04})).run().metrics
-    assert m.reached and not m.success and m.final_error > 0.5
+    assert m.believed_reached and not m.reached and not m.success and m.final_error > 0.5
+    assert m.to_dict()["believed_reached"] is True and m.to_dict()["reached"] is False
 
 
 def test_same_seed_gives_identical_arrays(test5: guidebot.Scenario) -> None:

@@ -114,8 +114,9 @@ flags draw in the order given.
 
 Statistics: success rate is the share of runs that succeeded, judged on the robot's true \
 position by the scenario's `[success]` rules (goal and waypoints met, no contact, in time); \
-navigator reached is the share whose navigator believes it reached the goal, blocked the share \
-whose navigator gave up, collision rate the share with at least one contact. Time to goal is \
+reached the goal the share whose true path met the waypoints and ended within \
+`success.goal_tolerance` of the goal, navigator believed the share whose navigator believes it \
+reached the goal, blocked the share whose navigator gave up, collision rate the share with at least one contact. Time to goal is \
 over the runs that succeeded; final error and \
 clearance over all runs. p95 is the worse tail: the value 95% of runs did at least as well as \
 (for time and final error, the 95th percentile; for clearance, the 5th).")]

@@ -42,7 +42,8 @@ struct RunInfo {
     plot: Option<PathBuf>,
 }
 
-/// The JSON summary: the run, then every metric (non-finite numbers are `null`).
+/// The JSON summary: the run, then every metric (infinite numbers are `null`, as JSON has no
+/// infinity; see the README's "Outputs").
 #[derive(Serialize)]
 struct Report<'a> {
     #[serde(flatten)]
@@ -50,7 +51,10 @@ struct Report<'a> {
     success: bool,
     /// Why the run failed (`contact`, `blocked(boxed)`, `timeout`, ...), `null` for a success.
     failure: Option<String>,
+    /// Judged on the true position.
     reached: bool,
+    /// The navigator's own belief.
+    believed_reached: bool,
     /// The navigator's reason for giving up, if it did.
     blocked: Option<&'static str>,
     waypoints_visited: usize,
@@ -101,6 +105,7 @@ impl<'w> Summary<'w> {
             success: m.success,
             failure: Failure::of(m, self.run.waypoints).map(|f| f.to_string()),
             reached: m.reached,
+            believed_reached: m.believed_reached,
             blocked: m.blocked.map(|b| b.reason.name()),
             waypoints_visited: m.waypoints_visited,
             waypoints_passed: m.waypoints_passed,
@@ -152,15 +157,20 @@ fn text(run: &RunInfo, m: &Metrics) -> String {
     lines.push(how);
     lines.push(String::new());
     let reached = if m.reached {
-        format!("yes, after {:.2} s", m.time)
+        format!("yes (true position), after {:.2} s", m.time)
     } else {
-        format!("NO (stopped after {:.2} s)", m.time)
+        format!("NO (true position), stopped after {:.2} s", m.time)
     };
+    let believed = if m.believed_reached { "yes" } else { "no" };
     let success = match Failure::of(m, run.waypoints) {
         None => "yes (judged on the true position)".to_owned(),
         Some(failure) => format!("NO: {failure}"),
     };
-    let mut rows = vec![("success", success), ("reached the goal", reached)];
+    let mut rows = vec![
+        ("success", success),
+        ("reached the goal", reached),
+        ("navigator believed", believed.to_owned()),
+    ];
     if let Some(blockage) = m.blocked {
         let at = blockage.position;
         let gave_up = format!(
@@ -215,12 +225,13 @@ fn text(run: &RunInfo, m: &Metrics) -> String {
     text
 }
 
-/// The minimum clearance; infinite when nothing ever came within the simulator's horizon.
+/// The minimum clearance; infinite (printed `inf`, as text prints every infinity) when
+/// nothing ever came within the simulator's horizon.
 fn clearance(min_clearance: f32) -> String {
     if min_clearance.is_finite() {
         format!("{min_clearance:.3} m")
     } else {
-        "nothing within 2 m".to_owned()
+        format!("{min_clearance} (nothing came within 2 m)")
     }
 }
 
@@ -235,6 +246,7 @@ mod tests {
         Metrics {
             success: true,
             reached: true,
+            believed_reached: true,
             blocked: None,
             waypoints_passed: 0,
             waypoints_visited: 0,
@@ -266,10 +278,11 @@ mod tests {
     fn text_shows_metrics_and_time_per_behavior() {
         let text = printed(Format::Text);
         assert!(text.contains("success            yes (judged on the true position)"), "{text}");
-        assert!(text.contains("reached the goal   yes, after 40.00 s"), "{text}");
+        assert!(text.contains("reached the goal   yes (true position), after 40.00 s"), "{text}");
+        assert!(text.contains("navigator believed yes"), "{text}");
         assert!(!text.contains("blocked"), "{text}");
         assert!(text.contains("final error        0.042 m"), "{text}");
-        assert!(text.contains("min clearance      nothing within 2 m"), "{text}");
+        assert!(text.contains("min clearance      inf (nothing came within 2 m)"), "{text}");
         assert!(text.contains("go-to-goal            30.00 s   75.0%"), "{text}");
         assert!(text.contains("follow-wall-left      10.00 s   25.0%"), "{text}");
         assert!(!text.contains("blended"), "behaviors never used are left out");
@@ -280,7 +293,10 @@ mod tests {
     fn json_has_every_metric() {
         let v: serde_json::Value = serde_json::from_str(&printed(Format::Json)).expect("JSON");
         assert_eq!(v["scenario"], "paper-sim");
-        assert_eq!(v["reached"], true);
+        assert_eq!(
+            (v["reached"].as_bool(), v["believed_reached"].as_bool()),
+            (Some(true), Some(true))
+        );
         assert_eq!((v["success"].as_bool(), v["failure"].is_null()), (Some(true), true));
         assert_eq!(v["blocked"], serde_json::Value::Null);
         assert_eq!(v["longest_stop"], 1.5);
@@ -298,6 +314,7 @@ mod tests {
         let blocked = Metrics {
             success: false,
             reached: false,
+            believed_reached: false,
             blocked: Some(guidebot_core::Blockage {
                 reason: guidebot_core::BlockReason::Boxed,
                 position: guidebot_core::Vec2::new(1.5, -2.0),

@@ -134,6 +134,7 @@ fn csv_header(keys: &[String]) -> String {
     columns.extend(
         [
             "reached",
+            "believed_reached",
             "success",
             "blocked",
             "waypoints_passed",
@@ -154,13 +155,15 @@ fn csv_header(keys: &[String]) -> String {
     columns.join(",")
 }
 
-/// One run's CSV row (numbers as Rust prints them, `inf` for an unbounded clearance).
+/// One run's CSV row (numbers as Rust prints them: `inf` for an unbounded clearance, the
+/// README's "Outputs" rule for CSV).
 fn csv_row(r: &RunRecord) -> String {
     let m = &r.metrics;
     let mut fields = vec![r.setup.index.to_string(), r.setup.seed.to_string()];
     fields.extend(r.setup.varied.iter().map(|o| o.value.to_string()));
     fields.extend([
         m.reached.to_string(),
+        m.believed_reached.to_string(),
         m.success.to_string(),
         m.blocked.map_or("", |b| b.reason.name()).to_owned(),
         m.waypoints_passed.to_string(),
@@ -241,8 +244,10 @@ pub struct SweepStats {
     pub random: bool,
     /// Runs that succeeded, judged on the true position (`Metrics::success`).
     pub success: usize,
-    /// Runs whose navigator believes it reached the goal.
+    /// Runs that truly reached the goal (`Metrics::reached`).
     pub reached: usize,
+    /// Runs whose navigator believes it reached the goal (`Metrics::believed_reached`).
+    pub believed_reached: usize,
     /// Runs whose navigator gave up.
     pub blocked: usize,
     /// Runs with at least one collision.
@@ -255,7 +260,8 @@ pub struct SweepStats {
     pub time: Spread,
     /// Final error over all runs, m.
     pub final_error: Spread,
-    /// Minimum clearance over all runs, m (`null` when nothing came within 2 m).
+    /// Minimum clearance over all runs, m: infinite (`inf` in the table, `null` in JSON) when
+    /// nothing came within 2 m.
     pub min_clearance: Spread,
 }
 
@@ -303,21 +309,16 @@ impl<'w> StatsTable<'w> {
             random: self.random,
             success,
             reached: count(|m| m.reached),
+            believed_reached: count(|m| m.believed_reached),
             blocked: count(|m| m.blocked.is_some()),
             collided,
             success_rate: rate(success),
             collision_rate: rate(collided),
             time: Spread::of(&times, true),
             final_error: Spread::of(&errors, true),
-            min_clearance: finite(Spread::of(&clearances, false)),
+            min_clearance: Spread::of(&clearances, false),
         }
     }
-}
-
-/// Non-finite values (a clearance nothing came within range of) become `None`.
-fn finite(s: Spread) -> Spread {
-    let keep = |x: Option<f64>| x.filter(|x| x.is_finite());
-    Spread { median: keep(s.median), p95: keep(s.p95), worst: keep(s.worst) }
 }
 
 impl SweepListener for StatsTable<'_> {
@@ -362,13 +363,17 @@ fn table(s: &SweepStats) -> String {
         "success rate",
         percent(s.success_rate, s.success)
     ));
-    lines.push(format!("  {:<22}{}", "navigator reached", percent(share(s.reached), s.reached)));
+    let reached = percent(share(s.reached), s.reached);
+    lines.push(format!("  {:<22}{reached} on the true position", "reached the goal"));
+    let believed = percent(share(s.believed_reached), s.believed_reached);
+    lines.push(format!("  {:<22}{believed}", "navigator believed"));
     lines.push(format!("  {:<22}{}", "blocked", percent(share(s.blocked), s.blocked)));
     lines.push(format!("  {:<22}{}", "collision rate", percent(s.collision_rate, s.collided)));
     lines.push(String::new());
     lines.push(format!("  {:<22}{:>10}{:>10}{:>10}", "", "median", "p95", "worst"));
     let cell = |x: Option<f64>, unit: &str, digits: usize| match x {
-        Some(x) => format!("{x:.digits$} {unit}"),
+        Some(x) if x.is_finite() => format!("{x:.digits$} {unit}"),
+        Some(x) => x.to_string(),
         None => "-".to_owned(),
     };
     let rows = [
@@ -476,6 +481,7 @@ mod tests {
             metrics: Metrics {
                 success: reached,
                 reached,
+                believed_reached: reached,
                 blocked: None,
                 waypoints_passed: 0,
                 waypoints_visited: 0,
@@ -502,7 +508,7 @@ mod tests {
             table.run_finished(&record(i, i != 7, 10.0 + i as f64, u32::from(i == 3))).expect("ok");
         }
         let s = table.stats();
-        assert_eq!((s.reached, s.collided), (19, 1));
+        assert_eq!((s.reached, s.believed_reached, s.collided), (19, 19, 1));
         assert_eq!((s.success_rate, s.collision_rate), (0.95, 0.05));
         // Time over the 19 that reached: 10..=29 without 17, so the tenth is 20.
         assert_eq!(s.time.median, Some(20.0));
@@ -517,6 +523,35 @@ mod tests {
         assert!(text.contains("success rate          95.0% (19 of 20)"), "{text}");
         assert!(text.contains("time to goal (19 runs)"), "{text}");
         assert!(text.contains("note: the scenario has no noise"), "{text}");
+    }
+
+    /// The README's rule for infinities: `inf` in text and CSV, `null` in JSON.
+    #[test]
+    fn an_infinite_clearance_is_inf_in_text_and_csv_and_null_in_json() {
+        let mut open = record(0, true, 5.0, 0);
+        open.metrics.min_clearance = f32::INFINITY;
+        let header = csv_header(&[]);
+        let column = header.split(',').position(|c| c == "min_clearance").expect("a column");
+        assert_eq!(csv_row(&open).split(',').nth(column), Some("inf"));
+        assert_eq!("inf".parse::<f32>(), Ok(f32::INFINITY), "and it reads back");
+
+        let plan = plan(1, &[]);
+        let printed = |json: bool| {
+            let mut out = Vec::new();
+            let mut table = StatsTable::new(&mut out, json, &plan);
+            table.run_finished(&open).expect("ok");
+            table.finished().expect("printed");
+            String::from_utf8(out).expect("utf-8")
+        };
+        let text = printed(false);
+        let row = text.lines().find(|l| l.contains("min clearance")).expect("a row");
+        assert_eq!(
+            row.split_whitespace().collect::<Vec<_>>(),
+            ["min", "clearance", "inf", "inf", "inf"]
+        );
+        let v: serde_json::Value = serde_json::from_str(&printed(true)).expect("JSON");
+        assert_eq!(v["min_clearance"]["median"], serde_json::Value::Null, "{v}");
+        assert_eq!(v["final_error"]["median"], 0.0, "finite values stay numbers");
     }
 
     #[test]
@@ -553,7 +588,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 4);
         assert!(
-            lines[0].starts_with("run,seed,config.alpha,reached,success,blocked,"),
+            lines[0].starts_with("run,seed,config.alpha,reached,believed_reached,success,blocked,"),
             "{}",
             lines[0]
         );

@@ -105,6 +105,41 @@ fn seeds_change_the_run_and_repeat_it() {
     assert_ne!(run("5"), run("6"), "sensor noise differs between seeds");
 }
 
+/// `--require-success` judges the truth: a navigator that stops where it wrongly believes the
+/// goal is, and a run that reaches the goal after a person walked into the robot, both fail.
+#[test]
+fn require_success_judges_the_true_position_and_contacts() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let floor = "duration = 60.0\n[route]\ngoal = [3.0, 0.0]\n[robot]\nwheel_radius = 0.05\n";
+    std::fs::write(dir.path().join("floor.toml"), floor).expect("written");
+    // The navigator believes its wheels are 4 cm: it stops 0.69 m past the goal.
+    let short = ["run", "floor.toml", "--set", "config.drive.wheel_radius=0.04"];
+    let out = guidebot(&[&short[..], &["--require-success"]].concat(), dir.path());
+    assert_eq!(code(&out), exit_codes::GOAL_NOT_REACHED, "{}", stdout(&out));
+    let text = stdout(&out);
+    assert!(text.contains("reached the goal   NO (true position)"), "{text}");
+    assert!(text.contains("navigator believed yes"), "{text}");
+    let out = guidebot(&[&short[..], &["--json"]].concat(), dir.path());
+    let v: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(
+        (v["reached"].as_bool(), v["believed_reached"].as_bool()),
+        (Some(false), Some(true))
+    );
+    assert!(v["final_error"].as_f64().is_some_and(|e| e > 0.5), "{v}");
+
+    let grazed = format!(
+        "{floor}[[people]]\nspeed = 0.6\nradius = 0.15\npath = [[5.0, 0.35], [-2.0, 0.35]]\n\
+         mode = \"once\"\nyields = false\n"
+    );
+    std::fs::write(dir.path().join("grazed.toml"), grazed).expect("written");
+    let out = guidebot(&["run", "grazed.toml", "--json", "--require-success"], dir.path());
+    assert_eq!(code(&out), exit_codes::GOAL_NOT_REACHED, "{}", stdout(&out));
+    let v: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!((v["reached"].as_bool(), v["success"].as_bool()), (Some(true), Some(false)), "{v}");
+    assert!(v["collisions"].as_u64().is_some_and(|n| n > 0), "{v}");
+    assert_eq!(v["failure"], "contact");
+}
+
 #[test]
 fn exit_codes_for_goals_and_bad_input() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -386,7 +421,8 @@ fn plots_from_a_run_and_from_its_log() {
     }
     let svg = std::fs::read_to_string(dir.path().join("fig.svg")).expect("svg");
     assert!(
-        svg.starts_with("<svg") && svg.contains("table2-test5, seed 1: did not reach the goal")
+        svg.starts_with("<svg")
+            && svg.contains("table2-test5, seed 1: navigator did not reach the goal")
     );
     assert!(svg.contains("go-to-goal") && svg.contains("heading [rad]"));
     let live = std::fs::read_to_string(dir.path().join("live.svg")).expect("svg");
@@ -509,6 +545,7 @@ fn sweep_prints_statistics_and_a_csv_row_per_run() {
     assert_eq!(code(&out), exit_codes::GOAL_NOT_REACHED);
     let v: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
     assert_eq!((v["runs"].as_u64(), v["reached"].as_u64()), (Some(2), Some(0)));
+    assert_eq!(v["believed_reached"].as_u64(), Some(0));
     assert_eq!(v["time"]["median"], Value::Null, "no run reached the goal");
 }
 

@@ -35,11 +35,18 @@ impl Metrics {
         self.inner.success
     }
 
-    /// Whether the navigator believes it passed every waypoint and reached the goal (its own
-    /// estimate; `success` is the truth).
+    /// Whether the robot truly reached the goal: the true path passed every waypoint in order,
+    /// then ended within `success.goal_tolerance` (default 0.25 m) of the goal.
     #[getter]
     fn reached(&self) -> bool {
         self.inner.reached
+    }
+
+    /// Whether the navigator believes it passed every waypoint and reached the goal (its own
+    /// estimate, which can be wrong; `reached` is the truth).
+    #[getter]
+    fn believed_reached(&self) -> bool {
+        self.inner.believed_reached
     }
 
     /// Why the navigator gave up on its goal (`"unreachable"`, `"boxed"`), or `None`.
@@ -60,7 +67,7 @@ impl Metrics {
         self.inner.waypoints_visited
     }
 
-    /// When the run's end came (goal reached or given up; with `stop_at_goal = false`, the true
+    /// When the run's end came (goal believed reached or given up; with `stop_at_goal = false`, the true
     /// position at the goal), or the whole run's time, s.
     #[getter]
     fn time(&self) -> f64 {
@@ -133,6 +140,7 @@ impl Metrics {
         let d = PyDict::new(py);
         d.set_item("success", m.success)?;
         d.set_item("reached", m.reached)?;
+        d.set_item("believed_reached", m.believed_reached)?;
         d.set_item("blocked", self.blocked())?;
         d.set_item("waypoints_passed", m.waypoints_passed)?;
         d.set_item("waypoints_visited", m.waypoints_visited)?;
@@ -152,9 +160,10 @@ impl Metrics {
     fn __repr__(&self) -> String {
         let m = &self.inner;
         format!(
-            "Metrics(reached={}, success={}, time={}, final_error={}, collisions={}, behavior_switches={}, ticks={})",
-            if m.reached { "True" } else { "False" },
+            "Metrics(success={}, reached={}, believed_reached={}, time={}, final_error={}, collisions={}, behavior_switches={}, ticks={})",
             if m.success { "True" } else { "False" },
+            if m.reached { "True" } else { "False" },
+            if m.believed_reached { "True" } else { "False" },
             m.time,
             m.final_error,
             m.collisions,

@@ -115,6 +115,15 @@ impl Judge {
         self.longest_still
     }
 
+    /// Whether the robot truly reached the goal ([`Metrics::reached`]): every waypoint visited,
+    /// then the true position within the goal tolerance at the end, `final_error` m from the
+    /// goal, or (without `stop_at_goal`) at the tick that ended the run.
+    pub(crate) fn reached(&self, final_error: f32) -> bool {
+        let at_goal = final_error <= self.criteria.goal_tolerance
+            || (!self.criteria.stop_at_goal && self.at_goal_tick.is_some());
+        self.visited == self.waypoints.len() && at_goal
+    }
+
     /// Whether the run passed: every waypoint visited and the goal met by the criteria's rule,
     /// given whether the navigator finished and how far from the goal the robot ended, m.
     pub(crate) fn passed(&self, navigator_finished: bool, final_error: f32) -> bool {
@@ -158,7 +167,7 @@ impl Failure {
             Failure::Contact
         } else if let Some(blockage) = m.blocked {
             Failure::Blocked(blockage.reason)
-        } else if !m.reached {
+        } else if !m.believed_reached {
             Failure::Timeout
         } else if m.waypoints_visited < waypoints {
             Failure::Waypoints { visited: m.waypoints_visited, total: waypoints }
@@ -207,6 +216,7 @@ mod tests {
         assert!(!j.passed(true, 0.3), "0.3 m from the goal is outside 0.25");
         assert!(j.passed(true, 0.2));
         assert!(!j.passed(false, 0.2), "the navigator must finish");
+        assert!(j.reached(0.2) && !j.reached(0.3), "reached is the true position alone");
     }
 
     #[test]
@@ -219,6 +229,7 @@ mod tests {
         j.observe(4, [2.9, 0.1], 0.1, 0.01);
         assert_eq!(j.ends_run_at(), Some(4));
         assert!(j.passed(false, 5.0), "the end position does not matter");
+        assert!(j.reached(5.0));
         assert_eq!(judge(true).ends_run_at(), None);
     }
 

@@ -11,7 +11,7 @@
 //!
 //! let scenario = Scenario::builtin("paper-sim")?;
 //! let outcome = Simulation::new(&scenario)?.run();
-//! assert!(outcome.metrics.reached && outcome.metrics.collisions == 0);
+//! assert!(outcome.metrics.success && outcome.metrics.reached);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!

@@ -6,12 +6,18 @@ use guidebot_core::{Behavior, Blockage};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
     /// Whether the run succeeded, judged on the robot's true position by the scenario's
-    /// `[success]` rules: the waypoints passed in order and the goal met, with no collision,
-    /// within the duration.
+    /// `[success]` rules: [`reached`](Self::reached) with no collision, within the duration,
+    /// and (under `success.stop_at_goal`, the default) with the navigator stopped at the goal.
     pub success: bool,
-    /// Whether the navigator believes it passed every waypoint in order and reached the final
-    /// goal: its own estimate, not the truth (see [`success`](Self::success)).
+    /// Whether the robot really reached the goal: its true path passed every waypoint in order
+    /// within `success.waypoint_tolerance` (default 0.5 m), then its true position ended within
+    /// `success.goal_tolerance` (default 0.25 m) of the final goal, or under
+    /// `success.stop_at_goal = false` came within it. Collisions and time do not count here
+    /// (they do in [`success`](Self::success)).
     pub reached: bool,
+    /// Whether the navigator believes it passed every waypoint in order and reached the final
+    /// goal: its own estimate, which can be wrong (see [`reached`](Self::reached)).
+    pub believed_reached: bool,
     /// Where and why the navigator gave up on its goal, if it did.
     pub blocked: Option<Blockage>,
     /// Intermediary waypoints the navigator believes it passed.
@@ -19,7 +25,7 @@ pub struct Metrics {
     /// Intermediary waypoints the true path passed within the scenario's
     /// `success.waypoint_tolerance`, in order.
     pub waypoints_visited: usize,
-    /// When the run's end came, s: the navigator reached its goal or gave up, or (with
+    /// When the run's end came, s: the navigator believed it reached its goal or gave up, or (with
     /// `success.stop_at_goal = false`) the true position met the goal; else the whole run.
     pub time: f64,
     /// Length of the path the robot really drove, m.

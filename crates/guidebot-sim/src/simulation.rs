@@ -86,7 +86,7 @@ pub struct Simulation {
     moving: Vec<Shape>,
     tick: u64,
     max_ticks: u64,
-    /// When the first robot's navigator reached its goal (as it believes).
+    /// When the first robot's navigator believed it reached its goal.
     finished_tick: Option<u64>,
     /// Where and why it gave up, if it did.
     blockage: Option<Blockage>,
@@ -291,7 +291,7 @@ impl Simulation {
         self.crowd.positions(&self.world)
     }
 
-    /// Whether the run is over: the navigator reached its goal or gave up and the robot
+    /// Whether the run is over: the navigator believes it reached its goal or gave up and the robot
     /// settled, the true position met the goal under `success.stop_at_goal = false`, or the
     /// duration is spent.
     pub fn is_done(&self) -> bool {
@@ -402,11 +402,12 @@ impl Simulation {
         let distance =
             |x: f32, y: f32| ((final_pose.x - x).powi(2) + (final_pose.y - y).powi(2)).sqrt();
         let dt = f64::from(self.scenario.control_period);
-        let reached = self.finished_tick.is_some();
+        let believed_reached = self.finished_tick.is_some();
         let final_error = distance(goal[0], goal[1]);
         let metrics = Metrics {
-            success: self.judge.passed(reached, final_error) && self.tally.collisions == 0,
-            reached,
+            success: self.judge.passed(believed_reached, final_error) && self.tally.collisions == 0,
+            reached: self.judge.reached(final_error),
+            believed_reached,
             blocked: self.blockage,
             waypoints_passed: self.tally.waypoints_passed,
             waypoints_visited: self.judge.visited(),

@@ -378,8 +378,10 @@ pub struct Row {
     pub collisions: u32,
     /// Why the navigator gave up, if it did.
     pub blocked: Option<&'static str>,
-    /// Whether the navigator believes it reached the goal.
+    /// Whether the robot truly reached the goal ([`Metrics::reached`]).
     pub reached: bool,
+    /// Whether the navigator believes it reached the goal ([`Metrics::believed_reached`]).
+    pub believed_reached: bool,
     /// When the run's end came, s.
     pub time: f64,
     /// Length of the path driven, m.
@@ -430,6 +432,7 @@ impl Row {
             collisions: m.collisions,
             blocked: m.blocked.map(|b| b.reason.name()),
             reached: m.reached,
+            believed_reached: m.believed_reached,
             time: m.time,
             path_length: m.path_length,
             reference_length: reference,
@@ -460,6 +463,7 @@ impl Row {
             "collisions",
             "blocked",
             "reached",
+            "believed_reached",
             "time",
             "path_length",
             "reference_length",
@@ -487,6 +491,7 @@ impl Row {
             self.collisions.to_string(),
             self.blocked.unwrap_or_default().to_owned(),
             self.reached.to_string(),
+            self.believed_reached.to_string(),
             self.time.to_string(),
             self.path_length.to_string(),
             opt(self.reference_length.map(|r| r.to_string())),
@@ -686,6 +691,7 @@ mod tests {
             collisions: 0,
             blocked: None,
             reached: success,
+            believed_reached: success,
             time,
             path_length: 12.0,
             reference_length: Some(10.0),
@@ -759,6 +765,7 @@ mod tests {
         Metrics {
             success: false,
             reached: false,
+            believed_reached: false,
             blocked: None,
             waypoints_passed: 0,
             waypoints_visited: 0,

@@ -28,8 +28,9 @@ fn a_navigator_that_believes_it_arrived_where_it_is_not_fails() {
     // It believes its wheels are 4 cm; they are 5 cm: it drives 25% farther than it thinks.
     let (s, m) = run(&[("config.drive.wheel_radius", 0.04.into())]);
     assert_eq!(s.body.wheel_radius, 0.05);
-    assert!(m.reached, "the navigator believes it reached the goal: {m:?}");
+    assert!(m.believed_reached, "the navigator believes it reached the goal: {m:?}");
     assert!(m.final_error > 0.5, "{m:?}");
+    assert!(!m.reached, "it is judged on its true position: {m:?}");
     assert!(!m.success, "{m:?}");
     assert_eq!(Failure::of(&m, 0), Some(Failure::MissedGoal(m.final_error)));
 }
@@ -38,7 +39,9 @@ fn a_navigator_that_believes_it_arrived_where_it_is_not_fails() {
 fn success_is_the_judges_rule_on_the_true_position() {
     for radius in [0.04, 0.05, 0.06] {
         let (s, m) = run(&[("config.drive.wheel_radius", radius.into())]);
-        let judged = m.reached && m.final_error <= s.success.goal_tolerance && m.collisions == 0;
+        let truly = m.final_error <= s.success.goal_tolerance;
+        assert_eq!(m.reached, truly, "{radius}: {m:?}");
+        let judged = m.reached && m.believed_reached && m.collisions == 0;
         assert_eq!(m.success, judged, "{radius}: {m:?}");
         assert_eq!(m.success, Failure::of(&m, 0).is_none());
     }
@@ -53,12 +56,12 @@ fn without_stopping_the_run_ends_as_the_true_position_meets_the_goal() {
         // The navigator would stop short: the judge, not the navigator, ends the run.
         ("config.drive.wheel_radius", 0.06.into()),
     ]);
-    assert!(m.success, "{m:?}");
-    assert!(!m.reached, "the run ended before the navigator believed it was there: {m:?}");
+    assert!(m.success && m.reached, "{m:?}");
+    assert!(!m.believed_reached, "the run ended before the navigator believed it was there: {m:?}");
     assert!((0.9..=1.0).contains(&m.final_error), "ended on entering 1 m of the goal: {m:?}");
     let dt = f64::from(s.control_period);
     assert_eq!(m.ticks as f64 * dt, m.time, "no settling after the judge's end");
-    if stopping.reached {
+    if stopping.believed_reached {
         assert!(m.time < stopping.time, "{} s against {} s", m.time, stopping.time);
     }
 }
@@ -92,8 +95,12 @@ fn waypoints_must_be_passed_by_the_true_path() {
         }
     }
     assert_eq!(m.waypoints_visited, visited, "{m:?}");
-    assert!(m.reached && m.waypoints_passed == 2, "the navigator believes it passed both: {m:?}");
+    assert!(
+        m.believed_reached && m.waypoints_passed == 2,
+        "the navigator believes it passed both: {m:?}"
+    );
     assert_eq!(visited, 1, "the corner is missed: {m:?}");
+    assert!(!m.reached, "a missed waypoint is not reached, wherever the run ends: {m:?}");
     assert_eq!(
         Failure::of(&m, s.waypoints.len()),
         Some(Failure::Waypoints { visited: 1, total: 2 })

@@ -65,7 +65,11 @@ fn crooked_drive_pid_and_heading_hold_lower_the_error_from_a_crooked_drive() {
         "2% crooked drive: final error {:.3} m with the crooked-drive PID and heading hold, {:.3} m without",
         on.final_error, without.final_error
     );
-    assert!(on.reached && without.reached);
+    assert!(
+        on.believed_reached && without.believed_reached,
+        "both stop where they believe the goal is"
+    );
+    assert!(on.reached && !without.reached, "on {on:?}\nwithout {without:?}");
     assert!(without.final_error > 5.0 * on.final_error, "on {on:?}\nwithout {without:?}");
     assert!(without.final_error > on.final_error + 0.5);
 

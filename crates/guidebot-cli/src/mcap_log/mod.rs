@@ -333,10 +333,13 @@ impl RunListener for McapLog {
 
     fn finished(&mut self, metrics: &Metrics) -> Result<(), CliError> {
         let at = timestamp(self.last_ns);
-        let (level, message) = if metrics.reached {
-            (Level::Info, format!("reached the goal after {:.2} s", metrics.time))
-        } else {
-            (Level::Warning, format!("did not reach the goal in {:.2} s", metrics.time))
+        let (level, message) = match (metrics.reached, metrics.believed_reached) {
+            (true, _) => (Level::Info, format!("reached the goal after {:.2} s", metrics.time)),
+            (false, believed) => {
+                let belief = if believed { " (the navigator believes it did)" } else { "" };
+                let message = format!("did not reach the goal in {:.2} s{belief}", metrics.time);
+                (Level::Warning, message)
+            }
         };
         self.line(
             level,

@@ -192,12 +192,21 @@ pub struct Figure {
 }
 
 impl Figure {
-    /// The headline: how the run went, read from its behaviors.
+    /// The headline: whether the navigator believed it reached the goal (read from its
+    /// behaviors), and how far from the goal the robot truly ended.
     pub fn outcome(&self) -> String {
-        let end = self.samples.last().map_or(0.0, |s| s.time);
-        match self.samples.iter().find(|s| s.behavior == Behavior::AtGoal) {
-            Some(s) => format!("reached the goal after {:.1} s", s.time),
-            None => format!("did not reach the goal ({end:.1} s)"),
+        let last = self.samples.last();
+        let end = last.map_or(0.0, |s| s.time);
+        let belief = match self.samples.iter().find(|s| s.behavior == Behavior::AtGoal) {
+            Some(s) => format!("navigator at the goal after {:.1} s", s.time),
+            None => format!("navigator did not reach the goal ({end:.1} s)"),
+        };
+        match (last, self.world.route.last()) {
+            (Some(s), Some(goal)) => {
+                let error = (s.true_pose[0] - goal.at[0]).hypot(s.true_pose[1] - goal.at[1]);
+                format!("{belief}, truly {error:.2} m from it")
+            }
+            _ => belief,
         }
     }
 }

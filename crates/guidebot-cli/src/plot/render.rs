@@ -386,7 +386,7 @@ mod tests {
             String::from_utf8(render(&figure(), ImageFormat::Svg).expect("drawn")).expect("utf-8");
         assert!(svg.starts_with("<svg"), "{}", &svg[..100.min(svg.len())]);
         for text in [
-            "test, seed 1: reached the goal after 7.5 s",
+            "test, seed 1: navigator at the goal after 7.5 s, truly 0.97 m from it",
             "go-to-goal",
             "follow-wall-left",
             "heading [rad]",

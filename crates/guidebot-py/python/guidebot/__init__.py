@@ -6,7 +6,7 @@ from Python::
     import guidebot
 
     outcome = guidebot.Simulation(guidebot.Scenario.builtin("table2-test5")).run()
-    outcome.metrics.reached, outcome.trace.x          # a bool; a float64 array, one per tick
+    outcome.metrics.reached, outcome.trace.x          # on the true position; a float64 array
 
     trace = guidebot.read_mcap("run.mcap")             # a log from `guidebot run ... --out`
 
