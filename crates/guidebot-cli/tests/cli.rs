@@ -969,7 +969,11 @@ fn errors_point_to_the_right_place() {
 
     let out = guidebot(&["run", "--set", "config.alpha=1e308"], dir.path());
     assert_eq!(code(&out), exit_codes::BAD_INPUT);
-    assert!(stderr(&out).contains("config.alpha (set by"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("config.alpha (set by `config.alpha=1e308`)"),
+        "{}",
+        stderr(&out)
+    );
     assert!(stderr(&out).contains("1e308 is out of range for f32"), "{}", stderr(&out));
 
     let out = guidebot(&[&["run"], &SHORT[..], &["--out", "run.mcap"]].concat(), dir.path());

@@ -5,7 +5,7 @@ use core::fmt;
 use crate::footprint::Footprint;
 use crate::kinematics::{DiffDrive, MotorLimits};
 use crate::pid::PidGains;
-use crate::sensors::{GroupRanges, IrCurve, SensorKind, SensorLayout, SensorSpec};
+use crate::sensors::{GroupRanges, SensorKind, SensorLayout};
 
 /// The paper's fixes for its two field problems, each of which can be switched off to measure
 /// what it buys.
@@ -188,8 +188,8 @@ impl Config {
         first.map_or(Ok(()), Err)
     }
 
-    /// Calls `found` with every bad field and what is wrong with it, in field order (a
-    /// sensor field once for the whole layout), so a user can fix them all in one go.
+    /// Calls `found` with every bad field and what is wrong with it, in field order (the
+    /// sensors' fields sensor by sensor), so a user can fix them all in one go.
     pub fn for_each_problem(&self, found: impl FnMut(ConfigError)) {
         let mut c = Checks(found);
         c.positive("drive.wheel_radius", self.drive.wheel_radius);
@@ -206,27 +206,23 @@ impl Config {
             self.motors.stall_speed < self.motors.max_speed / 3.0,
             "must be under a third of motors.max_speed",
         );
-        // Each field once for the whole layout: its problem is the same at every sensor.
-        let sensors = self.sensors.sensors();
-        let all = |ok: &dyn Fn(&SensorSpec) -> bool| sensors.iter().all(ok);
-        let infrared = |ok: &dyn Fn(&IrCurve) -> bool| {
-            all(&|s| if let SensorKind::Infrared(curve) = &s.kind { ok(curve) } else { true })
-        };
         let positive = |x: f32| x.is_finite() && x > 0.0;
         let non_negative = |x: f32| x.is_finite() && x >= 0.0;
-        c.check("sensors.pose", all(&|s| s.pose.is_finite()), "must be finite");
-        c.check("sensors.min_range", all(&|s| non_negative(s.min_range)), NON_NEGATIVE);
-        c.check("sensors.max_range", all(&|s| positive(s.max_range)), POSITIVE);
-        c.check("sensors.max_range", all(&|s| s.max_range > s.min_range), "must exceed min_range");
-        c.check("sensors.weight", all(&|s| non_negative(s.weight)), NON_NEGATIVE);
-        c.check("sensors.cone", all(&|s| non_negative(s.cone)), NON_NEGATIVE);
-        c.check("sensors.kind.infrared.scale", infrared(&|k| positive(k.scale)), POSITIVE);
-        c.check("sensors.kind.infrared.exponent", infrared(&|k| positive(k.exponent)), POSITIVE);
-        c.check(
-            "sensors.kind.infrared.peak_range",
-            infrared(&|k| non_negative(k.peak_range)),
-            NON_NEGATIVE,
-        );
+        for (i, s) in self.sensors.sensors().iter().enumerate() {
+            let mut c = Sensor(&mut c, i);
+            c.check("sensors.pose", s.pose.is_finite(), "must be finite");
+            c.check("sensors.min_range", non_negative(s.min_range), NON_NEGATIVE);
+            c.check("sensors.max_range", positive(s.max_range), POSITIVE);
+            c.check("sensors.max_range", s.max_range > s.min_range, "must exceed min_range");
+            c.check("sensors.weight", non_negative(s.weight), NON_NEGATIVE);
+            c.check("sensors.cone", non_negative(s.cone), NON_NEGATIVE);
+            if let SensorKind::Infrared(k) = &s.kind {
+                c.check("sensors.kind.infrared.scale", positive(k.scale), POSITIVE);
+                c.check("sensors.kind.infrared.exponent", positive(k.exponent), POSITIVE);
+                let peak = non_negative(k.peak_range);
+                c.check("sensors.kind.infrared.peak_range", peak, NON_NEGATIVE);
+            }
+        }
         c.check("footprint", self.footprint.is_valid(), "every extent must be a positive number");
         c.positive("cruise_speed", self.cruise_speed);
         c.positive("approach_gain", self.approach_gain);
@@ -278,8 +274,8 @@ impl Config {
         c.check("max_escapes", self.max_escapes >= 1, "must be at least 1");
         c.check("wall_lost_ticks", self.wall_lost_ticks >= 1, "must be at least 1");
         c.positive("wheel_acceleration", self.wheel_acceleration);
-        c.gains("heading_pid", &self.heading_pid);
-        c.gains("crooked_pid", &self.crooked_pid);
+        c.gains(&pid_fields!("heading_pid"), &self.heading_pid);
+        c.gains(&pid_fields!("crooked_pid"), &self.crooked_pid);
         c.non_negative("compass_time_constant", self.compass_time_constant);
         c.non_negative("wall_time_constant", self.wall_time_constant);
         c.check(
@@ -294,13 +290,39 @@ impl Config {
 const POSITIVE: &str = "must be a positive number";
 const NON_NEGATIVE: &str = "must be zero or more";
 
+/// The dotted paths of a [`PidGains`]' fields under `$pid`, in [`Checks::gains`]' order.
+macro_rules! pid_fields {
+    ($pid:literal) => {
+        [
+            concat!($pid, ".kp"),
+            concat!($pid, ".ki"),
+            concat!($pid, ".kd"),
+            concat!($pid, ".output_limit"),
+            concat!($pid, ".integral_limit"),
+            concat!($pid, ".derivative_filter"),
+        ]
+    };
+}
+use pid_fields;
+
 /// The checks of [`Config::for_each_problem`], reporting each failure to `found`.
 struct Checks<F>(F);
+
+/// The checks of one sensor's fields, the `usize`-th of the layout.
+struct Sensor<'c, F>(&'c mut Checks<F>, usize);
+
+impl<F: FnMut(ConfigError)> Sensor<'_, F> {
+    fn check(&mut self, field: &'static str, ok: bool, problem: &'static str) {
+        if !ok {
+            (self.0.0)(ConfigError { field, problem, sensor: Some(self.1) });
+        }
+    }
+}
 
 impl<F: FnMut(ConfigError)> Checks<F> {
     fn check(&mut self, field: &'static str, ok: bool, problem: &'static str) {
         if !ok {
-            (self.0)(ConfigError { field, problem });
+            (self.0)(ConfigError { field, problem, sensor: None });
         }
     }
 
@@ -312,13 +334,15 @@ impl<F: FnMut(ConfigError)> Checks<F> {
         self.check(field, x.is_finite() && x >= 0.0, NON_NEGATIVE);
     }
 
-    fn gains(&mut self, field: &'static str, g: &PidGains) {
-        let all = [g.kp, g.ki, g.kd, g.output_limit, g.integral_limit, g.derivative_filter];
-        self.check(
-            field,
-            all.iter().all(|x| x.is_finite() && *x >= 0.0),
-            "gains, limits and filter must be zero or more",
-        );
+    fn gains(&mut self, fields: &[&'static str; 6], g: &PidGains) {
+        let values = [g.kp, g.ki, g.kd, g.output_limit, g.integral_limit, g.derivative_filter];
+        for (field, x) in fields.iter().zip(values) {
+            if x.is_finite() {
+                self.check(field, x >= 0.0, NON_NEGATIVE);
+            } else {
+                self.check(field, false, "must be finite");
+            }
+        }
     }
 }
 
@@ -329,11 +353,33 @@ pub struct ConfigError {
     pub field: &'static str,
     /// What is wrong with it.
     pub problem: &'static str,
+    /// For a `sensors.*` field, the sensor's index in the layout.
+    pub sensor: Option<usize>,
+}
+
+impl ConfigError {
+    /// The field's path with the sensor's index, if it has one: `sensors[17].max_range`.
+    pub fn path(&self) -> impl fmt::Display + '_ {
+        Path(self)
+    }
+}
+
+/// [`ConfigError::path`].
+struct Path<'e>(&'e ConfigError);
+
+impl fmt::Display for Path<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let e = self.0;
+        match (e.sensor, e.field.strip_prefix("sensors.")) {
+            (Some(i), Some(rest)) => write!(f, "sensors[{i}].{rest}"),
+            _ => f.write_str(e.field),
+        }
+    }
 }
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.field, self.problem)
+        write!(f, "{}: {}", self.path(), self.problem)
     }
 }
 
@@ -360,10 +406,12 @@ mod tests {
         c.unsafe_range.front = 0.9;
         assert_eq!(c.validate().map_err(|e| e.field), Err("unsafe_range"));
         let mut c = Config::paper_robot();
-        c.heading_pid.kp = f32::INFINITY;
-        let e = c.validate().expect_err("infinite gain");
-        assert_eq!(e.field, "heading_pid");
-        assert!(!e.problem.is_empty());
+        c.heading_pid.output_limit = f32::INFINITY;
+        let e = c.validate().expect_err("an infinite limit");
+        assert_eq!((e.field, e.problem), ("heading_pid.output_limit", "must be finite"));
+        c.heading_pid.output_limit = 1.0;
+        c.crooked_pid.ki = -1.0;
+        assert_eq!(c.validate().map_err(|e| e.field), Err("crooked_pid.ki"));
     }
 
     #[test]
@@ -379,11 +427,34 @@ mod tests {
         let mut found = [None; 8];
         let mut n = 0;
         c.for_each_problem(|e| {
-            found[n] = Some(e.field);
+            found[n] = Some((e.field, e.sensor));
             n += 1;
         });
-        let fields = ["sensors.weight", "cruise_speed", "alpha", "wall_hold_range"];
+        let fields = [
+            ("sensors.weight", Some(2)),
+            ("sensors.weight", Some(3)),
+            ("cruise_speed", None),
+            ("alpha", None),
+            ("wall_hold_range", None),
+        ];
         assert_eq!(found[..n], fields.map(Some));
         assert_eq!(c.validate().map_err(|e| e.field), Err("sensors.weight"));
+    }
+
+    #[test]
+    fn a_sensor_problem_names_the_sensor() {
+        use core::fmt::Write;
+        let mut c = Config::paper_robot();
+        c.sensors.sensors_mut()[5].max_range = -1.0;
+        let e = c.validate().expect_err("a bad range");
+        assert_eq!(e.sensor, Some(5));
+        let mut text = heapless::String::<64>::new();
+        write!(text, "{e}").expect("fits");
+        assert_eq!(text, "sensors[5].max_range: must be a positive number");
+        let other =
+            ConfigError { field: "alpha", problem: "must be between 0 and 1", sensor: None };
+        text.clear();
+        write!(text, "{}", other.path()).expect("fits");
+        assert_eq!(text, "alpha");
     }
 }

@@ -104,12 +104,15 @@ pub(crate) fn config_error(py: Python<'_>, field: &str, problem: &str) -> PyErr 
 
 /// The core's own error.
 pub(crate) fn core_config_error(py: Python<'_>, e: guidebot_core::ConfigError) -> PyErr {
-    config_error(py, e.field, e.problem)
+    config_error(py, &e.path().to_string(), e.problem)
 }
 
 /// The exception for a navigator the core refused: its config, route or start pose.
 pub(crate) fn navigator_error(py: Python<'_>, e: guidebot_core::NavigatorError) -> PyErr {
-    config_error(py, e.field(), e.problem())
+    match e {
+        guidebot_core::NavigatorError::Config(e) => core_config_error(py, e),
+        e => config_error(py, e.field(), e.problem()),
+    }
 }
 
 /// Runs `f`, turning a panic into `guidebot.InternalError` naming `what` was running.

@@ -2,8 +2,8 @@
 //! Either sees only the robot's sensor frame and answers with a core `Command`.
 
 use guidebot_core::{
-    Behavior, Command, Config, ConfigError, Events, Navigator, Pose2, Route, SensorFrame, Unicycle,
-    Vec2, wrap_angle,
+    Behavior, Command, Config, ConfigError, Events, Navigator, NavigatorError, Pose2, Route,
+    SensorFrame, Unicycle, Vec2, wrap_angle,
 };
 
 use crate::extras::Dash;
@@ -27,8 +27,11 @@ impl Controller {
     ) -> Result<Self, ConfigError> {
         Ok(match dash {
             None => {
-                let navigator = Navigator::new(config.clone(), start, route)
-                    .map_err(|e| ConfigError { field: e.field(), problem: e.problem() })?;
+                let navigator =
+                    Navigator::new(config.clone(), start, route).map_err(|e| match e {
+                        NavigatorError::Config(e) => e,
+                        e => ConfigError { field: e.field(), problem: e.problem(), sensor: None },
+                    })?;
                 Controller::Navigator(Box::new(navigator))
             }
             Some(params) => {

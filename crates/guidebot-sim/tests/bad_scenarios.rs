@@ -213,6 +213,34 @@ fn too_many_sensors() {
 }
 
 #[test]
+fn a_bad_sensor_is_named_by_its_index_at_its_line() {
+    let sensor = |max_range: f32| {
+        format!(
+            "[[config.sensors]]\npose = {{ x = 0.2, y = 0.0, heading = 0.0 }}\nmin_range = 0.1\n\
+             max_range = {max_range:?}\ngroup = \"front\"\nweight = 1.0\nkind = \"laser\"\n\
+             cone = 0.0\n"
+        )
+    };
+    let mut text = format!("{GOOD}\n");
+    for i in 0..20 {
+        text.push_str(&sensor(if i == 17 { -1.0 } else { 1.0 }));
+    }
+    let line = 1 + text.lines().position(|l| l == "max_range = -1.0").expect("the bad line");
+    let e = Scenario::from_toml(&text, "bad.toml").expect_err("a bad range").to_string();
+    expect(&e, line, "config.sensors[17].max_range", "must be a positive number");
+    assert_eq!(e.matches("sensors[").count(), 2, "sensor 17 alone, twice (>0, > min): {e}");
+}
+
+#[test]
+fn an_infinite_pid_limit_is_named_and_must_be_finite() {
+    let e =
+        error_for("duration = 30.0", "duration = 30.0\n[config.heading_pid]\noutput_limit = inf");
+    expect(&e, 4, "config.heading_pid.output_limit", "must be finite");
+    let e = error_for("duration = 30.0", "duration = 30.0\n[config.crooked_pid]\nki = -0.5");
+    expect(&e, 4, "config.crooked_pid.ki", "must be zero or more");
+}
+
+#[test]
 fn every_config_problem_is_reported() {
     let text = format!("{GOOD}\n[config]\nalpha = 3.0\ncruise_speed = -1.0\n");
     let e = Scenario::from_toml(&text, "bad.toml").expect_err("two problems");
@@ -228,6 +256,11 @@ fn a_bad_override_names_itself() {
         .expect_err("out of range");
     let message = e.to_string();
     assert!(message.contains("config.alpha (set by `config.alpha=7`)"), "{message}");
+    let e = good
+        .with_overrides(["config.alpha=1e308".parse::<Override>().expect("parses")])
+        .expect_err("out of range");
+    let message = e.to_string();
+    assert!(message.contains("(set by `config.alpha=1e308`)"), "as written: {message}");
     let e = good
         .with_overrides(["route.goal.x=1".parse::<Override>().expect("parses")])
         .expect_err("not a table");

@@ -53,7 +53,47 @@ impl FromStr for Override {
 
 impl fmt::Display for Override {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}={}", self.key, self.value)
+        write!(f, "{}={}", self.key, Short(&self.value))
+    }
+}
+
+/// A value as TOML with floats in their shortest form: `1e308` (as a user writes it), where
+/// TOML's own printing spells out 309 digits.
+struct Short<'v>(&'v Value);
+
+impl fmt::Display for Short<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Value::Float(x) if x.is_nan() => f.write_str("nan"),
+            Value::Float(x) if x.is_infinite() => {
+                f.write_str(if *x > 0.0 { "inf" } else { "-inf" })
+            }
+            // Debug is the shortest text that reads back as `x`, in exponent form when long.
+            Value::Float(x) => write!(f, "{x:?}"),
+            Value::Array(items) => {
+                f.write_str("[")?;
+                for (i, item) in items.iter().enumerate() {
+                    let comma = if i == 0 { "" } else { ", " };
+                    write!(f, "{comma}{}", Short(item))?;
+                }
+                f.write_str("]")
+            }
+            Value::Table(table) => {
+                f.write_str("{ ")?;
+                for (i, (key, value)) in table.iter().enumerate() {
+                    let comma = if i == 0 { "" } else { ", " };
+                    let bare = !key.is_empty()
+                        && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+                    if bare {
+                        write!(f, "{comma}{key} = {}", Short(value))?;
+                    } else {
+                        write!(f, "{comma}{} = {}", Value::from(key.as_str()), Short(value))?;
+                    }
+                }
+                f.write_str(" }")
+            }
+            other => write!(f, "{other}"),
+        }
     }
 }
 
@@ -119,6 +159,24 @@ fn unknown_field(key: &str, known: &Table) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn overrides_print_floats_as_written() {
+        for text in [
+            "config.alpha=1e308",
+            "config.alpha=0.6",
+            "duration=3",
+            "config.alpha=-1e-7",
+            "route.goal=[1e300, 2.5]",
+            "config.heading_pid={ kp = 1e40, \"odd key\" = inf }",
+            "name=\"hall\"",
+        ] {
+            let o: Override = text.parse().expect("an override");
+            assert_eq!(o.to_string(), text);
+            let again: Override = o.to_string().parse().expect("reads back");
+            assert_eq!(again, o);
+        }
+    }
 
     #[test]
     fn parses_overrides() {

@@ -84,7 +84,8 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
             "has zero length",
         );
     }
-    s.config.for_each_problem(|e| c.0.push(Problem::new(format!("config.{}", e.field), e.problem)));
+    s.config
+        .for_each_problem(|e| c.0.push(Problem::new(format!("config.{}", e.path()), e.problem)));
     check_body(&mut c, s);
     check_faults(&mut c, s);
     check_extras(&mut c, s);
