@@ -45,7 +45,9 @@ fn run_briefly(scenario: &Scenario) {
 pub fn navigator_step(data: &[u8]) {
     let route = [Vec2::new(2.0, 0.5), Vec2::new(-1.0, 3.0)];
     let Ok(route) = Route::from_points(&route) else { return };
-    let Ok(mut nav) = Navigator::new(Config::paper_robot(), Pose2::default(), route) else {
+    // No calibration window: every frame is a tick that senses, decides and drives.
+    let config = Config { compass_calibration_ticks: 0, ..Config::paper_robot() };
+    let Ok(mut nav) = Navigator::new(config, Pose2::default(), route) else {
         return;
     };
     let motors = nav.config().motors;

@@ -107,7 +107,9 @@ fn mcap_logs() {
 /// (found by the mutations above); the log must be refused with an error instead.
 #[test]
 fn a_record_claiming_exabytes_inside_a_chunk_is_refused() {
-    let (_, log) = corpus("mcap_log").into_iter().next().expect("a log in the corpus");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/mcap_log/paper-sim-1s.mcap");
+    let log = fs::read(path).expect("the corpus's log of paper-sim");
     let damaged = with_first_chunk_record_length(&log, 1 << 62);
     let Err(error) = guidebot_cli::plot::figure_of_log(&damaged, Path::new("damaged.mcap")) else {
         panic!("a damaged log is read");

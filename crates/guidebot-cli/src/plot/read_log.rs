@@ -110,10 +110,58 @@ pub fn figure_of_log(bytes: &[u8], path: &Path) -> Result<Figure, CliError> {
 /// `scenario, seed N` from the log's metadata record, if it has one.
 fn title(bytes: &[u8], summary: &Summary) -> Option<String> {
     let index = summary.metadata_indexes.iter().find(|m| m.name == METADATA_NAME)?;
+    // mcap's `metadata` adds the index's offset and length unchecked and slices with them: a
+    // damaged index overflowed and panicked.
+    let end = index.offset.checked_add(index.length)?;
+    if end > bytes.len() as u64 {
+        return None;
+    }
     let record = mcap::read::metadata(bytes, index).ok()?;
     let scenario = record.metadata.get("scenario")?;
     let seed = record.metadata.get("seed")?;
     Some(format!("{scenario}, seed {seed}"))
+}
+
+/// Walks the file's top-level records by their framing (an opcode byte, a little-endian u64
+/// length, the body) before mcap parses any: mcap slices an attachment's body by the lengths
+/// it states without checking them (a short one panicked), and reserves a header's strings at
+/// the lengths they state (a damaged one asked for gigabytes). guidebot's logs hold no
+/// attachments, so one is refused; a header's strings must fit in it.
+fn check_framing(bytes: &[u8]) -> Result<(), String> {
+    const HEADER: u8 = 0x01;
+    const FOOTER: u8 = 0x02;
+    const ATTACHMENT: u8 = 0x09;
+    let u32_at = |b: &[u8], at: usize| {
+        let word = b.get(at..at.checked_add(4)?)?;
+        <[u8; 4]>::try_from(word).ok().map(u32::from_le_bytes)
+    };
+    let mut rest = bytes.get(mcap::MAGIC.len()..).unwrap_or_default();
+    while rest.len() > mcap::MAGIC.len() {
+        let (op, len) = match (rest.first(), rest.get(1..9)) {
+            (Some(&op), Some(len)) => (op, len),
+            _ => return Err("a record's header is cut short".into()),
+        };
+        let len = <[u8; 8]>::try_from(len).map(u64::from_le_bytes).unwrap_or(u64::MAX);
+        let body = usize::try_from(len)
+            .ok()
+            .and_then(|len| rest.get(9..9usize.checked_add(len)?))
+            .ok_or_else(|| format!("a record claims {len} bytes, more than the file holds"))?;
+        match op {
+            ATTACHMENT => return Err("an attachment: guidebot's logs hold none".into()),
+            HEADER => {
+                let profile = u32_at(body, 0).map_or(usize::MAX, |n| n as usize);
+                let library_at = 4usize.saturating_add(profile);
+                let library = u32_at(body, library_at).map_or(usize::MAX, |n| n as usize);
+                if library_at.saturating_add(4).saturating_add(library) > body.len() {
+                    return Err("the header's strings do not fit in it".into());
+                }
+            }
+            FOOTER => return Ok(()),
+            _ => {}
+        }
+        rest = &rest[9 + body.len()..];
+    }
+    Ok(())
 }
 
 /// Reads the file's records once, as they lie, and the records inside each chunk, refusing a
@@ -124,6 +172,7 @@ fn check_records(bytes: &[u8]) -> Result<(), String> {
     let limit = guidebot_sim::input::max_input_bytes()
         .unwrap_or(guidebot_sim::input::DEFAULT_MAX_INPUT_BYTES);
     let damaged = |what: String| format!("damaged MCAP file ({what})");
+    check_framing(bytes).map_err(damaged)?;
     let records = mcap::read::LinearReader::new(bytes).map_err(|e| damaged(e.to_string()))?;
     for record in records {
         let Record::Chunk { header, data } = record.map_err(|e| damaged(e.to_string()))? else {
