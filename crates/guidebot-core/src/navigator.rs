@@ -223,6 +223,7 @@ impl From<ConfigError> for NavigatorError {
 impl core::fmt::Display for NavigatorError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
+            NavigatorError::Config(e) => write!(f, "{e}"),
             NavigatorError::RoutePoint(i) => write!(f, "route point {i}: must be finite"),
             _ => write!(f, "{}: {}", self.field(), self.problem()),
         }

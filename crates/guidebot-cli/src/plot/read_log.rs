@@ -95,6 +95,15 @@ pub fn figure_of_log(bytes: &[u8], path: &Path) -> Result<Figure, CliError> {
                     estimated_pose: row.estimated_pose.planar(),
                     behavior,
                 };
+                // The figure keeps a series per person: a damaged row naming a million would
+                // fill memory.
+                let most = guidebot_sim::scenario::limits::MAX_PEOPLE;
+                if row.people.len() > most {
+                    return Err(bad(format!(
+                        "a {NAV_STATE} message lists {} people, more than a scenario holds ({most})",
+                        row.people.len()
+                    )));
+                }
                 series.push(sample, row.people.iter().map(|p| p.map(f64::from)));
             }
             _ => {}
@@ -123,45 +132,115 @@ fn title(bytes: &[u8], summary: &Summary) -> Option<String> {
 }
 
 /// Walks the file's top-level records by their framing (an opcode byte, a little-endian u64
-/// length, the body) before mcap parses any: mcap slices an attachment's body by the lengths
-/// it states without checking them (a short one panicked), and reserves a header's strings at
-/// the lengths they state (a damaged one asked for gigabytes). guidebot's logs hold no
-/// attachments, so one is refused; a header's strings must fit in it.
+/// length, the body) before mcap parses any, and checks each body's own length prefixes
+/// ([`check_body`]): mcap slices and reserves by the lengths a record states without checking
+/// them first (a short attachment panicked; a string claiming gigabytes was reserved).
 fn check_framing(bytes: &[u8]) -> Result<(), String> {
-    const HEADER: u8 = 0x01;
-    const FOOTER: u8 = 0x02;
-    const ATTACHMENT: u8 = 0x09;
-    let u32_at = |b: &[u8], at: usize| {
-        let word = b.get(at..at.checked_add(4)?)?;
-        <[u8; 4]>::try_from(word).ok().map(u32::from_le_bytes)
-    };
     let mut rest = bytes.get(mcap::MAGIC.len()..).unwrap_or_default();
     while rest.len() > mcap::MAGIC.len() {
-        let (op, len) = match (rest.first(), rest.get(1..9)) {
-            (Some(&op), Some(len)) => (op, len),
-            _ => return Err("a record's header is cut short".into()),
-        };
-        let len = <[u8; 8]>::try_from(len).map(u64::from_le_bytes).unwrap_or(u64::MAX);
-        let body = usize::try_from(len)
-            .ok()
-            .and_then(|len| rest.get(9..9usize.checked_add(len)?))
-            .ok_or_else(|| format!("a record claims {len} bytes, more than the file holds"))?;
-        match op {
-            ATTACHMENT => return Err("an attachment: guidebot's logs hold none".into()),
-            HEADER => {
-                let profile = u32_at(body, 0).map_or(usize::MAX, |n| n as usize);
-                let library_at = 4usize.saturating_add(profile);
-                let library = u32_at(body, library_at).map_or(usize::MAX, |n| n as usize);
-                if library_at.saturating_add(4).saturating_add(library) > body.len() {
-                    return Err("the header's strings do not fit in it".into());
-                }
-            }
-            FOOTER => return Ok(()),
-            _ => {}
+        let (op, body, after) = next_record(rest)?;
+        check_body(op, body)?;
+        if op == op::FOOTER {
+            return Ok(());
         }
-        rest = &rest[9 + body.len()..];
+        rest = after;
     }
     Ok(())
+}
+
+/// The opcodes of the MCAP records (the specification's numbering).
+mod op {
+    pub(super) const HEADER: u8 = 0x01;
+    pub(super) const FOOTER: u8 = 0x02;
+    pub(super) const SCHEMA: u8 = 0x03;
+    pub(super) const CHANNEL: u8 = 0x04;
+    pub(super) const MESSAGE: u8 = 0x05;
+    pub(super) const CHUNK: u8 = 0x06;
+    pub(super) const MESSAGE_INDEX: u8 = 0x07;
+    pub(super) const CHUNK_INDEX: u8 = 0x08;
+    pub(super) const ATTACHMENT: u8 = 0x09;
+    pub(super) const ATTACHMENT_INDEX: u8 = 0x0A;
+    pub(super) const STATISTICS: u8 = 0x0B;
+    pub(super) const METADATA: u8 = 0x0C;
+    pub(super) const METADATA_INDEX: u8 = 0x0D;
+}
+
+/// The first record of `bytes`: its opcode, its body and what follows it.
+fn next_record(bytes: &[u8]) -> Result<(u8, &[u8], &[u8]), String> {
+    let (op, len) = match (bytes.first(), bytes.get(1..9)) {
+        (Some(&op), Some(len)) => (op, len),
+        _ => return Err("a record's header is cut short".into()),
+    };
+    let len = <[u8; 8]>::try_from(len).map(u64::from_le_bytes).unwrap_or(u64::MAX);
+    let end = usize::try_from(len).ok().and_then(|len| 9usize.checked_add(len));
+    match end.and_then(|end| Some((bytes.get(9..end)?, bytes.get(end..)?))) {
+        Some((body, after)) => Ok((op, body, after)),
+        None => Err(format!("a record claims {len} bytes, more than there are")),
+    }
+}
+
+/// Checks that every length-prefixed string, map and byte run in a record's body fits in it,
+/// for the records that hold them. guidebot's logs hold no attachments: one is refused.
+fn check_body(op: u8, body: &[u8]) -> Result<(), String> {
+    let mut c = Fields(body);
+    let fits = match op {
+        op::HEADER => c.string() && c.string(),
+        op::SCHEMA => c.skip(2) && c.string() && c.string() && c.run32(),
+        op::CHANNEL => c.skip(4) && c.string() && c.string() && c.string_map(),
+        op::CHUNK => c.skip(28) && c.string(),
+        op::MESSAGE_INDEX => c.skip(2) && c.run32(),
+        op::CHUNK_INDEX => c.skip(32) && c.run32() && c.skip(8) && c.string(),
+        op::STATISTICS => c.skip(42) && c.run32(),
+        op::ATTACHMENT | op::ATTACHMENT_INDEX => {
+            return Err("an attachment: guidebot's logs hold none".into());
+        }
+        op::METADATA => c.string() && c.string_map(),
+        op::METADATA_INDEX => c.skip(16) && c.string(),
+        _ => true,
+    };
+    if fits { Ok(()) } else { Err(format!("a record (opcode {op:#04x}) overruns itself")) }
+}
+
+/// A cursor over a record's body that steps over fields, failing when one does not fit.
+struct Fields<'a>(&'a [u8]);
+
+impl Fields<'_> {
+    fn skip(&mut self, n: usize) -> bool {
+        match self.0.get(n..) {
+            Some(rest) => {
+                self.0 = rest;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// A run of bytes after its u32 length: a string, or a map's or array's entries.
+    fn run32(&mut self) -> bool {
+        let Some(len) = self.0.get(..4).and_then(|w| <[u8; 4]>::try_from(w).ok()) else {
+            return false;
+        };
+        self.skip(4) && self.skip(u32::from_le_bytes(len) as usize)
+    }
+
+    fn string(&mut self) -> bool {
+        self.run32()
+    }
+
+    /// A map of strings to strings: its byte length, then each key and value.
+    fn string_map(&mut self) -> bool {
+        let before = self.0;
+        if !self.run32() {
+            return false;
+        }
+        let mut entries = Fields(&before[4..before.len() - self.0.len()]);
+        while !entries.0.is_empty() {
+            if !(entries.string() && entries.string()) {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 /// Reads the file's records once, as they lie, and the records inside each chunk, refusing a
@@ -191,19 +270,14 @@ fn check_records(bytes: &[u8]) -> Result<(), String> {
             other => return Err(damaged(format!("a chunk compressed with {other:?}"))),
         };
         let mut rest = &inner[..];
-        // Each record: an opcode byte, a little-endian u64 length, then that many bytes.
         while !rest.is_empty() {
-            let len = rest
-                .get(1..9)
-                .and_then(|b| <[u8; 8]>::try_from(b).ok())
-                .map(u64::from_le_bytes)
-                .ok_or_else(|| damaged("a chunk ends inside a record's header".into()))?;
-            let body = &rest[9..];
-            let len = usize::try_from(len)
-                .ok()
-                .filter(|&len| len <= body.len())
-                .ok_or_else(|| damaged(format!("a record in a chunk claims {len} bytes")))?;
-            rest = &body[len..];
+            let (op, body, after) = next_record(rest).map_err(damaged)?;
+            // A chunk holds schemas, channels and messages only (the MCAP specification).
+            if ![op::SCHEMA, op::CHANNEL, op::MESSAGE].contains(&op) {
+                return Err(damaged(format!("a record of opcode {op:#04x} inside a chunk")));
+            }
+            check_body(op, body).map_err(damaged)?;
+            rest = after;
         }
     }
     Ok(())
