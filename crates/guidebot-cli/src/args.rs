@@ -153,7 +153,8 @@ pub struct SweepArgs {
 World i (from 0) has seed SEED + i and is named FAMILY-(SEED+i), in the file FAMILY-(SEED+i).toml, \
 so any world can be made again alone with --count 1 --seed SEED+i: the same arguments give the \
 same bytes. Each world is checked solvable for the robot's footprint (a path on a 0.05 m grid \
-with the obstacles grown by its half-width plus 0.07 m) and gets that path's length as \
+with the obstacles grown by the radius its body sweeps turning in place plus 0.03 m, 0.30 m for \
+the paper's robot) and gets that path's length as \
 [success] reference_length and a time limit (duration) of 30 s + 3 x reference_length / \
 0.35 m/s. docs/worlds.md describes the families.")]
 pub struct GenerateArgs {
