@@ -38,9 +38,16 @@ def _exact(x: float) -> float:
     return float(x)
 
 
-def write_log(trace: Trace, path: Path, encode: Callable[[float], float] = _shortest_f32) -> None:
+def _numbers(encode: Callable[[float], float], **fields: float) -> dict[str, float]:
+    """An object of the finite ones of `fields` (the log leaves a non-finite number out)."""
+    return {k: encode(float(v)) for k, v in fields.items() if math.isfinite(float(v))}
+
+
+def write_log(trace: Trace, path: Path, encode: Callable[[float], float] = _shortest_f32,
+              earlier: bool = False) -> None:
     """A log of `trace` as LOG_FORMAT.md specifies the `/nav/state` channel (plus a `/tf` channel
-    the reader must ignore)."""
+    the reader must ignore); with `earlier`, as logs before the schema change wrote it (`null`
+    for a non-finite number, plain arrays of ranges, `[x, y]` people)."""
     with path.open("wb") as f:
         w = Writer(f)
         w.start()
@@ -53,6 +60,7 @@ def write_log(trace: Trace, path: Path, encode: Callable[[float], float] = _shor
         )
         other = w.register_channel("/tf", "json", w.register_schema("other", "jsonschema", b"{}"))
         n = lambda x: _nulled(float(x), encode)  # noqa: E731
+        o = lambda **fields: _numbers(encode, **fields)  # noqa: E731
         behaviors = guidebot.BEHAVIORS
         for i in range(len(trace)):
             events = [name for name, bit in guidebot.EVENTS.items() if trace.events[i] & bit]
@@ -66,17 +74,26 @@ def write_log(trace: Trace, path: Path, encode: Callable[[float], float] = _shor
                 "target": int(trace.target[i]),
                 "dist_to_goal": n(trace.dist_to_goal[i]),
                 "heading_error": n(trace.heading_error[i]),
-                "setpoints": {"left": n(trace.setpoint_left[i]), "right": n(trace.setpoint_right[i])},
-                "wheel_speeds": {"left": n(trace.speed_left[i]), "right": n(trace.speed_right[i])},
-                "true_pose": {"x": n(trace.x[i]), "y": n(trace.y[i]), "heading": n(trace.heading[i])},
-                "estimated_pose": {"x": n(trace.x_est[i]), "y": n(trace.y_est[i]), "heading": n(trace.heading_est[i])},
-                "ranges": [n(r) for r in trace.ranges[i]],
-                "true_ranges": [n(r) for r in trace.true_ranges[i]],
+                "setpoints": o(left=trace.setpoint_left[i], right=trace.setpoint_right[i]),
+                "wheel_speeds": o(left=trace.speed_left[i], right=trace.speed_right[i]),
+                "true_pose": o(x=trace.x[i], y=trace.y[i], heading=trace.heading[i]),
+                "estimated_pose": o(x=trace.x_est[i], y=trace.y_est[i], heading=trace.heading_est[i]),
+                "ranges": [o(range=r) for r in trace.ranges[i]],
+                "true_ranges": [o(range=r) for r in trace.true_ranges[i]],
                 "compass": n(trace.compass[i]),
                 "encoders": {"left": int(trace.encoder_left[i]), "right": int(trace.encoder_right[i])},
-                "people": [[n(p[0]), n(p[1])] for p in trace.people[i]],
+                "people": [o(x=p[0], y=p[1]) for p in trace.people[i]],
                 "collisions": int(trace.collisions[i]),
             }
+            if earlier:
+                state["ranges"] = [n(r) for r in trace.ranges[i]]
+                state["true_ranges"] = [n(r) for r in trace.true_ranges[i]]
+                state["people"] = [[n(p[0]), n(p[1])] for p in trace.people[i]]
+                for key in ("setpoints", "wheel_speeds", "true_pose", "estimated_pose"):
+                    fields = ("x", "y", "heading") if "pose" in key else ("left", "right")
+                    state[key] = {k: state[key].get(k) for k in fields}
+            else:
+                state = {k: v for k, v in state.items() if v is not None}
             t = int(round(trace.time[i] * 1e9))
             w.add_message(other, t, b"{}", t)
             w.add_message(nav, t, json.dumps(state, allow_nan=False).encode(), t)
@@ -121,6 +138,13 @@ def test_infinite_true_ranges_and_missing_readings_survive_the_log(tmp_path: Pat
     path = tmp_path / "open.mcap"
     write_log(trace, path)
     assert_same_trace(guidebot.read_mcap(path), trace)
+
+
+def test_a_log_in_the_earlier_form_still_reads(tmp_path: Path, test5_outcome: guidebot.Outcome) -> None:
+    direct = test5_outcome.trace
+    path = tmp_path / "earlier.mcap"
+    write_log(direct, path, earlier=True)
+    assert_same_trace(guidebot.read_mcap(path), direct)
 
 
 def test_what_is_not_a_log_raises(tmp_path: Path) -> None:
@@ -179,3 +203,62 @@ def test_read_mcap_of_a_cli_log_matches_a_direct_run(repo: Path, tmp_path: Path,
     direct = guidebot.Simulation(name).run().trace
     assert logged.scenario == name
     assert_same_trace(logged, direct, log_time=True)
+
+
+@pytest.mark.parametrize("world", ["table2-test5", "benches/peer/worlds/b16.yaml"], ids=["people", "lidar"])
+def test_every_message_of_a_cli_log_decodes_with_the_schemas_in_the_file(
+    repo: Path, tmp_path: Path, world: str
+) -> None:
+    """What a reader that knows nothing of guidebot does: decode every message by the schema the
+    file carries — protobuf through its file descriptor set, `/nav/state` checked against its
+    JSON schema — as Foxglove does. The JSON schema keeps to what Foxglove's schema reader takes:
+    one type per property, no arrays of arrays."""
+    from jsonschema import Draft202012Validator
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+
+    cli = _cli(repo)
+    out = tmp_path / "run.mcap"
+    source = str(repo / world) if world.endswith(".yaml") else world
+    subprocess.run([cli, "run", source, "--out", str(out), "--set", "duration=4"],
+                   check=True, capture_output=True, text=True)
+    decoded: dict[str, int] = {}
+    with out.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        channels = reader.get_summary().channels.values()
+        protobuf = [c.topic for c in channels if c.message_encoding == "protobuf"]
+        for _schema, channel, _message, proto in reader.iter_decoded_messages(topics=protobuf):
+            assert proto.ByteSize() > 0 or channel.topic == "/scene/people", channel.topic
+            decoded[channel.topic] = decoded.get(channel.topic, 0) + 1
+    with out.open("rb") as f:
+        reader = make_reader(f)
+        validator = None
+        for schema, channel, message in reader.iter_messages(topics=["/nav/state"]):
+            if validator is None:
+                assert schema.encoding == "jsonschema"
+                document = json.loads(schema.data)
+                Draft202012Validator.check_schema(document)
+                _foxglove_takes(document, schema.name)
+                validator = Draft202012Validator(document)
+            validator.validate(json.loads(message.data))
+            decoded[channel.topic] = decoded.get(channel.topic, 0) + 1
+    ticks = decoded["/nav/state"]
+    assert ticks == 400
+    for topic in ["/pose/true", "/pose/estimate", "/ranges"] + (["/lidar"] if "yaml" in world else []):
+        assert decoded[topic] == ticks, (topic, decoded)
+
+
+def _foxglove_takes(schema: dict[str, Any], at: str) -> None:
+    """Foxglove's JSON-schema reader: an object's every property has one type (boolean, string,
+    number, integer, object, array), and an array's items are not arrays."""
+    assert schema["type"] == "object", at
+    for name, prop in schema["properties"].items():
+        kind = prop["type"]
+        assert kind in ("boolean", "string", "number", "integer", "object", "array"), (f"{at}.{name}", kind)
+        if kind == "object":
+            _foxglove_takes(prop, f"{at}.{name}")
+        if kind == "array":
+            item = prop["items"]["type"]
+            assert item in ("boolean", "string", "number", "integer", "object"), (f"{at}.{name}", item)
+            if item == "object":
+                _foxglove_takes(prop["items"], f"{at}.{name}")

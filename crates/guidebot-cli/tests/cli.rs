@@ -354,12 +354,24 @@ fn a_lidar_worlds_log_has_a_scan_per_tick() {
         assert_eq!(scan.timestamp.expect("stamped").total_nanos(), *time);
         assert_eq!(scan.frame_id, "base_link");
         assert_eq!(scan.ranges.len(), 16);
-        assert!(scan.ranges.iter().all(|r| (0.0..=1.5).contains(r)), "{:?}", scan.ranges);
+        // A ray that hits nothing is +inf, not the lidar's 1.5 m reach (Foxglove would draw
+        // that as a point).
+        assert!(
+            scan.ranges.iter().all(|&r| (0.0..1.5).contains(&r) || r == f64::INFINITY),
+            "{:?}",
+            scan.ranges
+        );
         assert!(scan.start_angle < 0.0 && (scan.start_angle + scan.end_angle).abs() < 1e-6);
     }
     // The robot starts 1 m from two walls with a 1.5 m lidar: some rays see them.
     let first = LaserScan::decode(&by_topic["/lidar"][0].1[..]).expect("a LaserScan");
     assert!(first.ranges.iter().any(|&r| r < 1.49), "{:?}", first.ranges);
+    let misses = by_topic["/lidar"]
+        .iter()
+        .flat_map(|(_, data)| LaserScan::decode(&data[..]).expect("a LaserScan").ranges)
+        .filter(|r| r.is_infinite())
+        .count();
+    assert!(misses > 0, "some rays of 16 over the run see nothing within 1.5 m");
 }
 
 #[test]

@@ -72,8 +72,9 @@ pub struct McapLog {
     nav_state: Arc<RawChannel>,
     log: Topic<Log>,
     ranges: Topic<SceneUpdate>,
-    /// The lidar's topic and its scan, refilled every tick, in a scenario with a lidar.
-    lidar: Option<(Topic<LaserScan>, LaserScan)>,
+    /// The lidar's topic, its scan (refilled every tick) and its `range_max`, m, in a scenario
+    /// with a lidar.
+    lidar: Option<(Topic<LaserScan>, LaserScan, f32)>,
     /// `base_link` -> each sensor's frame, sent once.
     sensor_frames: Vec<FrameTransform>,
     world: scene::Scene,
@@ -154,7 +155,9 @@ impl McapLog {
         let rays = rays::Rays::new(scenario);
         let output = |e: FoxgloveError| CliError::output(path, e);
         let lidar = match scenario.lidar {
-            Some(lidar) => Some((Topic::new(&context, LIDAR).map_err(output)?, scan(&lidar))),
+            Some(lidar) => {
+                Some((Topic::new(&context, LIDAR).map_err(output)?, scan(&lidar), lidar.range_max))
+            }
             None => None,
         };
         Ok(Self {
@@ -244,14 +247,21 @@ impl McapLog {
         }
         self.pose_true.log(buffer, &self.true_pose, ns)?;
         self.pose_estimate.log(buffer, &self.estimated_pose, ns)?;
-        if let Some((topic, scan)) = &mut self.lidar {
+        if let Some((topic, scan, range_max)) = &mut self.lidar {
             scan.timestamp = Some(at);
             scan.ranges.clear();
-            scan.ranges.extend(tick.lidar.iter().map(|&r| f64::from(r)));
+            scan.ranges.extend(tick.lidar.iter().map(|&r| no_return_as_infinity(r, *range_max)));
             topic.log(buffer, scan, ns)?;
         }
         self.ranges.log(buffer, self.rays.update(at, tick.ranges), ns)
     }
+}
+
+/// A lidar reading for the log: a ray that hit nothing reads `range_max` in the simulator (as
+/// in IR-SIM), and `+inf` in the log (`foxglove.LaserScan` has no `range_max`, so Foxglove
+/// would draw it as a point there: a ring of phantom obstacles at the lidar's reach).
+fn no_return_as_infinity(range: f32, range_max: f32) -> f64 {
+    if range >= range_max { f64::INFINITY } else { f64::from(range) }
 }
 
 /// An empty scan of `lidar`: its rays from the robot's centre, evenly spread from the first

@@ -34,23 +34,18 @@ pub(crate) fn write(out: &mut Vec<u8>, tick: &Tick<'_>) -> io::Result<()> {
         }
         json.name(name)?;
     }
-    json.raw("],\"transition\":")?;
-    match tick.transition {
-        Some(t) => {
-            json.raw("{\"from\":")?;
-            json.name(t.from.name())?;
-            json.raw(",\"to\":")?;
-            json.name(t.to.name())?;
-            json.raw("}")?;
-        }
-        None => json.raw("null")?,
+    json.raw("]")?;
+    if let Some(t) = tick.transition {
+        json.raw(",\"transition\":{\"from\":")?;
+        json.name(t.from.name())?;
+        json.raw(",\"to\":")?;
+        json.name(t.to.name())?;
+        json.raw("}")?;
     }
     json.raw(",\"target\":")?;
     CompactFormatter.write_u8(json.0, tick.target)?;
-    json.raw(",\"dist_to_goal\":")?;
-    json.number(tick.dist_to_goal)?;
-    json.raw(",\"heading_error\":")?;
-    json.number(tick.heading_error)?;
+    json.field(",\"dist_to_goal\":", tick.dist_to_goal)?;
+    json.field(",\"heading_error\":", tick.heading_error)?;
     json.raw(",\"setpoints\":")?;
     json.wheels(tick.setpoints)?;
     json.raw(",\"wheel_speeds\":")?;
@@ -60,22 +55,20 @@ pub(crate) fn write(out: &mut Vec<u8>, tick: &Tick<'_>) -> io::Result<()> {
     json.raw(",\"estimated_pose\":")?;
     json.pose(tick.estimated_pose)?;
     json.raw(",\"ranges\":")?;
-    json.numbers(tick.ranges)?;
+    json.ranges(tick.ranges)?;
     json.raw(",\"true_ranges\":")?;
-    json.numbers(tick.true_ranges)?;
-    json.raw(",\"compass\":")?;
-    json.number(tick.compass)?;
+    json.ranges(tick.true_ranges)?;
+    json.field(",\"compass\":", tick.compass)?;
     json.raw(",\"encoders\":{\"left\":")?;
     CompactFormatter.write_i32(json.0, tick.encoders.left)?;
     json.raw(",\"right\":")?;
     CompactFormatter.write_i32(json.0, tick.encoders.right)?;
     json.raw("},\"people\":[")?;
     for (i, person) in tick.people.iter().enumerate() {
-        json.raw(if i > 0 { ",[" } else { "[" })?;
-        json.number(person[0])?;
-        json.raw(",")?;
-        json.number(person[1])?;
-        json.raw("]")?;
+        if i > 0 {
+            json.raw(",")?;
+        }
+        json.object(&[("x", person[0]), ("y", person[1])])?;
     }
     json.raw("],\"collisions\":")?;
     CompactFormatter.write_u32(json.0, tick.collisions)?;
@@ -99,53 +92,71 @@ impl Json<'_> {
         self.raw("\"")
     }
 
-    /// A number, `null` when it is not finite (no reading, NaN, nothing within reach).
-    fn number(&mut self, x: f32) -> io::Result<()> {
-        if x.is_finite() { CompactFormatter.write_f32(self.0, x) } else { self.raw("null") }
+    /// `key` (with its punctuation) and the number, or nothing when the number is not finite
+    /// (no reading, NaN, nothing within reach): JSON has no infinity, and a key that may hold
+    /// a number or `null` is a type union, which Foxglove's schema reader refuses.
+    fn field(&mut self, key: &str, x: f32) -> io::Result<()> {
+        if !x.is_finite() {
+            return Ok(());
+        }
+        self.raw(key)?;
+        CompactFormatter.write_f32(self.0, x)
     }
 
-    fn numbers(&mut self, xs: &[f32]) -> io::Result<()> {
+    /// An object of the finite ones of these numbers.
+    fn object(&mut self, fields: &[(&str, f32)]) -> io::Result<()> {
+        self.raw("{")?;
+        let mut first = true;
+        for (key, x) in fields {
+            if x.is_finite() {
+                self.raw(if first { "\"" } else { ",\"" })?;
+                self.raw(key)?;
+                self.raw("\":")?;
+                CompactFormatter.write_f32(self.0, *x)?;
+                first = false;
+            }
+        }
+        self.raw("}")
+    }
+
+    /// Readings in sensor order, each `{"range": r}`, or `{}` where there is none.
+    fn ranges(&mut self, xs: &[f32]) -> io::Result<()> {
         self.raw("[")?;
         for (i, x) in xs.iter().enumerate() {
             if i > 0 {
                 self.raw(",")?;
             }
-            self.number(*x)?;
+            self.object(&[("range", *x)])?;
         }
         self.raw("]")
     }
 
     fn wheels(&mut self, w: WheelSpeeds) -> io::Result<()> {
-        self.raw("{\"left\":")?;
-        self.number(w.left)?;
-        self.raw(",\"right\":")?;
-        self.number(w.right)?;
-        self.raw("}")
+        self.object(&[("left", w.left), ("right", w.right)])
     }
 
     fn pose(&mut self, p: Pose2) -> io::Result<()> {
-        self.raw("{\"x\":")?;
-        self.number(p.x)?;
-        self.raw(",\"y\":")?;
-        self.number(p.y)?;
-        self.raw(",\"heading\":")?;
-        self.number(p.heading)?;
-        self.raw("}")
+        self.object(&[("x", p.x), ("y", p.y), ("heading", p.heading)])
     }
 }
 
 /// The JSON schema of the messages, with the behavior and event names the core has.
+///
+/// It keeps to what Foxglove's JSON-schema reader takes: every property has one type (no
+/// `["number", "null"]`), and array items are numbers, strings or objects (no arrays of
+/// arrays). A number that is not finite is left out, so those are not `required`.
 pub(crate) fn schema() -> Value {
-    let number = json!({"type": "number"});
-    let maybe = json!({"type": ["number", "null"]});
-    let wheels = |what: &str| {
-        json!({"type": "object", "description": what,
-               "properties": {"left": maybe, "right": maybe}, "required": ["left", "right"]})
+    let number = |what: &str| json!({"type": "number", "description": what});
+    let numbers = |what: &str, keys: &[&str]| {
+        let properties: serde_json::Map<String, Value> =
+            keys.iter().map(|k| ((*k).to_owned(), json!({"type": "number"}))).collect();
+        json!({"type": "object", "description": what, "properties": properties})
     };
-    let pose = |what: &str| {
-        json!({"type": "object", "description": what,
-               "properties": {"x": maybe, "y": maybe, "heading": maybe},
-               "required": ["x", "y", "heading"]})
+    let wheels = |what: &str| numbers(what, &["left", "right"]);
+    let pose = |what: &str| numbers(what, &["x", "y", "heading"]);
+    let ranges = |what: &str| {
+        json!({"type": "array", "description": what,
+               "items": numbers("one sensor's; no `range` where there is none", &["range"])})
     };
     let behaviors: Vec<&str> = Behavior::ALL.iter().map(|b| b.name()).collect();
     let events: Vec<&str> = Events::NAMES.iter().map(|(_, name)| *name).collect();
@@ -153,35 +164,36 @@ pub(crate) fn schema() -> Value {
     json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": SCHEMA_NAME,
-        "description": "The guidebot navigator's state at one control tick. SI units (m, rad, s, rad/s); null where a value is not finite.",
+        "description": "The guidebot navigator's state at one control tick. SI units (m, rad, s, rad/s); a number that is not finite is left out.",
         "type": "object",
         "properties": {
             "tick": {"type": "integer", "description": "control tick from 0"},
-            "time": {"type": "number", "description": "simulation time, s (the log time)"},
+            "time": number("simulation time, s (the log time)"),
             "behavior": behavior,
             "events": {"type": "array", "items": {"type": "string", "enum": events}},
             "transition": {
-                "type": ["object", "null"],
+                "type": "object",
+                "description": "the behavior change this tick; left out when there is none",
                 "properties": {"from": behavior, "to": behavior},
                 "required": ["from", "to"]
             },
             "target": {"type": "integer", "description": "index of the route point driven to"},
-            "dist_to_goal": {"type": ["number", "null"], "description": "navigator's distance to the target, m"},
-            "heading_error": {"type": ["number", "null"], "description": "navigator's heading error, rad"},
+            "dist_to_goal": number("navigator's distance to the target, m"),
+            "heading_error": number("navigator's heading error, rad"),
             "setpoints": wheels("wheel set-points, rad/s"),
             "wheel_speeds": wheels("wheel speeds the motors turned at, rad/s"),
             "true_pose": pose("where the robot really was, world frame"),
             "estimated_pose": pose("where the navigator believed it was"),
-            "ranges": {"type": "array", "items": maybe, "description": "readings in sensor order, m; null = no reading"},
-            "true_ranges": {"type": "array", "items": maybe, "description": "true ranges along the sensors' axes, m; null = nothing within reach"},
-            "compass": {"type": ["number", "null"], "description": "compass reading, rad"},
-            "encoders": {"type": "object", "properties": {"left": {"type": "integer"}, "right": {"type": "integer"}}},
-            "people": {"type": "array", "items": {"type": "array", "items": number, "minItems": 2, "maxItems": 2}},
+            "ranges": ranges("readings in sensor order, m"),
+            "true_ranges": ranges("true ranges along the sensors' axes, m; no `range` where nothing is within reach"),
+            "compass": number("compass reading, rad; left out when there is none"),
+            "encoders": {"type": "object", "properties": {"left": {"type": "integer"}, "right": {"type": "integer"}}, "required": ["left", "right"]},
+            "people": {"type": "array", "items": numbers("a person's position, world frame, m", &["x", "y"])},
             "collisions": {"type": "integer", "description": "contacts begun during the tick"}
         },
-        "required": ["tick", "time", "behavior", "events", "transition", "target", "dist_to_goal",
-                     "heading_error", "setpoints", "wheel_speeds", "true_pose", "estimated_pose",
-                     "ranges", "true_ranges", "compass", "encoders", "people", "collisions"]
+        "required": ["tick", "time", "behavior", "events", "target", "setpoints", "wheel_speeds",
+                     "true_pose", "estimated_pose", "ranges", "true_ranges", "encoders", "people",
+                     "collisions"]
     })
 }
 
@@ -194,36 +206,18 @@ mod tests {
     use guidebot_core::{EncoderCounts, Transition};
     use guidebot_sim::Scenario;
 
-    /// The fields through derived `Serialize` impls, as the log first wrote them: the
+    /// The fields through derived `Serialize` impls, as they would be written by serde: the
     /// hand-written text must not differ from this by a byte.
     mod derived {
         use guidebot_core::{Events, Pose2, WheelSpeeds};
         use serde::Serialize;
-        use serde::ser::{SerializeSeq, Serializer};
+        use serde::ser::Serializer;
 
         use crate::run::Tick;
 
-        /// A number that is `null` when it is not finite (no reading, NaN, nothing within reach).
-        #[derive(Clone, Copy)]
-        struct Finite(f32);
-
-        impl Serialize for Finite {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                if self.0.is_finite() { s.serialize_f32(self.0) } else { s.serialize_none() }
-            }
-        }
-
-        /// A list of numbers, each `null` when not finite.
-        struct Finites<'a>(&'a [f32]);
-
-        impl Serialize for Finites<'_> {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                let mut seq = s.serialize_seq(Some(self.0.len()))?;
-                for x in self.0 {
-                    seq.serialize_element(&Finite(*x))?;
-                }
-                seq.end()
-            }
+        /// A number when it is finite; left out otherwise.
+        fn finite(x: f32) -> Option<f32> {
+            x.is_finite().then_some(x)
         }
 
         /// The names of the events set.
@@ -237,27 +231,50 @@ mod tests {
 
         #[derive(Serialize)]
         struct Wheels {
-            left: Finite,
-            right: Finite,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            left: Option<f32>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            right: Option<f32>,
         }
 
         impl From<WheelSpeeds> for Wheels {
             fn from(w: WheelSpeeds) -> Self {
-                Self { left: Finite(w.left), right: Finite(w.right) }
+                Self { left: finite(w.left), right: finite(w.right) }
             }
         }
 
         #[derive(Serialize)]
         struct Pose {
-            x: Finite,
-            y: Finite,
-            heading: Finite,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            x: Option<f32>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            y: Option<f32>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            heading: Option<f32>,
         }
 
         impl From<Pose2> for Pose {
             fn from(p: Pose2) -> Self {
-                Self { x: Finite(p.x), y: Finite(p.y), heading: Finite(p.heading) }
+                Self { x: finite(p.x), y: finite(p.y), heading: finite(p.heading) }
             }
+        }
+
+        #[derive(Serialize)]
+        struct Range {
+            #[serde(skip_serializing_if = "Option::is_none")]
+            range: Option<f32>,
+        }
+
+        fn ranges(xs: &[f32]) -> Vec<Range> {
+            xs.iter().map(|x| Range { range: finite(*x) }).collect()
+        }
+
+        #[derive(Serialize)]
+        struct Person {
+            #[serde(skip_serializing_if = "Option::is_none")]
+            x: Option<f32>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            y: Option<f32>,
         }
 
         #[derive(Serialize)]
@@ -273,24 +290,28 @@ mod tests {
         }
 
         #[derive(Serialize)]
-        struct NavState<'a> {
+        struct NavState {
             tick: usize,
             time: f64,
             behavior: &'static str,
             events: EventNames,
+            #[serde(skip_serializing_if = "Option::is_none")]
             transition: Option<TransitionNames>,
             target: u8,
-            dist_to_goal: Finite,
-            heading_error: Finite,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            dist_to_goal: Option<f32>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            heading_error: Option<f32>,
             setpoints: Wheels,
             wheel_speeds: Wheels,
             true_pose: Pose,
             estimated_pose: Pose,
-            ranges: Finites<'a>,
-            true_ranges: Finites<'a>,
-            compass: Finite,
+            ranges: Vec<Range>,
+            true_ranges: Vec<Range>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            compass: Option<f32>,
             encoders: Encoders,
-            people: &'a [[f32; 2]],
+            people: Vec<Person>,
             collisions: u32,
         }
 
@@ -306,17 +327,21 @@ mod tests {
                     .transition
                     .map(|t| TransitionNames { from: t.from.name(), to: t.to.name() }),
                 target: tick.target,
-                dist_to_goal: Finite(tick.dist_to_goal),
-                heading_error: Finite(tick.heading_error),
+                dist_to_goal: finite(tick.dist_to_goal),
+                heading_error: finite(tick.heading_error),
                 setpoints: tick.setpoints.into(),
                 wheel_speeds: tick.wheel_speeds.into(),
                 true_pose: tick.true_pose.into(),
                 estimated_pose: tick.estimated_pose.into(),
-                ranges: Finites(tick.ranges),
-                true_ranges: Finites(tick.true_ranges),
-                compass: Finite(tick.compass),
+                ranges: ranges(tick.ranges),
+                true_ranges: ranges(tick.true_ranges),
+                compass: finite(tick.compass),
                 encoders: Encoders { left: tick.encoders.left, right: tick.encoders.right },
-                people: tick.people,
+                people: tick
+                    .people
+                    .iter()
+                    .map(|p| Person { x: finite(p[0]), y: finite(p[1]) })
+                    .collect(),
                 collisions: tick.collisions,
             };
             serde_json::to_writer(out, &state)
@@ -356,7 +381,7 @@ mod tests {
     }
 
     #[test]
-    fn non_finite_values_are_null_and_names_are_the_cores() {
+    fn non_finite_values_are_left_out_and_names_are_the_cores() {
         let ranges = [0.42, f32::NAN, 1.1];
         let true_ranges = [0.41, f32::INFINITY, 1.09];
         let people = [[3.0, 1.25]];
@@ -369,22 +394,19 @@ mod tests {
         assert_eq!(v["behavior"], "follow-wall-left");
         assert_eq!(v["events"], json!(["at-obstacle", "blocked"]));
         assert_eq!(v["transition"], json!({"from": "go-to-goal", "to": "follow-wall-left"}));
-        assert_eq!(v["ranges"], json!([0.42, null, 1.1]));
-        assert_eq!(v["true_ranges"], json!([0.41, null, 1.09]));
-        assert_eq!(v["compass"], Value::Null);
+        assert_eq!(v["ranges"], json!([{"range": 0.42}, {}, {"range": 1.1}]));
+        assert_eq!(v["true_ranges"], json!([{"range": 0.41}, {}, {"range": 1.09}]));
+        assert!(v.get("compass").is_none(), "no compass reading: no key");
         assert_eq!(v["setpoints"], json!({"left": 6.75, "right": 7.25}));
         assert_eq!(v["encoders"], json!({"left": 10234, "right": 10480}));
-        assert_eq!(v["people"], json!([[3.0, 1.25]]));
+        assert_eq!(v["people"], json!([{"x": 3.0, "y": 1.25}]));
         let schema = schema();
         let keys: Vec<&String> = v.as_object().expect("object").keys().collect();
-        let required: Vec<&str> = schema["required"]
-            .as_array()
-            .expect("array")
-            .iter()
-            .filter_map(|k| k.as_str())
-            .collect();
-        assert_eq!(keys.len(), required.len());
-        assert!(keys.iter().all(|k| required.contains(&k.as_str())), "{keys:?}");
+        let properties = schema["properties"].as_object().expect("object");
+        assert!(keys.iter().all(|k| properties.contains_key(k.as_str())), "{keys:?}");
+        let required = schema["required"].as_array().expect("array");
+        assert!(required.iter().all(|k| v.get(k.as_str().expect("a key")).is_some()));
+        assert_eq!(keys.len(), properties.len() - 1, "all but the compass");
     }
 
     #[test]
@@ -410,6 +432,74 @@ mod tests {
         }
     }
 
+    /// Whether Foxglove's JSON-schema reader takes `schema` (its rules: an object's every
+    /// property has one type, boolean, string, number, integer, object or array; an array's
+    /// items are one of those but array), naming what it would refuse.
+    fn foxglove_takes(schema: &Value, at: &str) -> Result<(), String> {
+        if schema["type"] != "object" {
+            return Err(format!("{at}: not an object"));
+        }
+        let properties = schema["properties"].as_object().ok_or(format!("{at}: no properties"))?;
+        for (name, property) in properties {
+            let at = format!("{at}.{name}");
+            match property["type"].as_str() {
+                Some("boolean" | "string" | "number" | "integer") => {}
+                Some("object") => foxglove_takes(property, &at)?,
+                Some("array") => match property["items"]["type"].as_str() {
+                    Some("boolean" | "string" | "number" | "integer") => {}
+                    Some("object") => foxglove_takes(&property["items"], &at)?,
+                    other => return Err(format!("{at}: array items of type {other:?}")),
+                },
+                _ => return Err(format!("{at}: type {}", property["type"])),
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether `value` keeps to `schema` (the parts of JSON Schema this one uses: types,
+    /// properties and no others, required, items, enum).
+    fn conforms(value: &Value, schema: &Value, at: &str) -> Result<(), String> {
+        let fits = match schema["type"].as_str() {
+            Some("object") => {
+                let object = value.as_object().ok_or(format!("{at}: not an object"))?;
+                let properties = schema["properties"].as_object().ok_or("no properties")?;
+                for key in schema["required"].as_array().into_iter().flatten() {
+                    let key = key.as_str().ok_or("a key")?;
+                    if !object.contains_key(key) {
+                        return Err(format!("{at}: no {key}"));
+                    }
+                }
+                for (key, v) in object {
+                    let property = properties.get(key).ok_or(format!("{at}: unknown {key}"))?;
+                    conforms(v, property, &format!("{at}.{key}"))?;
+                }
+                true
+            }
+            Some("array") => {
+                let items = value.as_array().ok_or(format!("{at}: not an array"))?;
+                for (i, item) in items.iter().enumerate() {
+                    conforms(item, &schema["items"], &format!("{at}[{i}]"))?;
+                }
+                true
+            }
+            Some("number") => value.is_number(),
+            Some("integer") => value.is_i64() || value.is_u64(),
+            Some("string") => schema["enum"].as_array().is_none_or(|names| names.contains(value)),
+            other => return Err(format!("{at}: schema type {other:?}")),
+        };
+        if fits { Ok(()) } else { Err(format!("{at}: {value} is not a {}", schema["type"])) }
+    }
+
+    #[test]
+    fn foxglove_takes_the_schema_and_not_a_union_or_an_array_of_arrays() {
+        assert_eq!(foxglove_takes(&schema(), "NavState"), Ok(()));
+        let union =
+            json!({"type": "object", "properties": {"compass": {"type": ["number", "null"]}}});
+        assert!(foxglove_takes(&union, "s").is_err());
+        let nested = json!({"type": "object", "properties": {"people": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}}}});
+        assert!(foxglove_takes(&nested, "s").is_err());
+    }
+
     /// Checks every tick of a run.
     struct Checker(usize);
 
@@ -420,13 +510,17 @@ mod tests {
 
         fn tick(&mut self, tick: &Tick<'_>) -> Result<(), CliError> {
             same_as_derived(tick);
+            let mut out = Vec::new();
+            write(&mut out, tick).expect("written");
+            let value: Value = serde_json::from_slice(&out).expect("JSON");
+            assert_eq!(conforms(&value, &schema(), "NavState"), Ok(()), "tick {}", tick.index);
             self.0 += 1;
             Ok(())
         }
     }
 
     #[test]
-    fn every_tick_of_a_run_reads_as_serde_json_writes_it() {
+    fn every_tick_of_a_run_reads_as_serde_json_writes_it_and_keeps_to_the_schema() {
         let scenario = Scenario::builtin("table2-test5").expect("builtin");
         let scenario =
             scenario.with_overrides(["duration=8".parse().expect("valid")]).expect("valid");

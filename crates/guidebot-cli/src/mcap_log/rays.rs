@@ -31,6 +31,9 @@ pub(crate) struct Rays {
     /// Each sensor's rays: one along an infrared or laser beam, a few across an ultrasonic cone.
     sensors: Vec<Vec<Ray>>,
     update: SceneUpdate,
+    /// The readings' line while a tick has none (an entity with no lines then: an empty line
+    /// list is no drawing, and some viewers warn of it).
+    spare: Option<LinePrimitive>,
 }
 
 impl Rays {
@@ -70,7 +73,11 @@ impl Rays {
             lines: vec![rays_line(READING, 0.015)],
             ..SceneEntity::default()
         };
-        Self { sensors, update: SceneUpdate { deletions: Vec::new(), entities: vec![entity] } }
+        Self {
+            sensors,
+            update: SceneUpdate { deletions: Vec::new(), entities: vec![entity] },
+            spare: None,
+        }
     }
 
     /// Every ray out to its sensor's maximum range, faint: what the sensors can see.
@@ -86,14 +93,23 @@ impl Rays {
     pub(crate) fn update(&mut self, at: Timestamp, ranges: &[f32]) -> &SceneUpdate {
         let entity = &mut self.update.entities[0];
         entity.timestamp = Some(at);
-        let points = &mut entity.lines[0].points;
-        points.clear();
+        let mut line = entity
+            .lines
+            .pop()
+            .or_else(|| self.spare.take())
+            .unwrap_or_else(|| rays_line(READING, 0.015));
+        line.points.clear();
         for (rays, reading) in self.sensors.iter().zip(ranges) {
             if reading.is_finite() {
                 for ray in rays {
-                    ray.push(points, f64::from(*reading));
+                    ray.push(&mut line.points, f64::from(*reading));
                 }
             }
+        }
+        if line.points.is_empty() {
+            self.spare = Some(line);
+        } else {
+            entity.lines.push(line);
         }
         &self.update
     }
@@ -142,6 +158,11 @@ mod tests {
         assert_eq!(seen.len(), 2);
         let length = ((seen[1].x - seen[0].x).powi(2) + (seen[1].y - seen[0].y).powi(2)).sqrt();
         assert!((length - 0.5).abs() < 1e-6, "{length}");
+        // A tick with no reading has no line at all, and the next with one has it again.
+        let none = rays.update(Timestamp::new(3, 0), &vec![f32::NAN; n]).clone();
+        assert!(none.entities[0].lines.is_empty(), "{none:?}");
+        let again = rays.update(Timestamp::new(4, 0), &ranges).clone();
+        assert_eq!(again.entities[0].lines, entity.lines);
         // Their reach: 12 infrared rays and 4 ultrasonic cones of a few rays.
         let rays_per_cone = scenario.body.ultrasonic_rays as usize;
         assert_eq!(rays.reach().points.len(), 2 * (12 + 4 * rays_per_cone));

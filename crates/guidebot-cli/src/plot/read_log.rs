@@ -36,7 +36,26 @@ struct NavRow {
     true_pose: PoseRow,
     estimated_pose: PoseRow,
     #[serde(default)]
-    people: Vec<[f32; 2]>,
+    people: Vec<PersonRow>,
+}
+
+/// A person's position as logged: `{"x": .., "y": ..}` (a coordinate left out is not a
+/// number), or `[x, y]` (with `null` for one that is not) as earlier logs have it.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum PersonRow {
+    Object { x: Option<f32>, y: Option<f32> },
+    Pair([Option<f32>; 2]),
+}
+
+impl PersonRow {
+    fn position(&self) -> [f64; 2] {
+        let (x, y) = match *self {
+            PersonRow::Object { x, y } => (x, y),
+            PersonRow::Pair([x, y]) => (x, y),
+        };
+        [x, y].map(|v| v.map_or(f64::NAN, f64::from))
+    }
 }
 
 /// Reads the figure of the run logged at `path`.
@@ -104,7 +123,7 @@ pub fn figure_of_log(bytes: &[u8], path: &Path) -> Result<Figure, CliError> {
                         row.people.len()
                     )));
                 }
-                series.push(sample, row.people.iter().map(|p| p.map(f64::from)));
+                series.push(sample, row.people.iter().map(PersonRow::position));
             }
             _ => {}
         }

@@ -51,10 +51,10 @@ def read_mcap(path: Union[str, os.PathLike[str]]) -> Trace:
     """The trace logged in an MCAP file written by the `guidebot` CLI.
 
     Columns match `Simulation.run().trace` of the same scenario and seed, bit for bit, except
-    that a log writes every non-finite value as `null`: a range that was `+inf` (an infrared
-    sensor with no output) reads back as NaN (both mean "no reading"), and a true range reads
-    back as `+inf` ("nothing within reach"). Raises `ValueError` for a file that is not such a
-    log.
+    that a log leaves every non-finite value out (earlier logs wrote it as `null`): a range that
+    was `+inf` (an infrared sensor with no output) reads back as NaN (both mean "no reading"),
+    and a true range reads back as `+inf` ("nothing within reach"). Raises `ValueError` for a
+    file that is not such a log.
     """
     try:
         from mcap.exceptions import McapError
@@ -100,16 +100,24 @@ def _trace(states: list[dict[str, Any]], sensor_names: list[str], scenario: str 
             raise ValueError(f"{origin}: tick {s['tick']} has ranges for other than {n_sensors} sensors")
 
     def col(key: str, missing: float = math.nan) -> np.ndarray:
-        return _f32((s[key] for s in states), missing)
+        return _f32((s.get(key) for s in states), missing)
 
     def sub(key: str, field: str) -> np.ndarray:
-        return _f32((s[key][field] for s in states), math.nan)
+        return _f32((s[key].get(field) for s in states), math.nan)
+
+    def reading(v: Any) -> Any:
+        # `{"range": r}`, `{}` for none; earlier logs: `r` or `null`.
+        return v.get("range") if isinstance(v, dict) else v
 
     def grid(key: str, width: int, missing: float) -> np.ndarray:
-        flat = [v for s in states for v in (s.get(key) or [])]
+        flat = [reading(v) for s in states for v in (s.get(key) or [])]
         return _f32(flat, missing).reshape(len(states), width)
 
-    people = [xy for s in states for person in s["people"] for xy in person]
+    def position(p: Any) -> tuple[Any, Any]:
+        # `{"x": .., "y": ..}`; earlier logs: `[x, y]`.
+        return (p.get("x"), p.get("y")) if isinstance(p, dict) else (p[0], p[1])
+
+    people = [xy for s in states for person in s["people"] for xy in position(person)]
     columns = {
         "time": np.asarray([s["time"] for s in states], dtype=np.float64),
         "x": sub("true_pose", "x"),
@@ -125,7 +133,7 @@ def _trace(states: list[dict[str, Any]], sensor_names: list[str], scenario: str 
         "behavior": np.asarray([_behavior(s["behavior"], s["tick"]) for s in states], dtype=np.int64),
         "events": np.asarray([_events(s["events"], s["tick"]) for s in states], dtype=np.int64),
         "transition_from": np.asarray(
-            [-1 if s["transition"] is None else _behavior(s["transition"]["from"], s["tick"])
+            [-1 if s.get("transition") is None else _behavior(s["transition"]["from"], s["tick"])
              for s in states],
             dtype=np.int64,
         ),
