@@ -945,6 +945,7 @@ robot:
   - shape: {name: 'circle', radius: 0.2}
     state: [1, 1, 0]
     goal: [8, 8, 0]
+    behavior: {name: 'dash'}
 obstacle:
   - number: 100000000000
     shape: {name: 'circle', radius: 0.3}

@@ -3,9 +3,12 @@
 //! with IR-SIM's `dash` behaviour; a `lidar2d` sensor.
 //!
 //! The world is translated into a guidebot scenario's TOML and read through the usual path,
-//! so overrides (`--set dash.speed=0.5`) and checks work on it as on any scenario. Keys guidebot
-//! does not model (plotting, `collision_mode`, noise models other than a range's standard
-//! deviation) are ignored; a robot kinematics, shape or behaviour it cannot run is an error.
+//! so overrides (`--set dash.speed=0.5`) and checks work on it as on any scenario. Nothing is
+//! dropped silently: a key that only changes how IR-SIM draws the world (`plot`, `color`,
+//! `gui`, the world's extent) is read past, and any other key guidebot does not model — a
+//! moving obstacle, an obstacle map, a robot without a behaviour (which stands still in
+//! IR-SIM), an unknown key — is an error naming its field, as are kinematics, shapes and
+//! behaviours it cannot run and names given twice.
 
 use std::fmt::Write as _;
 
@@ -60,7 +63,11 @@ struct Behavior {
 
 #[derive(Debug, Clone, Deserialize)]
 struct Sensor {
-    name: String,
+    /// The sensor's kind: IR-SIM reads `type`, else `name`, else takes `lidar2d`.
+    #[serde(default, rename = "type")]
+    kind: Option<String>,
+    #[serde(default)]
+    name: Option<String>,
     #[serde(default)]
     range_min: Option<f32>,
     #[serde(default)]
@@ -214,6 +221,225 @@ fn unwritable_number(value: &serde_yaml_ng::Value, path: &mut String) -> Option<
     }
 }
 
+/// What guidebot does with a key of an IR-SIM world.
+#[derive(Clone, Copy)]
+enum Key {
+    /// Read into the scenario (its value is checked where it is read).
+    Read,
+    /// Only changes how IR-SIM draws or records the world, not what happens in it.
+    Display,
+    /// Would change what happens, and guidebot cannot do it: the world is refused.
+    Refused(&'static str),
+}
+
+/// The keys of each part of a world IR-SIM reads, and what guidebot does with each; a key in
+/// none of them is refused as unknown.
+fn key_of(part: &str, key: &str) -> Option<Key> {
+    use Key::{Display, Read, Refused};
+    const MOVING: &str = "a moving obstacle (an obstacle with a behaviour) is not supported";
+    const MAP: &str = "obstacle maps (images, Perlin grids) are not supported";
+    const GROUP: &str = "group behaviours (flocking, formations) are not supported";
+    Some(match (part, key) {
+        ("top", "world" | "robot" | "obstacle") => Read,
+        ("top", "gui") => Display,
+        ("world", "step_time" | "collision_mode" | "control_mode") => Read,
+        ("world", "height" | "width" | "offset" | "sample_time" | "plot" | "mdownsample") => {
+            Display
+        }
+        ("world", "obstacle_map") => Refused(MAP),
+        ("world", "fog_map") => Refused("a fog map (what the robot has seen) is not supported"),
+        ("robot", "name" | "number" | "distribution" | "kinematics" | "shape" | "state")
+        | ("robot", "goal" | "goal_threshold" | "vel_max" | "vel_min" | "behavior" | "sensors") => {
+            Read
+        }
+        ("robot" | "obstacle", "color" | "plot") => Display,
+        ("robot", "group_behavior") => Refused(GROUP),
+        ("robot", "acce") => Refused("acceleration limits are not supported"),
+        ("robot" | "obstacle", "fov" | "fov_radius") => {
+            Refused("a field of view (who sees whom) is not supported")
+        }
+        // Their values are checked below: the one guidebot does is accepted.
+        ("robot" | "obstacle", "arrive_mode" | "unobstructed" | "state_dim") => Read,
+        ("robot" | "obstacle", "static") => Refused("a robot held static is not supported"),
+        ("obstacle", "name" | "number" | "distribution" | "shape" | "state" | "kinematics") => Read,
+        // A static obstacle's goal and speeds are its behaviour's, which it has none of.
+        ("obstacle", "goal" | "goal_threshold" | "vel_max" | "vel_min") => Read,
+        ("obstacle", "behavior") => Refused(MOVING),
+        ("shape", "name" | "radius" | "length" | "width" | "vertices") => Read,
+        ("shape", "center") => Refused("a shape's `center` offset is not supported"),
+        ("shape", "parts") => Refused("compound shapes are not supported"),
+        ("shape", "wheelbase") => Refused("a wheelbase (ackermann steering) is not supported"),
+        ("kinematics", "name") => Read,
+        ("kinematics", "alpha" | "noise") => Refused("motion noise is not supported"),
+        ("behavior", "name" | "loop" | "angle_tolerance") => Read,
+        ("sensor", "name" | "type" | "range_min" | "range_max" | "angle_range" | "number") => Read,
+        ("sensor", "noise" | "std") => Read,
+        ("sensor", "alpha" | "plot") => Display,
+        // Refused below where it matters: with `noise: true`.
+        ("sensor", "angle_std") => Read,
+        ("sensor", "offset") => Read,
+        ("sensor", "motion_compensate") => Refused("not supported"),
+        ("distribution", "name") => Read,
+        ("distribution", _) => Refused("only `distribution: {name: manual}` is supported"),
+        _ => return None,
+    })
+}
+
+/// The first key or value of the world that guidebot would have to drop or change silently,
+/// with its field: a feature it does not have, a key it does not know, or one that makes the
+/// world mean something else here (a robot without a behaviour, which stands still in IR-SIM).
+fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
+    use serde_yaml_ng::Value;
+    let text = |v: &Value| v.as_str().map(str::to_owned);
+    // One of something, or a list of them (IR-SIM takes either almost everywhere).
+    fn list(v: &Value) -> &[Value] {
+        match v {
+            Value::Sequence(items) => items,
+            other => std::slice::from_ref(other),
+        }
+    }
+    fn get<'v>(v: &'v Value, key: &str) -> Option<&'v Value> {
+        v.get(key)
+    }
+    // Every key of a mapping against its part's table.
+    let keys = |part: &str, v: &Value, at: &str| -> Option<(String, String)> {
+        for (key, value) in v.as_mapping().into_iter().flatten() {
+            let name = text(key).unwrap_or_else(|| format!("{key:?}"));
+            let field = if at.is_empty() { name.clone() } else { format!("{at}.{name}") };
+            // A feature given as `null` or `false` is off (`obstacle_map: null`).
+            let off = value.is_null() || value.as_bool() == Some(false);
+            match key_of(part, &name) {
+                Some(Key::Read | Key::Display) => {}
+                Some(Key::Refused(_)) if off => {}
+                Some(Key::Refused(why)) => return Some((field, why.to_owned())),
+                None => {
+                    return Some((
+                        field,
+                        "is not supported (guidebot does not read it)".to_owned(),
+                    ));
+                }
+            }
+        }
+        None
+    };
+    if let Some(problem) = keys("top", value, "") {
+        return Some(problem);
+    }
+    if let Some(world) = get(value, "world") {
+        if let Some(problem) = keys("world", world, "world") {
+            return Some(problem);
+        }
+        for (key, wanted) in [("collision_mode", "stop"), ("control_mode", "auto")] {
+            if let Some(mode) = get(world, key).and_then(text)
+                && mode != wanted
+            {
+                let why = format!("`{mode}` is not supported; only `{wanted}`");
+                return Some((format!("world.{key}"), why));
+            }
+        }
+    }
+    let mut names = std::collections::HashSet::new();
+    for part in ["robot", "obstacle"] {
+        let Some(entries) = get(value, part) else { continue };
+        for (i, entry) in list(entries).iter().enumerate() {
+            let at = format!("{part}[{i}]");
+            if let Some(problem) = keys(part, entry, &at) {
+                return Some(problem);
+            }
+            let number = |key: &str| get(entry, key).and_then(|v| v.as_f64());
+            let checks = [
+                (
+                    "arrive_mode",
+                    get(entry, "arrive_mode")
+                        .is_none_or(|m| text(m).as_deref() == Some("position")),
+                    "only `position` is supported (a goal is reached at its position)",
+                ),
+                (
+                    "state_dim",
+                    number("state_dim").is_none_or(|d| d == 3.0),
+                    "only 3 (x, y, heading) is supported",
+                ),
+                (
+                    "unobstructed",
+                    get(entry, "unobstructed").is_none_or(|u| u.as_bool() == Some(false)),
+                    "an object nothing collides with is not supported",
+                ),
+            ];
+            if let Some((key, _, why)) = checks.into_iter().find(|(_, fine, _)| !fine) {
+                return Some((format!("{at}.{key}"), why.to_owned()));
+            }
+            if let Some(name) = get(entry, "name").and_then(text)
+                && !names.insert(name.clone())
+            {
+                return Some((format!("{at}.name"), format!("`{name}` names two objects")));
+            }
+            for shape in get(entry, "shape").into_iter().flat_map(list) {
+                if let Some(problem) = keys("shape", shape, &format!("{at}.shape")) {
+                    return Some(problem);
+                }
+            }
+            for (key, sub) in [("kinematics", "kinematics"), ("distribution", "distribution")] {
+                if let Some(v) = get(entry, key)
+                    && let Some(problem) = keys(sub, v, &format!("{at}.{key}"))
+                {
+                    return Some(problem);
+                }
+            }
+            if let Some(name) = get(entry, "distribution").and_then(|d| get(d, "name"))
+                && text(name).as_deref() != Some("manual")
+            {
+                let why = "only `distribution: {name: manual}` is supported".to_owned();
+                return Some((format!("{at}.distribution.name"), why));
+            }
+            let goals = get(entry, "goal").map(list).unwrap_or_default();
+            let count = get(entry, "number").and_then(Value::as_u64).unwrap_or(1);
+            let per_robot = goals.iter().all(Value::is_sequence);
+            let nested = goals
+                .iter()
+                .any(|g| g.as_sequence().is_some_and(|g| g.iter().any(Value::is_sequence)));
+            if nested || (per_robot && goals.len() as u64 > count) {
+                let why = "several goals for one robot (a list of [x, y, heading] lists) are not \
+                           supported yet; give each robot one goal";
+                return Some((format!("{at}.goal"), why.to_owned()));
+            }
+            if part == "robot" {
+                let behaviours = get(entry, "behavior").map(list).unwrap_or_default();
+                if behaviours.is_empty() {
+                    let why = "a robot without a behaviour stands still in IR-SIM; guidebot runs \
+                               robots with the `dash` behaviour only";
+                    return Some((format!("{at}.behavior"), why.to_owned()));
+                }
+                for b in behaviours {
+                    // The translation names a behaviour other than `dash`.
+                    if get(b, "name").and_then(text).as_deref() == Some("dash")
+                        && let Some(problem) = keys("behavior", b, &format!("{at}.behavior"))
+                    {
+                        return Some(problem);
+                    }
+                }
+                for (k, sensor) in get(entry, "sensors").into_iter().flat_map(list).enumerate() {
+                    let at = format!("{at}.sensors[{k}]");
+                    if let Some(problem) = keys("sensor", sensor, &at) {
+                        return Some(problem);
+                    }
+                    let offset = get(sensor, "offset").map(list).unwrap_or_default();
+                    if offset.iter().any(|x| x.as_f64() != Some(0.0)) {
+                        let why = "a sensor offset from the robot's centre is not supported";
+                        return Some((format!("{at}.offset"), why.to_owned()));
+                    }
+                    let noisy = get(sensor, "noise").and_then(Value::as_bool) == Some(true);
+                    let angle_std = get(sensor, "angle_std").and_then(Value::as_f64);
+                    if noisy && angle_std.is_some_and(|a| a != 0.0) {
+                        let why = "angle noise is not supported (only `std`, in range)";
+                        return Some((format!("{at}.angle_std"), why.to_owned()));
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
 /// The field and problem of the first count past its limit, before anything is built.
 fn too_many(file: &File) -> Option<(String, String)> {
     let mut robots = 0usize;
@@ -266,6 +492,18 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
     })?;
     if let Some((field, x)) = unwritable_number(&value, &mut String::new()) {
         let message = format!("must be a finite number of at most 1e18 in size, not {x}");
+        return Err(fail(field, message, None));
+    }
+    // IR-SIM takes one robot or obstacle as a mapping as well as a list of them.
+    let mut value = value;
+    for part in ["robot", "obstacle"] {
+        if let Some(entry) = value.get_mut(part)
+            && entry.is_mapping()
+        {
+            *entry = serde_yaml_ng::Value::Sequence(vec![entry.clone()]);
+        }
+    }
+    if let Some((field, message)) = refused(&value) {
         return Err(fail(field, message, None));
     }
     let file: File = serde_yaml_ng::from_value(value)
@@ -367,10 +605,11 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
         None => {}
     }
     for s in &first.sensors {
-        if s.name != "lidar2d" {
+        let kind = s.kind.as_deref().or(s.name.as_deref()).unwrap_or("lidar2d");
+        if kind != "lidar2d" {
             return Err(fail(
                 format!("{field}.sensors"),
-                format!("sensor `{}` is not supported; only `lidar2d`", s.name),
+                format!("sensor `{kind}` is not supported; only `lidar2d`"),
                 None,
             ));
         }
@@ -492,6 +731,14 @@ obstacle:
     }
 
     #[test]
+    fn one_robot_may_be_a_mapping_as_in_irsim() {
+        let one = "robot:\n  shape: {name: 'circle', radius: 0.2}\n  state: [1, 1, 0]\n  goal: [4, 1, 0]\n  behavior: {name: 'dash'}\n";
+        let text = to_toml(one, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let s = Scenario::from_toml(&text, "w.yaml").unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert_eq!((s.start.x, s.goal), (1.0, [4.0, 1.0]));
+    }
+
+    #[test]
     fn deep_nesting_is_refused_before_parsing() {
         assert_eq!(nesting_within(WORLD, 8), Ok(()));
         let deep = format!("world: {}{}", "[".repeat(100_000), "]".repeat(100_000));
@@ -545,6 +792,112 @@ obstacle:
             e.to_string().contains("robot[0].behavior.name: behaviour `rvo` is not supported"),
             "{e}"
         );
+        for (change, field, why) in [
+            (
+                (
+                    "distribution: {name: 'manual'}",
+                    "distribution: {name: 'manual'}\n    behavior: {name: 'dash'}",
+                ),
+                "obstacle[0].behavior",
+                "moving obstacle",
+            ),
+            (
+                ("world: {", "world: {obstacle_map: 'map.png', "),
+                "world.obstacle_map",
+                "obstacle maps",
+            ),
+            (
+                ("    behavior: {name: 'dash', loop: true}\n", ""),
+                "robot[1].behavior",
+                "stands still in IR-SIM",
+            ),
+            (
+                (
+                    "  - shape: {name: 'circle', radius: 0.2}\n    state: [1, 3, 0]",
+                    "  - name: 'a'\n    shape: {name: 'circle', radius: 0.2}\n    state: [1, 3, 0]",
+                ),
+                "",
+                "",
+            ),
+            (
+                ("step_time: 0.02}", "step_time: 0.02, collision_mode: 'unobstructed'}"),
+                "world.collision_mode",
+                "`unobstructed` is not supported",
+            ),
+            (
+                ("goal: [8, 6, 0]", "goal: [8, 6, 0]\n    wings: 2"),
+                "robot[1].wings",
+                "guidebot does not read it",
+            ),
+            (
+                ("number: 8}", "number: 8, offset: [0.1, 0, 0]}"),
+                "robot[0].sensors[0].offset",
+                "sensor offset",
+            ),
+            (("number: 8}", "number: 8, offset: [0, 0, 0], noise: false, angle_std: 0.2}"), "", ""),
+            (
+                ("number: 8}", "number: 8, noise: true, angle_std: 0.2}"),
+                "robot[0].sensors[0].angle_std",
+                "angle noise",
+            ),
+            (("{name: 'lidar2d', range_max", "{type: 'lidar2d', range_max"), "", ""),
+            (
+                ("goal: [8, 6, 0]", "goal: [[[8, 6, 0], [2, 2, 0]]]"),
+                "robot[1].goal",
+                "several goals",
+            ),
+            (("goal: [8, 6, 0]", "goal: [[8, 6, 0], [2, 2, 0]]"), "robot[1].goal", "several goals"),
+            (
+                ("goal: [8, 6, 0]", "goal: [8, 6, 0]\n    arrive_mode: 'state'"),
+                "robot[1].arrive_mode",
+                "only `position`",
+            ),
+            (
+                (
+                    "goal: [8, 6, 0]",
+                    "goal: [8, 6, 0]\n    arrive_mode: 'position'\n    state_dim: 3",
+                ),
+                "",
+                "",
+            ),
+            (
+                ("distribution: {name: 'manual'}", "distribution: {name: 'random'}"),
+                "obstacle[0].distribution.name",
+                "only `distribution: {name: manual}`",
+            ),
+        ] {
+            let world = WORLD.replacen(change.0, change.1, 1);
+            assert_ne!(world, WORLD, "{change:?}");
+            match to_toml(&world, "w.yaml") {
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(e.starts_with(&format!("w.yaml: {field}: ")) && e.contains(why), "{e}");
+                }
+                Ok(_) => assert!(field.is_empty(), "{field} was not refused"),
+            }
+        }
+        let twice = WORLD
+            .replace(
+                "  - kinematics: {name: 'diff'}",
+                "  - name: 'a'\n    kinematics: {name: 'diff'}",
+            )
+            .replace(
+                "  - shape: {name: 'circle', radius: 0.2}\n    state: [1, 3, 0]",
+                "  - name: 'a'\n    shape: {name: 'circle', radius: 0.2}\n    state: [1, 3, 0]",
+            );
+        let e = to_toml(&twice, "w.yaml").expect_err("two named a");
+        assert_eq!(e.to_string(), "w.yaml: robot[1].name: `a` names two objects");
+        // What only changes IR-SIM's drawing is read past.
+        let drawn = WORLD
+            .replace(
+                "world: {",
+                "gui: {keyboard: {backend: 'pynput'}}\nworld: {plot: {show_title: true}, ",
+            )
+            .replace(
+                "goal: [8, 6, 0]",
+                "goal: [8, 6, 0]\n    color: 'royalblue'\n    plot: {show_trajectory: true}",
+            );
+        to_toml(&drawn, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
         let e = to_toml("robot: [", "w.yaml").expect_err("bad yaml");
         assert!(e.to_string().starts_with("w.yaml:2:1: invalid IR-SIM world"), "{e}");
     }
