@@ -260,7 +260,7 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
         }
         // Their values are checked below: the one guidebot does is accepted.
         ("robot" | "obstacle", "arrive_mode" | "unobstructed" | "state_dim") => Read,
-        ("robot" | "obstacle", "static") => Refused("a robot held static is not supported"),
+        ("robot" | "obstacle", "static") => Refused("`static` objects are not supported"),
         ("obstacle", "name" | "number" | "distribution" | "shape" | "state" | "kinematics") => Read,
         // A static obstacle's goal and speeds are its behaviour's, which it has none of.
         ("obstacle", "goal" | "goal_threshold" | "vel_max" | "vel_min") => Read,
@@ -275,9 +275,8 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
         ("sensor", "name" | "type" | "range_min" | "range_max" | "angle_range" | "number") => Read,
         ("sensor", "noise" | "std") => Read,
         ("sensor", "alpha" | "plot") => Display,
-        // Refused below where it matters: with `noise: true`.
-        ("sensor", "angle_std") => Read,
-        ("sensor", "offset") => Read,
+        // Checked below: angle noise matters only with `noise: true`, an offset only if not 0.
+        ("sensor", "angle_std" | "offset") => Read,
         ("sensor", "motion_compensate") => Refused("not supported"),
         ("distribution", "name") => Read,
         ("distribution", _) => Refused("only `distribution: {name: manual}` is supported"),
