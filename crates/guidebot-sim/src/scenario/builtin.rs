@@ -3,13 +3,13 @@
 
 /// `(name, TOML text)` of every built-in scenario, in presentation order.
 pub(crate) const BUILTINS: &[(&str, &str)] = &[
-    ("paper-sim", include_str!("../../../../scenarios/paper-sim.toml")),
-    ("table2-test1", include_str!("../../../../scenarios/table2-test1.toml")),
-    ("table2-test2", include_str!("../../../../scenarios/table2-test2.toml")),
-    ("table2-test3", include_str!("../../../../scenarios/table2-test3.toml")),
-    ("table2-test4", include_str!("../../../../scenarios/table2-test4.toml")),
-    ("table2-test5", include_str!("../../../../scenarios/table2-test5.toml")),
-    ("table2-test6", include_str!("../../../../scenarios/table2-test6.toml")),
-    ("table2-test7", include_str!("../../../../scenarios/table2-test7.toml")),
-    ("table2-test8", include_str!("../../../../scenarios/table2-test8.toml")),
+    ("paper-sim", include_str!("../../scenarios/paper-sim.toml")),
+    ("table2-test1", include_str!("../../scenarios/table2-test1.toml")),
+    ("table2-test2", include_str!("../../scenarios/table2-test2.toml")),
+    ("table2-test3", include_str!("../../scenarios/table2-test3.toml")),
+    ("table2-test4", include_str!("../../scenarios/table2-test4.toml")),
+    ("table2-test5", include_str!("../../scenarios/table2-test5.toml")),
+    ("table2-test6", include_str!("../../scenarios/table2-test6.toml")),
+    ("table2-test7", include_str!("../../scenarios/table2-test7.toml")),
+    ("table2-test8", include_str!("../../scenarios/table2-test8.toml")),
 ];
