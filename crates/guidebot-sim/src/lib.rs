@@ -15,6 +15,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! Cargo feature `irsim` (on by default): [`Scenario::from_irsim`] and `.yaml`/`.yml` scenario
+//! files read IR-SIM world files; without it (and its YAML parser) they are an error saying so.
+//!
 //! [`SensorFrame`]: guidebot_core::SensorFrame
 //! [`Command`]: guidebot_core::Command
 #![forbid(unsafe_code)]

@@ -1,5 +1,6 @@
 //! The IR-SIM peer worlds (`benches/peer/worlds/`) load as scenarios with what they declare,
 //! and guidebot runs them as IR-SIM does: every robot shuttling on its lane without a collision.
+#![cfg(feature = "irsim")]
 
 use std::path::PathBuf;
 

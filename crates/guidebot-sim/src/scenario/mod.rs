@@ -10,6 +10,7 @@
 mod builtin;
 mod document;
 mod error;
+#[cfg(feature = "irsim")]
 mod irsim;
 pub mod limits;
 mod validate;
@@ -163,11 +164,23 @@ impl Scenario {
     }
 
     /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
-    /// robots with their `dash` behaviour and `lidar2d`.
+    /// robots with their `dash` behaviour and `lidar2d` (`docs/irsim.md` says what is read).
+    ///
+    /// Without the crate's `irsim` feature (on by default) every world is an error saying so.
     pub fn from_irsim(yaml: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
         let origin = origin.into();
-        let text = irsim::to_toml(yaml, &origin)?.into();
-        resolve(Source { origin, text, overrides: Vec::new(), translated: true })
+        #[cfg(feature = "irsim")]
+        {
+            let text = irsim::to_toml(yaml, &origin)?.into();
+            resolve(Source { origin, text, overrides: Vec::new(), translated: true })
+        }
+        #[cfg(not(feature = "irsim"))]
+        {
+            let _ = yaml;
+            let message = "IR-SIM worlds need guidebot-sim's `irsim` feature, which this build \
+                           leaves out";
+            Err(ScenarioError::single(origin, Problem::new("", message)))
+        }
     }
 
     /// Reads a scenario file: TOML, or an IR-SIM world if it ends in `.yaml` or `.yml`.
