@@ -232,6 +232,9 @@ enum Key {
     Refused(&'static str),
 }
 
+/// Why a placement other than the listed states is refused.
+const MANUAL_ONLY: &str = "only `distribution: {name: manual}` is supported";
+
 /// The keys of each part of a world IR-SIM reads, and what guidebot does with each; a key in
 /// none of them is refused as unknown.
 fn key_of(part: &str, key: &str) -> Option<Key> {
@@ -279,7 +282,7 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
         ("sensor", "angle_std" | "offset") => Read,
         ("sensor", "motion_compensate") => Refused("not supported"),
         ("distribution", "name") => Read,
-        ("distribution", _) => Refused("only `distribution: {name: manual}` is supported"),
+        ("distribution", _) => Refused(MANUAL_ONLY),
         _ => return None,
     })
 }
@@ -289,7 +292,6 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
 /// world mean something else here (a robot without a behaviour, which stands still in IR-SIM).
 fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
     use serde_yaml_ng::Value;
-    let text = |v: &Value| v.as_str().map(str::to_owned);
     // One of something, or a list of them (IR-SIM takes either almost everywhere).
     fn list(v: &Value) -> &[Value] {
         match v {
@@ -297,13 +299,10 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
             other => std::slice::from_ref(other),
         }
     }
-    fn get<'v>(v: &'v Value, key: &str) -> Option<&'v Value> {
-        v.get(key)
-    }
     // Every key of a mapping against its part's table.
     let keys = |part: &str, v: &Value, at: &str| -> Option<(String, String)> {
         for (key, value) in v.as_mapping().into_iter().flatten() {
-            let name = text(key).unwrap_or_else(|| format!("{key:?}"));
+            let name = key.as_str().map_or_else(|| format!("{key:?}"), str::to_owned);
             let field = if at.is_empty() { name.clone() } else { format!("{at}.{name}") };
             // A feature given as `null` or `false` is off (`obstacle_map: null`).
             let off = value.is_null() || value.as_bool() == Some(false);
@@ -324,12 +323,12 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
     if let Some(problem) = keys("top", value, "") {
         return Some(problem);
     }
-    if let Some(world) = get(value, "world") {
+    if let Some(world) = value.get("world") {
         if let Some(problem) = keys("world", world, "world") {
             return Some(problem);
         }
         for (key, wanted) in [("collision_mode", "stop"), ("control_mode", "auto")] {
-            if let Some(mode) = get(world, key).and_then(text)
+            if let Some(mode) = world.get(key).and_then(Value::as_str)
                 && mode != wanted
             {
                 let why = format!("`{mode}` is not supported; only `{wanted}`");
@@ -339,59 +338,56 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
     }
     let mut names = std::collections::HashSet::new();
     for part in ["robot", "obstacle"] {
-        let Some(entries) = get(value, part) else { continue };
+        let Some(entries) = value.get(part) else { continue };
         for (i, entry) in list(entries).iter().enumerate() {
             let at = format!("{part}[{i}]");
             if let Some(problem) = keys(part, entry, &at) {
                 return Some(problem);
             }
-            let number = |key: &str| get(entry, key).and_then(|v| v.as_f64());
             let checks = [
                 (
                     "arrive_mode",
-                    get(entry, "arrive_mode")
-                        .is_none_or(|m| text(m).as_deref() == Some("position")),
+                    entry.get("arrive_mode").is_none_or(|m| m.as_str() == Some("position")),
                     "only `position` is supported (a goal is reached at its position)",
                 ),
                 (
                     "state_dim",
-                    number("state_dim").is_none_or(|d| d == 3.0),
+                    entry.get("state_dim").is_none_or(|d| d.as_f64() == Some(3.0)),
                     "only 3 (x, y, heading) is supported",
                 ),
                 (
                     "unobstructed",
-                    get(entry, "unobstructed").is_none_or(|u| u.as_bool() == Some(false)),
+                    entry.get("unobstructed").is_none_or(|u| u.as_bool() == Some(false)),
                     "an object nothing collides with is not supported",
                 ),
             ];
             if let Some((key, _, why)) = checks.into_iter().find(|(_, fine, _)| !fine) {
                 return Some((format!("{at}.{key}"), why.to_owned()));
             }
-            if let Some(name) = get(entry, "name").and_then(text)
-                && !names.insert(name.clone())
+            if let Some(name) = entry.get("name").and_then(Value::as_str)
+                && !names.insert(name)
             {
                 return Some((format!("{at}.name"), format!("`{name}` names two objects")));
             }
-            for shape in get(entry, "shape").into_iter().flat_map(list) {
+            for shape in entry.get("shape").into_iter().flat_map(list) {
                 if let Some(problem) = keys("shape", shape, &format!("{at}.shape")) {
                     return Some(problem);
                 }
             }
-            for (key, sub) in [("kinematics", "kinematics"), ("distribution", "distribution")] {
-                if let Some(v) = get(entry, key)
-                    && let Some(problem) = keys(sub, v, &format!("{at}.{key}"))
+            for part in ["kinematics", "distribution"] {
+                if let Some(v) = entry.get(part)
+                    && let Some(problem) = keys(part, v, &format!("{at}.{part}"))
                 {
                     return Some(problem);
                 }
             }
-            if let Some(name) = get(entry, "distribution").and_then(|d| get(d, "name"))
-                && text(name).as_deref() != Some("manual")
+            if let Some(name) = entry.get("distribution").and_then(|d| d.get("name"))
+                && name.as_str() != Some("manual")
             {
-                let why = "only `distribution: {name: manual}` is supported".to_owned();
-                return Some((format!("{at}.distribution.name"), why));
+                return Some((format!("{at}.distribution.name"), MANUAL_ONLY.to_owned()));
             }
-            let goals = get(entry, "goal").map(list).unwrap_or_default();
-            let count = get(entry, "number").and_then(Value::as_u64).unwrap_or(1);
+            let goals = entry.get("goal").map(list).unwrap_or_default();
+            let count = entry.get("number").and_then(Value::as_u64).unwrap_or(1);
             let per_robot = goals.iter().all(Value::is_sequence);
             let nested = goals
                 .iter()
@@ -402,7 +398,7 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
                 return Some((format!("{at}.goal"), why.to_owned()));
             }
             if part == "robot" {
-                let behaviours = get(entry, "behavior").map(list).unwrap_or_default();
+                let behaviours = entry.get("behavior").map(list).unwrap_or_default();
                 if behaviours.is_empty() {
                     let why = "a robot without a behaviour stands still in IR-SIM; guidebot runs \
                                robots with the `dash` behaviour only";
@@ -410,24 +406,24 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
                 }
                 for b in behaviours {
                     // The translation names a behaviour other than `dash`.
-                    if get(b, "name").and_then(text).as_deref() == Some("dash")
+                    if b.get("name").and_then(Value::as_str) == Some("dash")
                         && let Some(problem) = keys("behavior", b, &format!("{at}.behavior"))
                     {
                         return Some(problem);
                     }
                 }
-                for (k, sensor) in get(entry, "sensors").into_iter().flat_map(list).enumerate() {
+                for (k, sensor) in entry.get("sensors").into_iter().flat_map(list).enumerate() {
                     let at = format!("{at}.sensors[{k}]");
                     if let Some(problem) = keys("sensor", sensor, &at) {
                         return Some(problem);
                     }
-                    let offset = get(sensor, "offset").map(list).unwrap_or_default();
+                    let offset = sensor.get("offset").map(list).unwrap_or_default();
                     if offset.iter().any(|x| x.as_f64() != Some(0.0)) {
                         let why = "a sensor offset from the robot's centre is not supported";
                         return Some((format!("{at}.offset"), why.to_owned()));
                     }
-                    let noisy = get(sensor, "noise").and_then(Value::as_bool) == Some(true);
-                    let angle_std = get(sensor, "angle_std").and_then(Value::as_f64);
+                    let noisy = sensor.get("noise").and_then(Value::as_bool) == Some(true);
+                    let angle_std = sensor.get("angle_std").and_then(Value::as_f64);
                     if noisy && angle_std.is_some_and(|a| a != 0.0) {
                         let why = "angle noise is not supported (only `std`, in range)";
                         return Some((format!("{at}.angle_std"), why.to_owned()));
@@ -499,7 +495,7 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
         if let Some(entry) = value.get_mut(part)
             && entry.is_mapping()
         {
-            *entry = serde_yaml_ng::Value::Sequence(vec![entry.clone()]);
+            *entry = serde_yaml_ng::Value::Sequence(vec![std::mem::take(entry)]);
         }
     }
     if let Some((field, message)) = refused(&value) {
