@@ -399,7 +399,8 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
             }
             if part == "robot" {
                 let behaviours = entry.get("behavior").map(list).unwrap_or_default();
-                if behaviours.is_empty() {
+                // `behavior: null` is none, as IR-SIM reads it.
+                if behaviours.iter().all(Value::is_null) {
                     let why = "a robot without a behaviour stands still in IR-SIM; guidebot runs \
                                robots with the `dash` behaviour only";
                     return Some((format!("{at}.behavior"), why.to_owned()));
@@ -803,6 +804,11 @@ obstacle:
             ),
             (
                 ("    behavior: {name: 'dash', loop: true}\n", ""),
+                "robot[1].behavior",
+                "stands still in IR-SIM",
+            ),
+            (
+                ("    behavior: {name: 'dash', loop: true}\n", "    behavior: null\n"),
                 "robot[1].behavior",
                 "stands still in IR-SIM",
             ),
