@@ -124,6 +124,21 @@ const RESUME: f32 = 0.04;
 const RESUME_STRETCHES: u8 = 3;
 /// Time constant of the filter on the compass-odometry difference the gate compares, s.
 const GATE_FILTER: f32 = 0.15;
+/// A stretch counts as steady when the compass and odometry turned alike within this, rad,
+/// plus [`STEADY_PER_METRE`] per metre and [`STEADY_PER_RADIAN`] per radian of it: about a
+/// third of what passes the gate, what a compass far from steel and a learnt drive show.
+const STEADY: f32 = 0.02;
+const STEADY_PER_METRE: f32 = 0.04;
+const STEADY_PER_RADIAN: f32 = 0.05;
+/// Steady stretches in a row (a metre of travel) that make the compass a referee for walls.
+const PROVEN_STRETCHES: u8 = 4;
+/// Time constant of the filter on the compass's offset from the heading estimate, s.
+const OFFSET_FILTER: f32 = 0.5;
+/// A proven compass has also read within this of the estimate lately, rad...
+const PROVEN_OFFSET: f32 = 0.02;
+/// ...and then contradicts a heading farther than this from its reading, rad (twice what a
+/// compass's noise and a wall's angle from one pair of echoes differ by).
+const CONTRADICTS: f32 = 0.04;
 
 /// Keeps a disturbed compass (steel in a wall, a lift) out of the heading fusion.
 ///
@@ -138,6 +153,11 @@ const GATE_FILTER: f32 = 0.15;
 /// What is filtered (against the compass's noise) is the difference of the compass and a
 /// heading integrated from odometry alone, not the compass itself: a filtered compass lags a
 /// turning robot, and that lag would read as a disturbance on every turn.
+///
+/// A compass whose turns have matched the wheels' closely for a metre and that reads where
+/// the estimate is also referees the walls ([`contradicts`](Self::contradicts)): a side pair
+/// of echoes that takes a door jamb or a cupboard for a known wall reads the heading a few
+/// hundredths of a radian off, and such a compass tells it so.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct CompassGate {
     /// The heading odometry alone has turned through since the gate began, rad.
@@ -148,6 +168,12 @@ pub(crate) struct CompassGate {
     disturbed: bool,
     /// Stretches in a row that agreed.
     agreed: u8,
+    /// Stretches in a row that agreed within the steady bound.
+    steady: u8,
+    /// The filtered difference of the compass and the heading estimate, rad.
+    offset: f32,
+    /// This tick's reading, rad.
+    reading: Option<f32>,
 }
 
 impl CompassGate {
@@ -155,6 +181,14 @@ impl CompassGate {
     /// Whether the compass is held to be disturbed now.
     pub(crate) fn is_disturbed(&self) -> bool {
         self.disturbed
+    }
+
+    /// Whether this tick's reading, from a compass proven steady, puts the heading farther
+    /// than [`CONTRADICTS`] from `heading` (rad).
+    pub(crate) fn contradicts(&self, heading: f32) -> bool {
+        let proven =
+            !self.disturbed && self.steady >= PROVEN_STRETCHES && self.offset.abs() < PROVEN_OFFSET;
+        proven && self.reading.is_some_and(|r| angle_between(r, heading).abs() > CONTRADICTS)
     }
 
     /// Takes this tick's compass reading (world frame, rad, if any), the heading estimate, how
@@ -170,7 +204,13 @@ impl CompassGate {
         drift_allowance: f32,
         dt: f32,
     ) -> Option<f32> {
-        let raw = compass.filter(|c| c.is_finite())?;
+        self.reading = compass.filter(|c| c.is_finite());
+        let raw = self.reading?;
+        let offset = angle_between(estimate, raw);
+        if offset.is_finite() {
+            let gain = HeadingFusion { time_constant: OFFSET_FILTER }.gain(dt);
+            self.offset += gain * (offset - self.offset);
+        }
         let Some((turned, moved)) = odometry.filter(|(t, m)| t.is_finite() && m.is_finite()) else {
             self.stretch = None;
             self.filtered = None;
@@ -198,9 +238,15 @@ impl CompassGate {
         if disagreement.abs() > allowed {
             self.disturbed = true;
             self.agreed = 0;
+            self.steady = 0;
             self.stretch = None;
         } else if done {
             self.agreed = self.agreed.saturating_add(1);
+            let steady = STEADY
+                + STEADY_PER_METRE * stretch.travelled
+                + STEADY_PER_RADIAN * stretch.turned.abs();
+            self.steady =
+                if disagreement.abs() <= steady { self.steady.saturating_add(1) } else { 0 };
             let near = angle_between(estimate, raw).abs() < RESUME;
             if near || self.agreed >= RESUME_STRETCHES {
                 self.disturbed = false;
@@ -601,6 +647,43 @@ mod tests {
             gate.check(Some(reading), reading, straight, learner.drift_allowance(), 0.01);
         }
         assert!(!gate.is_disturbed());
+    }
+
+    #[test]
+    fn only_a_compass_proven_steady_referees_the_walls() {
+        let mut gate = CompassGate::default();
+        let straight = Some((0.0, 0.0035));
+        // Not yet proven: 0.7 m of agreement is under the metre it takes.
+        for _ in 0..200 {
+            gate.check(Some(0.5), 0.5, straight, DRIFT_LEARNT, 0.01);
+        }
+        assert!(!gate.contradicts(0.6));
+        // Past a metre of steady agreement it contradicts a wall 0.06 rad off, not one
+        // within its noise.
+        for _ in 0..200 {
+            gate.check(Some(0.5), 0.5, straight, DRIFT_LEARNT, 0.01);
+        }
+        assert!(gate.contradicts(0.56) && gate.contradicts(0.44));
+        assert!(!gate.contradicts(0.52) && !gate.contradicts(0.48));
+        // A compass reading away from the estimate has not shown it is right: no referee.
+        let mut offset = gate;
+        for _ in 0..100 {
+            offset.check(Some(0.55), 0.5, straight, DRIFT_LEARNT, 0.01);
+        }
+        assert!(!offset.contradicts(0.6) && !offset.contradicts(0.45));
+        // Nor is one that drifts 0.2 rad/m where the wheels drive straight (steel that came
+        // on gently), though before the drive is learnt the gate still passes it.
+        let mut drifting = CompassGate::default();
+        let mut reading = 0.5;
+        for _ in 0..600 {
+            reading += 0.2 * 0.0035;
+            let passed = drifting.check(Some(reading), reading, straight, DRIFT_UNLEARNT, 0.01);
+            assert!(passed.is_some());
+        }
+        assert!(!drifting.contradicts(reading + 0.1));
+        // Without a reading this tick, nothing is contradicted.
+        gate.check(None, 0.5, straight, DRIFT_LEARNT, 0.01);
+        assert!(!gate.contradicts(0.6));
     }
 
     #[test]

@@ -1107,7 +1107,11 @@ impl Navigator {
         } else {
             [None; 2]
         };
-        let known = self.walls.heading_from(heading, walls, self.doubt.get(), turned, driven);
+        // A sighting a steady compass contradicts is of something else than the known wall.
+        let known = self
+            .walls
+            .heading_from(heading, walls, self.doubt.get(), turned, driven)
+            .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
         let held = self.hold.observe(&self.config, walls, heading, travel, straight);
         if let Some(direction) = self.hold.unplaced() {
             // A wall held past its probation, met while the heading is sure, becomes known.
