@@ -152,6 +152,11 @@ const WAY_SLACK: f32 = 1.0;
 /// before counts as a local minimum too (15 s by default).
 const DITHER_STALLS: f32 = 3.0;
 
+/// Escapes in a row without progress after which the look-ahead's way counts as leading
+/// nowhere: with the lane blocked, the robot follows the boundary instead (Bug's way out of a
+/// local minimum the look-ahead cannot see, a pocket whose gaps are narrower than they look).
+const WALL_AFTER_ESCAPES: u32 = 3;
+
 /// A leave from a boundary may head this many bins either side of the goal's direction (70°).
 const LEAVE_SPAN: usize = 14;
 
@@ -734,7 +739,8 @@ impl Navigator {
         let dithering = self.goal_progress.1 > DITHER_STALLS * c.stall_time;
         let minimum =
             heading_to_goal && !clear && (way_length > self.way_best + WAY_SLACK || dithering);
-        let blocked = !clear && (gap.is_none() || minimum);
+        let dead_end = self.watchdog.escapes() >= WALL_AFTER_ESCAPES;
+        let blocked = !clear && (gap.is_none() || minimum || dead_end);
         events.set(Events::BLOCKED, blocked);
 
         let mut seen_boundary = None;

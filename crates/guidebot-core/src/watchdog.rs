@@ -47,7 +47,6 @@ impl Watchdog {
         }
     }
 
-    #[cfg(test)]
     /// Escapes run since the robot last got anywhere.
     pub(crate) fn escapes(&self) -> u32 {
         self.escapes
