@@ -1,6 +1,7 @@
 //! The command line as clap parses it, before anything is loaded or checked against a
 //! scenario (that is [`plan`](crate::plan)'s job).
 
+use std::net::IpAddr;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
@@ -12,6 +13,9 @@ use crate::vary::Vary;
 
 /// The built-in scenario `run` uses when none is given.
 pub const DEFAULT_SCENARIO: &str = "table2-test5";
+
+/// The built-in venue `serve` uses when none is given.
+pub const DEFAULT_VENUE: &str = "museum";
 
 /// guidebot: run the guide robot's navigation in simulated halls, log runs for Foxglove,
 /// sweep many seeded runs, validate scenario files and plot logs.
@@ -40,6 +44,44 @@ pub enum Command {
     Generate(GenerateArgs),
     /// Run many worlds (files, folders, generated families, BARN) and print a table per family.
     Suite(SuiteArgs),
+    /// Serve the kiosk: a touch page and API that send the simulated guide robot to a venue's
+    /// destinations, with a live map (until Ctrl-C).
+    Serve(ServeArgs),
+}
+
+/// `guidebot serve`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+The page is at http://ADDRESS:PORT/; the JSON API (GET /api/venue, GET /api/status, POST \
+/api/goto {\"id\": ID}, POST /api/stop, POST /api/home) and the WebSocket state stream \
+(/api/stream, 20 messages a second) are described in crates/guidebot-kiosk/README.md, the venue \
+format in crates/guidebot-kiosk/venues/README.md. One trip at a time: a goto or home while the \
+robot is on its way is refused (409) until Stop. A trip arrives only when the simulator's true \
+position is within the venue's arrival_tolerance of the place.")]
+pub struct ServeArgs {
+    /// A built-in venue (museum) or a venue file.
+    #[arg(value_name = "VENUE", default_value = DEFAULT_VENUE)]
+    pub venue: String,
+    /// The port to listen on (0: any free one, printed).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// The address to listen on; the default serves this machine only (0.0.0.0: every
+    /// network, for a tablet on the same network).
+    #[arg(long, value_name = "ADDRESS", default_value = "127.0.0.1")]
+    pub bind: IpAddr,
+    /// How many times real time the robot runs, 0.1 to 100.
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = speed)]
+    pub speed: f64,
+}
+
+/// A speed-up of real time, 0.1 to 100.
+fn speed(text: &str) -> Result<f64, String> {
+    let x: f64 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if (0.1..=100.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(format!("must be between 0.1 and 100, not {x}"))
+    }
 }
 
 /// `guidebot list`.
@@ -277,6 +319,14 @@ mod tests {
     }
 
     #[test]
+    fn serve_defaults_to_the_museum_on_localhost() {
+        let cli = Cli::try_parse_from(["guidebot", "serve"]).expect("parses");
+        let Command::Serve(serve) = cli.command else { panic!("not serve") };
+        assert_eq!((serve.venue.as_str(), serve.port, serve.speed), (DEFAULT_VENUE, 8080, 1.0));
+        assert!(serve.bind.is_loopback());
+    }
+
+    #[test]
     fn overrides_and_varies_parse() {
         let cli = Cli::try_parse_from([
             "guidebot",
@@ -310,6 +360,10 @@ mod tests {
             &["guidebot", "run", "--seed", "-1"],
             &["guidebot", "validate"],
             &["guidebot", "fly"],
+            &["guidebot", "serve", "--speed", "0"],
+            &["guidebot", "serve", "--speed", "1000"],
+            &["guidebot", "serve", "--port", "70000"],
+            &["guidebot", "serve", "--bind", "localhost:80"],
         ] {
             let e = Cli::try_parse_from(args).expect_err("rejected");
             assert_eq!(e.exit_code(), 2, "{args:?}");

@@ -14,7 +14,7 @@ use crate::error::CliError;
 use crate::exit_codes;
 use crate::interrupt::Interrupt;
 use crate::mcap_log::McapLog;
-use crate::plan::{GenerateCommand, Plan, RunPlan, SuiteCommand, SweepCommand};
+use crate::plan::{GenerateCommand, Plan, RunPlan, ServePlan, SuiteCommand, SweepCommand};
 use crate::plot::{FigureRecorder, read_log, write_figure};
 use crate::progress::Progress;
 use crate::run::{self, RunListener};
@@ -33,6 +33,7 @@ pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result
         Plan::Validate(files) => validate(&files, out),
         Plan::Sweep(command) => sweep(command, out, interrupt),
         Plan::Plot(args) => plot(&args, out),
+        Plan::Serve(plan) => serve(plan, out, interrupt),
     }
 }
 
@@ -216,5 +217,31 @@ fn plot(args: &PlotArgs, out: &mut dyn Write) -> Result<u8, CliError> {
     let figure = read_log(&args.log)?;
     write_figure(&figure, &args.out, file)?;
     writeln!(out, "{}: {} ({})", args.out, figure.title, figure.outcome()).map_err(stdout_error)?;
+    Ok(exit_codes::OK)
+}
+
+/// Serves the kiosk until Ctrl-C, which ends it normally (exit 0).
+fn serve(plan: ServePlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
+    let venue = std::sync::Arc::new(plan.venue);
+    let robot = guidebot_kiosk::SimRobot::new(&venue)
+        .map_err(|e| CliError::Argument(format!("{}: {e}", venue.origin())))?;
+    let guide = guidebot_kiosk::Guide::new(venue.clone(), Box::new(robot), plan.speed);
+    let mut printed = Ok(());
+    guidebot_kiosk::serve_until(
+        plan.addr,
+        guide,
+        |addr| {
+            printed = writeln!(
+                out,
+                "{}: the kiosk is at http://{addr}/ (the robot at {}x real time); Ctrl-C stops it",
+                guidebot_sim::scenario::printable(&venue.name),
+                plan.speed
+            )
+            .and_then(|()| out.flush());
+        },
+        || interrupt.is_set(),
+    )
+    .map_err(|source| CliError::Serve { addr: plan.addr, source })?;
+    printed.map_err(stdout_error)?;
     Ok(exit_codes::OK)
 }

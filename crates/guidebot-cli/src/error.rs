@@ -68,6 +68,14 @@ pub enum CliError {
     /// A suite's source names nothing, or one of its worlds cannot be made.
     #[error("{0}")]
     Suite(#[from] guidebot_sim::suite::SuiteError),
+    /// The kiosk server could not listen, or stopped with an error.
+    #[error("guidebot serve at {addr}: {source}")]
+    Serve {
+        /// The address it was to listen on.
+        addr: std::net::SocketAddr,
+        /// Why.
+        source: io::Error,
+    },
     /// Arguments that clap accepts one by one but not together.
     #[error("{0}")]
     Argument(String),
@@ -98,6 +106,7 @@ impl CliError {
             | Self::OutputExists { .. }
             | Self::Generate(_)
             | Self::Suite(_)
+            | Self::Serve { .. }
             | Self::Argument(_) => exit_codes::BAD_INPUT,
             Self::Output { .. } => exit_codes::OUTPUT_FAILED,
             Self::Interrupted => exit_codes::INTERRUPTED,

@@ -35,6 +35,19 @@ pub enum Plan {
     Generate(GenerateCommand),
     /// Run a suite of worlds.
     Suite(SuiteCommand),
+    /// Serve the kiosk.
+    Serve(ServePlan),
+}
+
+/// The kiosk to serve.
+#[derive(Debug)]
+pub struct ServePlan {
+    /// The venue, read and checked.
+    pub venue: guidebot_kiosk::Venue,
+    /// Where to listen.
+    pub addr: std::net::SocketAddr,
+    /// Robot seconds per real second.
+    pub speed: f64,
 }
 
 /// A suite and what to make of it.
@@ -122,6 +135,11 @@ impl Plan {
             }
             Command::Generate(args) => resolve_generate(args),
             Command::Suite(args) => resolve_suite(args).map(Plan::Suite),
+            Command::Serve(args) => Ok(Plan::Serve(ServePlan {
+                venue: guidebot_kiosk::Venue::load(&args.venue)?,
+                addr: std::net::SocketAddr::new(args.bind, args.port),
+                speed: args.speed,
+            })),
         }
     }
 }

@@ -141,8 +141,9 @@ pub(crate) fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     best.map(|offset| line_column(text, offset))
 }
 
-/// Like [`locate`], but falls back to the deepest prefix of the path found in the file.
-pub(crate) fn locate_nearest(text: &str, path: &str) -> Option<(usize, usize)> {
+/// The 1-based line and column of a field (`obstacles[2].radius`) in TOML source: the key if
+/// it is there, else the deepest part of its path that is (`None` if no part is).
+pub fn locate_nearest(text: &str, path: &str) -> Option<(usize, usize)> {
     let mut path = path.to_owned();
     loop {
         if let Some(found) = locate(text, &path) {
@@ -153,8 +154,8 @@ pub(crate) fn locate_nearest(text: &str, path: &str) -> Option<(usize, usize)> {
     }
 }
 
-/// 1-based line and column of a byte offset.
-pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+/// 1-based line and column of a byte offset in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let column = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;

@@ -23,7 +23,7 @@ use serde::{Deserialize, de::DeserializeOwned};
 use toml::{Table, Value};
 
 pub use document::Override;
-pub use error::{Problem, ScenarioError, printable};
+pub use error::{Problem, ScenarioError, line_column, locate_nearest, printable};
 
 use crate::body::Body;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};

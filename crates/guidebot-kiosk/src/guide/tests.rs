@@ -1,0 +1,195 @@
+//! The guide against a scripted robot: what it says, and that it never says arrived for a
+//! robot that is not there.
+
+use std::sync::{Arc, Mutex};
+
+use guidebot_core::{BlockReason, Pose2};
+
+use super::*;
+
+/// A robot that does what the test says: each advance moves it along the route by one point,
+/// or does what `script` sets.
+#[derive(Default)]
+struct Scripted {
+    state: Arc<Mutex<ScriptState>>,
+}
+
+#[derive(Default)]
+struct ScriptState {
+    route: Vec<Point>,
+    time: f64,
+    pose: Pose2,
+    drive: Option<Drive>,
+    /// Where it ends up when it believes it finished (None: at the route's last point).
+    lands_at: Option<Point>,
+    blocked: bool,
+    frozen: bool,
+}
+
+impl Robot for Scripted {
+    fn drive(&mut self, route: &[Point]) -> Result<(), RobotError> {
+        let mut s = self.state.lock().expect("unpoisoned");
+        s.route = route.to_vec();
+        s.drive = Some(Drive::Driving { target: 0 });
+        Ok(())
+    }
+
+    fn stop(&mut self) {
+        self.state.lock().expect("unpoisoned").drive = Some(Drive::Idle);
+    }
+
+    fn advance(&mut self, dt: f64) {
+        let mut s = self.state.lock().expect("unpoisoned");
+        s.time += dt;
+        if s.frozen {
+            return;
+        }
+        if let Some(Drive::Driving { target }) = s.drive {
+            if s.blocked {
+                s.drive = Some(Drive::Blocked(BlockReason::Unreachable));
+            } else if target + 1 < s.route.len() {
+                let p = s.route[target];
+                s.pose = Pose2::new(p[0], p[1], 0.0);
+                s.drive = Some(Drive::Driving { target: target + 1 });
+            } else {
+                let p = s.lands_at.unwrap_or(s.route[target]);
+                s.pose = Pose2::new(p[0], p[1], 0.0);
+                s.drive = Some(Drive::Finished);
+            }
+        }
+    }
+
+    fn report(&self) -> Report {
+        let s = self.state.lock().expect("unpoisoned");
+        Report {
+            time: s.time,
+            pose: s.pose,
+            speed: 0.3,
+            behavior: None,
+            drive: s.drive.unwrap_or(Drive::Idle),
+            people: Vec::new(),
+            contacts: 0,
+        }
+    }
+}
+
+fn guide() -> (Guide, Arc<Mutex<ScriptState>>) {
+    let venue = Arc::new(Venue::builtin("museum").expect("museum"));
+    let robot = Scripted::default();
+    let state = robot.state.clone();
+    {
+        let mut s = state.lock().expect("unpoisoned");
+        s.pose = venue.home.pose;
+    }
+    (Guide::new(venue, Box::new(robot), 1.0), state)
+}
+
+fn run(guide: &mut Guide, steps: usize) {
+    for _ in 0..steps {
+        guide.advance(0.1);
+    }
+}
+
+#[test]
+fn a_trip_arrives_where_the_robot_really_is() {
+    let (mut guide, state) = guide();
+    assert_eq!(guide.status().phase, Phase::Ready);
+    guide.go_to("harbour").expect("starts");
+    let going = guide.status();
+    assert_eq!(going.phase, Phase::Going);
+    assert!(going.message.starts_with("Going to Harbour at Dusk — "), "{}", going.message);
+    assert_eq!(state.lock().expect("unpoisoned").route, [[7.0, 3.0], [9.0, 3.0], [11.0, 1.4]]);
+    run(&mut guide, 5);
+    let s = guide.status();
+    assert_eq!((s.phase, s.at.as_deref()), (Phase::Ended(Outcome::Arrived), Some("harbour")));
+    assert_eq!(s.message, "Arrived at Harbour at Dusk");
+    assert_eq!(s.progress, Some(1.0));
+    // From there to the Map Room: no need to go back through Gallery 2's door.
+    guide.go_to("map").expect("starts");
+    assert_eq!(state.lock().expect("unpoisoned").route, [[11.0, 5.0], [11.0, 7.0], [11.0, 10.6]]);
+}
+
+#[test]
+fn believing_is_not_arriving() {
+    let (mut guide, state) = guide();
+    state.lock().expect("unpoisoned").lands_at = Some([10.0, 2.5]);
+    guide.go_to("harbour").expect("starts");
+    run(&mut guide, 5);
+    let s = guide.status();
+    assert!(matches!(s.phase, Phase::Ended(Outcome::StoppedShort { .. })), "{:?}", s.phase);
+    assert!(s.failed && s.at.is_none());
+    assert!(
+        s.message.starts_with("The robot stopped 1.5 m short of Harbour at Dusk"),
+        "{}",
+        s.message
+    );
+}
+
+#[test]
+fn one_trip_at_a_time() {
+    let (mut guide, _) = guide();
+    guide.go_to("runner").expect("starts");
+    let e = guide.go_to("cafe").expect_err("busy");
+    assert_eq!(
+        e.to_string(),
+        "the robot is on its way to The Bronze Runner; one trip at a time: press Stop first"
+    );
+    assert!(matches!(guide.go_home(), Err(GuideError::Busy { .. })));
+    guide.stop();
+    assert_eq!(guide.status().phase, Phase::Ended(Outcome::Stopped));
+    guide.go_to("cafe").expect("after a stop");
+    assert!(matches!(guide.go_to("nowhere"), Err(GuideError::UnknownDestination { .. })));
+}
+
+#[test]
+fn blocked_and_timed_out_trips_say_so() {
+    let (mut guide, state) = guide();
+    state.lock().expect("unpoisoned").blocked = true;
+    guide.go_to("cafe").expect("starts");
+    run(&mut guide, 2);
+    let s = guide.status();
+    assert_eq!(s.phase.name(), "blocked");
+    assert!(s.failed && s.message.starts_with("Cannot get to The Café"), "{}", s.message);
+    // Home from wherever it gave up: back along the trail it is on.
+    guide.go_home().expect("home");
+    state.lock().expect("unpoisoned").frozen = true;
+    let limit = guide.trip.as_ref().expect("a trip").limit;
+    assert!(limit >= LIMIT_BASE);
+    for _ in 0..=(limit as usize + 1) {
+        guide.advance(1.0);
+    }
+    let s = guide.status();
+    assert_eq!(s.phase.name(), "timed-out");
+    assert!(s.message.contains("taking too long"), "{}", s.message);
+    assert_eq!(state.lock().expect("unpoisoned").drive, Some(Drive::Idle), "the robot is stopped");
+}
+
+#[test]
+fn going_back_home_retraces_the_trail() {
+    let (mut guide, state) = guide();
+    guide.go_to("cafe").expect("starts");
+    run(&mut guide, 10);
+    assert_eq!(guide.status().at.as_deref(), Some("cafe"));
+    guide.go_to("runner").expect("starts");
+    let route = state.lock().expect("unpoisoned").route.clone();
+    assert_eq!(
+        route,
+        [
+            [15.0, 9.0],
+            [13.0, 9.0],
+            [11.0, 7.0],
+            [11.0, 5.0],
+            [9.0, 3.0],
+            [13.0, 3.0],
+            [15.0, 3.0],
+            [16.4, 3.0]
+        ]
+    );
+}
+
+#[test]
+fn waits_are_told_in_round_numbers() {
+    assert_eq!(about(42.0), "40 s");
+    assert_eq!(about(61.0), "a minute");
+    assert_eq!(about(150.0), "2.5 minutes");
+}
