@@ -257,14 +257,9 @@ impl Guide {
         let people: Vec<[f32; 3]> =
             r.people.iter().enumerate().map(|(i, p)| [p[0], p[1], people_radius(i)]).collect();
         let trip = self.trip.as_ref();
-        let remaining = trip.map(|t| match (self.phase, r.drive) {
-            (Phase::Ended(Outcome::Arrived), _) => 0.0,
-            (_, Drive::Driving { target }) => {
-                routes::length(here, &t.plan.points[target.min(t.plan.points.len())..])
-            }
-            _ => {
-                routes::length(here, t.plan.points.last().map(std::slice::from_ref).unwrap_or(&[]))
-            }
+        let remaining = trip.map(|t| match self.phase {
+            Phase::Ended(Outcome::Arrived) => 0.0,
+            _ => routes::length(here, &t.plan.points[t.reached.min(t.plan.points.len())..]),
         });
         let progress = trip.zip(remaining).map(|(t, left)| {
             if t.length <= 0.0 { 1.0 } else { (1.0 - left / t.length).clamp(0.0, 1.0) }

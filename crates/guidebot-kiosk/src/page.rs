@@ -1,8 +1,9 @@
 //! The page, embedded in the binary (no build step), and the venue as the page draws it.
 
-use serde_json::{Value, json};
+use guidebot_sim::Obstacle;
+use serde::Serialize;
 
-use crate::venue::Venue;
+use crate::venue::{Point, Venue};
 
 /// The kiosk page.
 pub const INDEX_HTML: &str = include_str!("../assets/index.html");
@@ -12,43 +13,85 @@ pub const CSS: &str = include_str!("../assets/kiosk.css");
 pub const JS: &str = include_str!("../assets/kiosk.js");
 
 /// `GET /api/venue`: the venue's name, home, destinations and everything the map draws.
-pub fn venue_json(venue: &Venue, speed: f64) -> Value {
+pub fn venue_json(venue: &Venue, speed: f64) -> impl Serialize + '_ {
     let world = &venue.world;
-    let obstacles: Vec<Value> = world
-        .all_obstacles()
-        .into_iter()
-        .map(|(_, o)| serde_json::to_value(o).unwrap_or(Value::Null))
-        .collect();
-    let destinations: Vec<Value> = venue
-        .destinations
-        .iter()
-        .map(|d| {
-            json!({
-                "id": d.id,
-                "name": d.name,
-                "description": d.description,
-                "image": d.image.as_ref().map(|_| format!("/api/images/{}", d.id)),
-                "position": d.position,
-                "waypoints": d.waypoints,
-            })
-        })
-        .collect();
     let home = &venue.home;
-    json!({
-        "name": venue.name,
-        "description": venue.description,
-        "home": { "name": home.name, "x": home.pose.x, "y": home.pose.y, "heading": home.pose.heading },
-        "destinations": destinations,
-        "arrival_tolerance": venue.arrival_tolerance,
-        "obstacles": obstacles,
-        "bounds": bounds(venue),
-        "robot": { "length": world.body.length, "width": world.body.width },
-        "speed": speed,
-    })
+    let (min, max) = bounds(venue);
+    VenueJson {
+        name: &venue.name,
+        description: &venue.description,
+        home: HomeJson {
+            name: &home.name,
+            x: home.pose.x,
+            y: home.pose.y,
+            heading: home.pose.heading,
+        },
+        destinations: venue
+            .destinations
+            .iter()
+            .map(|d| DestinationJson {
+                id: &d.id,
+                name: &d.name,
+                description: &d.description,
+                image: d.image.as_ref().map(|_| format!("/api/images/{}", d.id)),
+                position: d.position,
+                waypoints: &d.waypoints,
+            })
+            .collect(),
+        arrival_tolerance: venue.arrival_tolerance,
+        obstacles: world.all_obstacles().into_iter().map(|(_, o)| o).collect(),
+        bounds: BoundsJson { min, max },
+        robot: RobotJson { length: world.body.length, width: world.body.width },
+        speed,
+    }
+}
+
+// The venue as JSON, its numbers written as the f32 they are (1.4, not 1.399999976).
+#[derive(Serialize)]
+struct VenueJson<'a> {
+    name: &'a str,
+    description: &'a str,
+    home: HomeJson<'a>,
+    destinations: Vec<DestinationJson<'a>>,
+    arrival_tolerance: f32,
+    obstacles: Vec<Obstacle>,
+    bounds: BoundsJson,
+    robot: RobotJson,
+    speed: f64,
+}
+
+#[derive(Serialize)]
+struct HomeJson<'a> {
+    name: &'a str,
+    x: f32,
+    y: f32,
+    heading: f32,
+}
+
+#[derive(Serialize)]
+struct DestinationJson<'a> {
+    id: &'a str,
+    name: &'a str,
+    description: &'a str,
+    image: Option<String>,
+    position: Point,
+    waypoints: &'a [Point],
+}
+
+#[derive(Serialize)]
+struct BoundsJson {
+    min: Point,
+    max: Point,
+}
+
+#[derive(Serialize)]
+struct RobotJson {
+    length: f32,
+    width: f32,
 }
 
 /// The map's extent: the hall, or everything in the venue, with a margin, m.
-fn bounds(venue: &Venue) -> Value {
+fn bounds(venue: &Venue) -> (Point, Point) {
     let (mut min, mut max) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
     let mut add = |p: [f32; 2]| {
         for k in 0..2 {
@@ -72,12 +115,11 @@ fn bounds(venue: &Venue) -> Value {
         }
     }
     let margin = 0.5;
-    json!({ "min": [min[0] - margin, min[1] - margin], "max": [max[0] + margin, max[1] + margin] })
+    ([min[0] - margin, min[1] - margin], [max[0] + margin, max[1] + margin])
 }
 
 /// Points that bound an obstacle.
-fn corners(o: &guidebot_sim::Obstacle) -> Vec<[f32; 2]> {
-    use guidebot_sim::Obstacle;
+fn corners(o: &Obstacle) -> Vec<Point> {
     match o {
         Obstacle::Wall { from, to, .. } => vec![*from, *to],
         Obstacle::Box { centre, size, .. } => {

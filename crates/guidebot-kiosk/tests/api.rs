@@ -1,0 +1,207 @@
+//! The kiosk's API against a running server on an ephemeral port, the robot simulated at
+//! 20 times real time: trips, stops, the one-trip rule, bad requests and the state stream.
+
+mod common;
+
+use std::time::Duration;
+
+use common::{SPEED, distance_to, get, museum, number, post, request, status_until};
+use futures_util::StreamExt;
+use serde_json::Value;
+
+/// Long enough for any test trip at 20x on a slow machine; the tests' own checks use the
+/// robot's clock.
+const PATIENCE: Duration = Duration::from_secs(90);
+
+fn destination<'a>(venue: &'a Value, id: &str) -> &'a Value {
+    venue["destinations"]
+        .as_array()
+        .expect("destinations")
+        .iter()
+        .find(|d| d["id"] == id)
+        .unwrap_or_else(|| panic!("no {id} in {venue}"))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_trip_moves_and_arrives_at_the_right_place_in_time() {
+    let server = museum().await;
+    let addr = server.local_addr();
+    let venue = get(addr, "/api/venue").await;
+    assert_eq!(venue["speed"], SPEED);
+    let harbour = destination(&venue, "harbour");
+    let home = get(addr, "/api/status").await;
+    assert_eq!((home["phase"].as_str(), home["at"].as_str()), (Some("ready"), Some("home")));
+
+    let started = post(addr, "/api/goto", r#"{"id": "harbour"}"#).await;
+    assert_eq!(started.status, 200, "{started:?}");
+    let started = started.json();
+    assert_eq!(
+        (started["phase"].as_str(), started["destination"].as_str()),
+        (Some("going"), Some("harbour"))
+    );
+    let t0 = number(&started, "time");
+    let route = started["route"].as_array().expect("a route").clone();
+    assert_eq!(route.last(), Some(&harbour["position"]));
+
+    let mut moved = false;
+    let mut progress = 0.0;
+    let end = status_until(addr, PATIENCE, |s| {
+        if s["phase"] == "going" {
+            moved |= distance_to(s, &Value::from(vec![1.5, 3.0])) > 0.5;
+            let p = number(s, "progress");
+            assert!(p + 1e-3 >= progress * 0.9, "progress went back: {p} after {progress}: {s}");
+            progress = p;
+            assert!(
+                s["message"].as_str().is_some_and(
+                    |m| m.starts_with("Going to Harbour at Dusk") || m.starts_with("Someone")
+                ),
+                "{s}"
+            );
+        }
+        s["phase"] != "going"
+    })
+    .await;
+    assert!(moved, "the status never showed the robot moving");
+    assert_eq!(end["phase"], "arrived", "{end}");
+    assert_eq!(end["at"], "harbour");
+    assert_eq!(end["message"], "Arrived at Harbour at Dusk");
+    let off = distance_to(&end, &harbour["position"]);
+    assert!(off <= number(&venue, "arrival_tolerance"), "{off} m from the harbour");
+    // The expected time: the route at the navigator's cruise speed (0.35 m/s), twice over,
+    // plus the compass calibration and the approach.
+    let mut length = 0.0;
+    let mut last = [1.5, 3.0];
+    for p in &route {
+        let p = [p[0].as_f64().expect("x"), p[1].as_f64().expect("y")];
+        length += (p[0] - last[0]).hypot(p[1] - last[1]);
+        last = p;
+    }
+    let took = number(&end, "time") - t0;
+    assert!(took < 2.0 * length / 0.35 + 10.0, "{took:.1} s of robot time for {length:.1} m");
+    assert_eq!(end["contacts"], 0);
+    server.shutdown().await.expect("shuts down");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stop_halts_the_robot_within_a_second() {
+    let server = museum().await;
+    let addr = server.local_addr();
+    assert_eq!(post(addr, "/api/goto", r#"{"id": "runner"}"#).await.status, 200);
+    status_until(addr, PATIENCE, |s| number(s, "speed") > 0.15).await;
+    let stopped = post(addr, "/api/stop", "").await;
+    assert_eq!(stopped.status, 200);
+    let stopped = stopped.json();
+    assert_eq!(
+        (stopped["phase"].as_str(), stopped["message"].as_str()),
+        (Some("stopped"), Some("Stopped — choose where to go"))
+    );
+    let t = number(&stopped, "time");
+    let a = status_until(addr, PATIENCE, |s| number(s, "time") >= t + 1.0).await;
+    assert!(number(&a, "speed").abs() < 0.01, "still moving a second after the stop: {a}");
+    let b = status_until(addr, PATIENCE, |s| number(s, "time") >= t + 3.0).await;
+    let drift = (number(&a, "x") - number(&b, "x")).hypot(number(&a, "y") - number(&b, "y"));
+    assert!(drift < 0.01, "moved {drift} m after halting");
+    assert_eq!(b["phase"], "stopped");
+    server.shutdown().await.expect("shuts down");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_requests_get_json_errors_and_the_server_goes_on() {
+    let server = museum().await;
+    let addr = server.local_addr();
+    let cases: [(&str, &str, &[u8], u16, &str); 8] = [
+        (
+            "POST",
+            "/api/goto",
+            br#"{"id": "atlantis"}"#,
+            404,
+            "no destination `atlantis`; the destinations are: ammonite, orrery",
+        ),
+        ("POST", "/api/goto", b"{\"id\": ", 400, "the body must be JSON"),
+        ("POST", "/api/goto", b"{}", 400, "missing field `id`"),
+        ("POST", "/api/goto", br#"{"id": 7}"#, 400, "invalid type"),
+        ("POST", "/api/goto", br#"{"id": "map", "speed": 9}"#, 400, "unknown field `speed`"),
+        ("GET", "/api/goto", b"", 405, "another method"),
+        ("GET", "/api/teleport", b"", 404, "no such page"),
+        ("GET", "/api/images/atlantis", b"", 404, "no destination with that id"),
+    ];
+    for (method, path, body, status, message) in cases {
+        let response = request(addr, method, path, body).await;
+        assert_eq!(response.status, status, "{method} {path}: {response:?}");
+        let error = response.error();
+        assert!(error.contains(message), "{method} {path}: {error}");
+    }
+    let huge = format!(r#"{{"id": "{}"}}"#, "x".repeat(10_000));
+    let response = post(addr, "/api/goto", &huge).await;
+    assert_eq!(response.status, 413, "{response:?}");
+    assert!(!response.error().is_empty());
+    let image = request(addr, "GET", "/api/images/harbour", b"").await;
+    assert_eq!((image.status, image.content_type.as_str()), (200, "image/svg+xml"));
+    let page = request(addr, "GET", "/", b"").await;
+    assert!(page.status == 200 && String::from_utf8_lossy(&page.body).contains("id=\"stop\""));
+
+    // Two gotos at once: one trip starts, the other is refused with a clear message.
+    let (a, b) = tokio::join!(
+        post(addr, "/api/goto", r#"{"id": "cafe"}"#),
+        post(addr, "/api/goto", r#"{"id": "orrery"}"#)
+    );
+    let mut codes = [a.status, b.status];
+    codes.sort_unstable();
+    assert_eq!(codes, [200, 409], "{a:?} {b:?}");
+    let refused = if a.status == 409 { &a } else { &b };
+    assert!(refused.error().contains("one trip at a time: press Stop first"), "{refused:?}");
+    let home = post(addr, "/api/home", "").await;
+    assert_eq!(home.status, 409, "{home:?}");
+    assert!(home.error().starts_with("the robot is on its way to "));
+    // After a stop, home is accepted.
+    assert_eq!(post(addr, "/api/stop", "").await.status, 200);
+    let home = post(addr, "/api/home", "").await;
+    assert_eq!(home.status, 200, "{home:?}");
+    assert_eq!(home.json()["destination"], "home");
+    server.shutdown().await.expect("shuts down");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_stream_sends_the_robots_state() {
+    let server = museum().await;
+    let addr = server.local_addr();
+    assert_eq!(post(addr, "/api/goto", r#"{"id": "ammonite"}"#).await.status, 200);
+    let (mut socket, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/api/stream"))
+        .await
+        .expect("connects");
+    let mut times = Vec::new();
+    while times.len() < 10 {
+        let message = tokio::time::timeout(Duration::from_secs(10), socket.next())
+            .await
+            .expect("a message within 10 s")
+            .expect("the stream goes on")
+            .expect("a good message");
+        let text = message.into_text().expect("text");
+        let state: Value = serde_json::from_str(&text).expect("JSON");
+        for key in ["phase", "message", "x", "y", "heading", "people", "route", "path"] {
+            assert!(!state[key].is_null(), "no {key} in {state}");
+        }
+        assert_eq!(state["people"].as_array().map(Vec::len), Some(3));
+        if state["phase"] == "going" {
+            assert!(state["progress"].is_number() && state["eta"].is_number(), "{state}");
+            if number(&state, "speed") > 0.05 {
+                assert!(!state["behavior"].is_null(), "{state}");
+            }
+        }
+        times.push(number(&state, "time"));
+    }
+    assert!(times.windows(2).all(|w| w[1] >= w[0]), "{times:?}");
+    assert!(times[9] > times[0], "{times:?}");
+    // The stream ends with a close when the server stops.
+    server.shutdown().await.expect("shuts down");
+    let end = tokio::time::timeout(Duration::from_secs(5), async {
+        while let Some(Ok(message)) = socket.next().await {
+            if message.is_close() {
+                return true;
+            }
+        }
+        true
+    })
+    .await;
+    assert_eq!(end, Ok(true));
+}
