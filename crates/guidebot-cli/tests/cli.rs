@@ -1027,3 +1027,56 @@ fn a_full_disk_says_so() {
     assert_eq!(code(&out), exit_codes::OUTPUT_FAILED);
     assert!(stderr(&out).contains("No space left on device"), "{}", stderr(&out));
 }
+
+#[test]
+fn serve_refuses_a_bad_venue_with_its_line_and_field() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let venue = "name = \"Hall\"\n\n[home]\nx = 0.0\ny = 0.0\n\n[[destinations]]\nid = \"end\"\n\
+                 name = \"The end\"\nposition = [9.0, 0.0]\n\n[world.hall]\nmin = [-1.0, -1.0]\n\
+                 max = [5.0, 1.0]\n";
+    std::fs::write(dir.path().join("hall.toml"), venue).expect("written");
+    let out = guidebot(&["serve", "hall.toml", "--port", "0"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT, "{}", stderr(&out));
+    assert!(
+        stderr(&out).starts_with("error: hall.toml:10:1: destinations[0].position: "),
+        "{}",
+        stderr(&out)
+    );
+    let out = guidebot(&["serve", "castle"], dir.path());
+    assert_eq!(code(&out), exit_codes::BAD_INPUT);
+    assert!(
+        stderr(&out).contains("no built-in venue `castle`; the built-ins are: museum"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn serve_serves_the_museum_until_ctrl_c() {
+    use std::io::{BufRead, Read, Write};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_guidebot"))
+        .args(["serve", "--port", "0"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut line = String::new();
+    let stdout = child.stdout.take().expect("piped");
+    std::io::BufReader::new(stdout).read_line(&mut line).expect("a line");
+    assert!(line.starts_with("The Little Museum: the kiosk is at http://127.0.0.1:"), "{line}");
+    let url = line.split("http://").nth(1).and_then(|rest| rest.split('/').next()).expect("a URL");
+    let mut stream = std::net::TcpStream::connect(url).expect("it listens");
+    stream
+        .write_all(b"GET /api/status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+        .expect("sends");
+    let mut answer = String::new();
+    stream.read_to_string(&mut answer).expect("reads");
+    assert!(
+        answer.starts_with("HTTP/1.1 200") && answer.contains(r#""phase":"ready""#),
+        "{answer}"
+    );
+    let sent =
+        Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill runs");
+    assert!(sent.success());
+    assert_eq!(child.wait().expect("exits").code(), Some(i32::from(exit_codes::OK)));
+}
