@@ -205,3 +205,31 @@ async fn the_stream_sends_the_robots_state() {
     .await;
     assert_eq!(end, Ok(true));
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_place_that_cannot_be_reached_is_never_arrived_at() {
+    let server = common::vault_at(std::net::SocketAddr::from(([127, 0, 0, 1], 0))).await;
+    let addr = server.local_addr();
+    let venue = get(addr, "/api/venue").await;
+    let vault = destination(&venue, "vault");
+    assert_eq!(post(addr, "/api/goto", r#"{"id": "vault"}"#).await.status, 200);
+    let end = status_until(addr, PATIENCE, |s| s["phase"] != "going").await;
+    assert!(end["phase"] == "blocked" || end["phase"] == "timed-out", "{end}");
+    assert_eq!((end["failed"].as_bool(), end["at"].as_str()), (Some(true), None));
+    assert!(
+        end["message"].as_str().is_some_and(|m| m.starts_with("Cannot get to The Locked Vault")),
+        "{end}"
+    );
+    assert!(distance_to(&end, &vault["position"]) > number(&venue, "arrival_tolerance"));
+    // Home is offered, and taken.
+    let home = post(addr, "/api/home", "").await;
+    assert_eq!(home.status, 200, "{home:?}");
+    let back = status_until(addr, PATIENCE, |s| s["phase"] != "going").await;
+    assert_eq!(
+        (back["phase"].as_str(), back["at"].as_str()),
+        (Some("arrived"), Some("home")),
+        "{back}"
+    );
+    assert_eq!(back["message"], "Back at the door");
+    server.shutdown().await.expect("shuts down");
+}

@@ -1,7 +1,8 @@
 //! The kiosk in a real browser: headless Chromium, driven over WebDriver by chromedriver, opens
 //! the page, sends the robot to a destination by touch (a click) and by keyboard, waits for the
-//! page to say it arrived, checks the description shown, stops a trip with Escape, and sees the
-//! page reconnect after the server restarts. Screenshots go to the target folder's `tmp/kiosk`.
+//! page to say it arrived, checks the description shown, stops a trip with Escape, sees the
+//! page reconnect after the server restarts, and a place that cannot be reached said so, with
+//! home offered. Screenshots go to the target folder's `tmp/kiosk`.
 //!
 //! Where chromedriver or Chromium is missing the test prints a `SKIPPED:` line and passes
 //! (`.ci/run` installs Debian's `chromium` and `chromium-driver`).
@@ -148,8 +149,11 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
     assert_eq!(text(&client, "venue-name").await, "The Little Museum");
     assert!(text(&client, "status").await.starts_with("Ready at the entrance"));
     button.click().await.expect("clicks");
-    text_until(&client, "status", |s| s.starts_with("Going to Harbour at Dusk")).await;
+    let on_the_way =
+        |s: &str| s.starts_with("Going to Harbour at Dusk") || s.starts_with("Someone");
+    text_until(&client, "status", on_the_way).await;
     assert!(displayed(&client, "going").await && displayed(&client, "stop").await);
+    assert_eq!(text(&client, "going-name").await, harbour.name);
     let arrived =
         text_until(&client, "status", |s| !s.starts_with("Going") && !s.starts_with("Someone"))
             .await;
@@ -190,6 +194,28 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
     let server = common::museum_at(SocketAddr::from(([127, 0, 0, 1], addr.port()))).await;
     displayed_until(&client, "connection", false).await;
     text_until(&client, "status", |s| s.starts_with("Ready at the entrance")).await;
+
+    // Another venue behind the same address, whose one place cannot be reached: the page takes
+    // up the new venue, says the robot could not get there and offers home.
+    server.shutdown().await.expect("shuts down");
+    displayed_until(&client, "connection", true).await;
+    let server = common::vault_at(SocketAddr::from(([127, 0, 0, 1], addr.port()))).await;
+    text_until(&client, "venue-name", |s| s == "The Vault").await;
+    let vault = client
+        .wait()
+        .at_most(PATIENCE)
+        .for_element(Locator::Css(".destination[data-id='vault']"))
+        .await
+        .expect("the vault's button");
+    vault.click().await.expect("clicks");
+    let failed = text_until(&client, "status", |s| s.starts_with("Cannot get to")).await;
+    assert!(failed.starts_with("Cannot get to The Locked Vault"), "{failed}");
+    assert!(displayed(&client, "failure").await && !displayed(&client, "arrival").await);
+    assert_eq!(text(&client, "failure-message").await, failed);
+    assert!(displayed(&client, "failure-home").await);
+    screenshot(&client, "failed.png").await;
+    client.find(Locator::Id("failure-home")).await.expect("home").click().await.expect("clicks");
+    text_until(&client, "status", |s| s.starts_with("Going back to the door")).await;
     client.close().await.expect("the browser closes");
     server.shutdown().await.expect("shuts down");
 }

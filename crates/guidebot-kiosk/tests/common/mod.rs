@@ -112,3 +112,50 @@ pub fn distance_to(status: &Value, point: &Value) -> f64 {
     let (x, y) = (point[0].as_f64().expect("x"), point[1].as_f64().expect("y"));
     (number(status, "x") - x).hypot(number(status, "y") - y)
 }
+
+/// A hall whose one exhibit is shut in a locked room: no trip can get there.
+pub const VAULT: &str = r#"
+name = "The Vault"
+
+[home]
+name = "the door"
+x = 1.0
+y = 3.0
+
+[[destinations]]
+id = "vault"
+name = "The Locked Vault"
+description = "Nobody gets in."
+position = [7.0, 3.0]
+
+[world.hall]
+min = [0.0, 0.0]
+max = [10.0, 6.0]
+
+[[obstacles]]
+kind = "wall"
+from = [6.0, 2.0]
+to = [8.0, 2.0]
+
+[[obstacles]]
+kind = "wall"
+from = [8.0, 2.0]
+to = [8.0, 4.0]
+
+[[obstacles]]
+kind = "wall"
+from = [8.0, 4.0]
+to = [6.0, 4.0]
+
+[[obstacles]]
+kind = "wall"
+from = [6.0, 4.0]
+to = [6.0, 2.0]
+"#;
+
+/// The vault, served on `addr`.
+pub async fn vault_at(addr: SocketAddr) -> Server {
+    let venue = Arc::new(Venue::from_toml(VAULT, "vault.toml", None).expect("the vault reads"));
+    let robot = SimRobot::new(&venue).expect("the vault simulates");
+    Server::bind(addr, Guide::new(venue, Box::new(robot), SPEED)).await.expect("binds")
+}
