@@ -211,8 +211,11 @@ async fn venue(State(shared): State<Arc<Shared>>) -> Response {
 }
 
 async fn status(State(shared): State<Arc<Shared>>) -> Response {
-    let guide = shared.guide();
-    json(StatusCode::OK, shared.publish(&guide).to_string())
+    let status = shared.guide().status();
+    match serde_json::to_string(&status) {
+        Ok(body) => json(StatusCode::OK, body),
+        Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, &format!("internal: {e}")),
+    }
 }
 
 /// `POST /api/goto`'s body.

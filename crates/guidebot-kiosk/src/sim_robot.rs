@@ -161,3 +161,38 @@ impl SimRobot {
         self.navigator.as_ref().map_or(self.estimate, |n| n.pose())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_world_is_made_again_before_its_duration_runs_out() {
+        let mut venue = Venue::builtin("museum").expect("the museum");
+        let short = "duration=3".parse().expect("an override");
+        venue.world = venue.world.with_overrides([short]).expect("valid");
+        let mut robot = SimRobot::new(&venue).expect("simulates");
+        robot.drive(&[[7.0, 3.0]]).expect("drives");
+        robot.advance(8.0);
+        let r = robot.report();
+        assert!((r.time - 8.0).abs() < 0.02, "the clock goes on across worlds: {}", r.time);
+        assert!(r.pose.x > venue.home.pose.x + 1.5, "the robot drove on: {:?}", r.pose);
+        assert!(matches!(r.drive, Drive::Driving { target: 0 }), "{:?}", r.drive);
+        assert_eq!(r.people.len(), 3);
+    }
+
+    #[test]
+    fn a_stop_forgets_the_route() {
+        let venue = Venue::builtin("museum").expect("the museum");
+        let mut robot = SimRobot::new(&venue).expect("simulates");
+        robot.drive(&[[7.0, 3.0]]).expect("drives");
+        robot.advance(2.0);
+        assert!(robot.report().behavior.is_some());
+        robot.stop();
+        robot.advance(1.0);
+        let r = robot.report();
+        assert_eq!((r.drive, r.behavior), (Drive::Idle, None));
+        assert!(r.speed.abs() < 0.01, "{}", r.speed);
+        assert!(robot.drive(&[[1.0, 1.0]; 70]).is_err(), "a route longer than the navigator takes");
+    }
+}
