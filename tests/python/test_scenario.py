@@ -57,6 +57,24 @@ def test_from_file_and_from_toml_agree(tmp_path: Path) -> None:
     assert guidebot.Scenario.load("paper-sim").name == "paper-sim"
 
 
+def test_irsim_display_keys_are_warnings(tmp_path: Path, test5: guidebot.Scenario) -> None:
+    world = tmp_path / "drawn.yaml"
+    world.write_text(
+        "gui: {keyboard: {backend: 'pynput'}}\n"
+        "world: {step_time: 0.02}\n"
+        "robot:\n"
+        "  - shape: {name: 'circle', radius: 0.2}\n"
+        "    state: [1, 1, 0]\n"
+        "    goal: [3, 1, 0]\n"
+        "    behavior: {name: 'dash'}\n"
+        "    color: 'royalblue'\n"
+    )
+    warnings = guidebot.Scenario.from_file(world).warnings
+    assert [field for field, _ in warnings] == ["gui", "robot[0].color"]
+    assert all(message.startswith("ignored (display only") for _, message in warnings)
+    assert test5.warnings == []
+
+
 def test_overrides_as_a_dict_or_cli_strings(test5: guidebot.Scenario) -> None:
     a = test5.with_overrides({"config.alpha": 0.6, "seed": 7, "faults.skid.friction": 0.3})
     b = test5.with_overrides(["config.alpha=0.6", "seed=7", "faults.skid.friction=0.3"])

@@ -3,8 +3,8 @@
 
 use std::io::Write;
 
-use guidebot_sim::Scenario;
 use guidebot_sim::generate::{self, Family, GeneratedWorld};
+use guidebot_sim::{Problem, Scenario};
 use rayon::prelude::*;
 
 use crate::args::{DEFAULT_SCENARIO, PlotArgs};
@@ -43,6 +43,7 @@ fn stdout_error(e: std::io::Error) -> CliError {
 
 fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
     let scenario = &plan.scenario;
+    eprint!("{}", warnings(scenario.origin(), scenario.warnings(), "warning: "));
     // Outputs are created before the run: a path that cannot be written fails at once.
     // The log is encoded and compressed on a thread of its own, while the run goes on.
     let mut log = plan
@@ -142,6 +143,9 @@ fn run_suite(
 ) -> Result<u8, CliError> {
     let csv = command.csv.as_deref().map(RowsFile::create).transpose()?;
     let json = command.json.as_deref().map(RowsFile::create).transpose()?;
+    for world in &command.worlds {
+        eprint!("{}", warnings(&world.rerun(), world.warnings(), "warning: "));
+    }
     let rows = suite::run(command, interrupt)?;
     let stats = guidebot_sim::suite::families(&rows);
     let reruns: Vec<String> = command.worlds.iter().map(|w| w.rerun()).collect();
@@ -163,7 +167,10 @@ fn validate(files: &[String], out: &mut dyn Write) -> Result<u8, CliError> {
     let mut text = String::new();
     for file in files {
         match Scenario::load(file) {
-            Ok(scenario) => text.push_str(&format!("{file}: ok ({})\n", scenario.name)),
+            Ok(scenario) => {
+                text.push_str(&format!("{file}: ok ({})\n", scenario.name));
+                text.push_str(&warnings("", scenario.warnings(), "  warning: "));
+            }
             Err(e) => {
                 bad += 1;
                 problems += e.problems.len();
@@ -193,6 +200,7 @@ fn sweep(
     interrupt: &Interrupt,
 ) -> Result<u8, CliError> {
     let plan = &command.plan;
+    eprint!("{}", warnings(plan.scenario.origin(), plan.scenario.warnings(), "warning: "));
     let mut csv =
         command.csv.as_deref().map(|path| CsvWriter::create(path, &plan.varies)).transpose()?;
     let mut progress = Progress::new(plan.runs, true);
@@ -244,4 +252,22 @@ fn serve(plan: ServePlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<
     .map_err(|source| CliError::Serve { addr: plan.addr, source })?;
     printed.map_err(stdout_error)?;
     Ok(exit_codes::OK)
+}
+
+/// A scenario's warnings as lines starting with `prefix` and `origin` (unless empty), one per
+/// message with the fields it applies to, so a world with many display-only keys is told
+/// about them once.
+fn warnings(origin: &str, warnings: &[Problem], prefix: &str) -> String {
+    let origin = if origin.is_empty() { String::new() } else { format!("{origin}: ") };
+    let mut messages: Vec<(&str, Vec<&str>)> = Vec::new();
+    for w in warnings {
+        match messages.iter_mut().find(|(message, _)| *message == w.message) {
+            Some((_, fields)) => fields.push(&w.field),
+            None => messages.push((&w.message, vec![&w.field])),
+        }
+    }
+    messages
+        .iter()
+        .map(|(message, fields)| format!("{prefix}{origin}{}: {message}\n", fields.join(", ")))
+        .collect()
 }

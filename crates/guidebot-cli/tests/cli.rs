@@ -962,6 +962,42 @@ obstacle:
 }
 
 #[test]
+fn what_only_changes_irsims_drawing_is_warned_about_once() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let plain = "world: {step_time: 0.02}
+robot:
+  - shape: {name: 'circle', radius: 0.2}
+    state: [1, 1, 0]
+    goal: [3, 1, 0]
+    behavior: {name: 'dash'}
+";
+    let drawn = format!(
+        "gui: {{keyboard: {{backend: 'pynput'}}}}\n{}    color: 'royalblue'\n",
+        plain.replace("world: {", "world: {plot: {show_title: true}, ")
+    );
+    std::fs::write(dir.path().join("plain.yaml"), plain).expect("write");
+    std::fs::write(dir.path().join("drawn.yaml"), drawn).expect("write");
+    let said = "warning: drawn.yaml: gui, world.plot, robot[0].color: ignored (display only";
+    for command in [&["run", "drawn.yaml", "-q"][..], &["sweep", "drawn.yaml", "--runs", "3"]] {
+        let out = guidebot(command, dir.path());
+        assert_eq!(code(&out), exit_codes::OK, "{command:?}: {}", stderr(&out));
+        let err = stderr(&out);
+        let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
+        assert_eq!(warnings.len(), 1, "{command:?}: {warnings:?}");
+        assert!(warnings[0].starts_with(said), "{command:?}: {warnings:?}");
+    }
+    let out = guidebot(&["validate", "drawn.yaml", "plain.yaml"], dir.path());
+    assert_eq!(code(&out), exit_codes::OK, "{}", stderr(&out));
+    let report = stdout(&out);
+    assert!(
+        report.contains("drawn.yaml: ok (drawn)\n  warning: gui, world.plot, robot[0].color: ")
+    );
+    assert!(report.contains("plain.yaml: ok (plain)\n2 files are valid"), "{report}");
+    let out = guidebot(&["run", "plain.yaml", "-q"], dir.path());
+    assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
+}
+
+#[test]
 fn errors_point_to_the_right_place() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = guidebot(&["run", "/no/such/path"], dir.path());

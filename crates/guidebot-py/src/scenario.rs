@@ -108,6 +108,13 @@ impl Scenario {
         Self::wrap(py, self.inner.with_overrides(overrides_arg(overrides)?))
     }
 
+    /// What of the file was read past without changing the world (an IR-SIM world's `gui`,
+    /// colours and plot options), as `(field, message)` pairs.
+    #[getter]
+    fn warnings(&self) -> Vec<(String, String)> {
+        self.inner.warnings().iter().map(|w| (w.field.clone(), w.message.clone())).collect()
+    }
+
     /// Short name.
     #[getter]
     fn name(&self) -> &str {

@@ -314,6 +314,15 @@ impl World {
         }
     }
 
+    /// What of its file was read past without changing what happens in it (see
+    /// [`Scenario::warnings`]); none for generated and BARN worlds.
+    pub fn warnings(&self) -> &[crate::Problem] {
+        match &self.recipe {
+            Recipe::Ready(s) => s.warnings(),
+            Recipe::Generated { .. } | Recipe::Barn { .. } => &[],
+        }
+    }
+
     /// Its family: the generator's, `barn`, or the scenario's name without a trailing `-NNN`.
     pub fn family(&self) -> String {
         match &self.recipe {

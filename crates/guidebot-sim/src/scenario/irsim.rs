@@ -287,10 +287,15 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
     })
 }
 
+/// What a world's display-only keys (`gui`, colours, plot options) are told, as a warning.
+pub(crate) const DISPLAY_ONLY: &str =
+    "ignored (display only: how IR-SIM draws or records the world)";
+
 /// The first key or value of the world that guidebot would have to drop or change silently,
 /// with its field: a feature it does not have, a key it does not know, or one that makes the
 /// world mean something else here (a robot without a behaviour, which stands still in IR-SIM).
-fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
+/// The display-only keys met on the way are added to `display`.
+fn refused(value: &serde_yaml_ng::Value, display: &mut Vec<String>) -> Option<(String, String)> {
     use serde_yaml_ng::Value;
     // One of something, or a list of them (IR-SIM takes either almost everywhere).
     fn list(v: &Value) -> &[Value] {
@@ -300,14 +305,15 @@ fn refused(value: &serde_yaml_ng::Value) -> Option<(String, String)> {
         }
     }
     // Every key of a mapping against its part's table.
-    let keys = |part: &str, v: &Value, at: &str| -> Option<(String, String)> {
+    let mut keys = |part: &str, v: &Value, at: &str| -> Option<(String, String)> {
         for (key, value) in v.as_mapping().into_iter().flatten() {
             let name = key.as_str().map_or_else(|| format!("{key:?}"), str::to_owned);
             let field = if at.is_empty() { name.clone() } else { format!("{at}.{name}") };
             // A feature given as `null` or `false` is off (`obstacle_map: null`).
             let off = value.is_null() || value.as_bool() == Some(false);
             match key_of(part, &name) {
-                Some(Key::Read | Key::Display) => {}
+                Some(Key::Read) => {}
+                Some(Key::Display) => display.push(field),
                 Some(Key::Refused(_)) if off => {}
                 Some(Key::Refused(why)) => return Some((field, why.to_owned())),
                 None => {
@@ -471,8 +477,9 @@ fn too_many(file: &File) -> Option<(String, String)> {
     None
 }
 
-/// The guidebot scenario TOML for an IR-SIM world file's text.
-pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError> {
+/// The guidebot scenario TOML for an IR-SIM world file's text, and a warning for each key it
+/// leaves out because it only changes how IR-SIM draws the world.
+pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<(String, Vec<Problem>), ScenarioError> {
     let fail = |field: String, message: String, location: Option<(usize, usize)>| {
         let mut p = Problem::new(field, message);
         p.location = location;
@@ -499,9 +506,11 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
             *entry = serde_yaml_ng::Value::Sequence(vec![std::mem::take(entry)]);
         }
     }
-    if let Some((field, message)) = refused(&value) {
+    let mut display = Vec::new();
+    if let Some((field, message)) = refused(&value, &mut display) {
         return Err(fail(field, message, None));
     }
+    let warnings = display.into_iter().map(|field| Problem::new(field, DISPLAY_ONLY)).collect();
     let file: File = serde_yaml_ng::from_value(value)
         .map_err(|e| fail(String::new(), format!("invalid IR-SIM world: {e}"), None))?;
     if let Some((field, message)) = too_many(&file) {
@@ -677,7 +686,7 @@ pub(crate) fn to_toml(yaml: &str, origin: &str) -> Result<String, ScenarioError>
             let _ = writeln!(t, "[[obstacles]]\n{text}\n");
         }
     }
-    Ok(t)
+    Ok((t, warnings))
 }
 
 #[cfg(test)]
@@ -712,7 +721,9 @@ obstacle:
 
     #[test]
     fn a_world_becomes_a_scenario() {
-        let text = to_toml(WORLD, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let (text, warnings) = to_toml(WORLD, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let fields: Vec<&str> = warnings.iter().map(|w| w.field.as_str()).collect();
+        assert_eq!(fields, ["world.height", "world.width"]);
         let s = Scenario::from_toml(&text, "w.yaml").unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert_eq!(s.control_period, 0.02);
         assert_eq!((s.start.x, s.start.y, s.goal), (1.0, 1.0, [8.0, 8.0]));
@@ -729,7 +740,7 @@ obstacle:
     #[test]
     fn one_robot_may_be_a_mapping_as_in_irsim() {
         let one = "robot:\n  shape: {name: 'circle', radius: 0.2}\n  state: [1, 1, 0]\n  goal: [4, 1, 0]\n  behavior: {name: 'dash'}\n";
-        let text = to_toml(one, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let (text, _) = to_toml(one, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
         let s = Scenario::from_toml(&text, "w.yaml").unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert_eq!((s.start.x, s.goal), (1.0, [4.0, 1.0]));
     }
@@ -774,7 +785,7 @@ obstacle:
         let e = to_toml(&huge, "w.yaml").expect_err("huge");
         assert!(e.to_string().contains("obstacle[0].shape[0].radius: must be a finite"), "{e}");
         for name in ["odd\u{7f}name.yaml", "new\nline.yaml", "quote\"s.yaml"] {
-            let text = to_toml(WORLD, name).unwrap_or_else(|e| panic!("{e}"));
+            let (text, _) = to_toml(WORLD, name).unwrap_or_else(|e| panic!("{e}"));
             let s = Scenario::from_toml(&text, name).unwrap_or_else(|e| panic!("{name:?}: {e}"));
             assert_eq!(s.name, name.trim_end_matches(".yaml"));
         }
@@ -888,7 +899,7 @@ obstacle:
             );
         let e = to_toml(&twice, "w.yaml").expect_err("two named a");
         assert_eq!(e.to_string(), "w.yaml: robot[1].name: `a` names two objects");
-        // What only changes IR-SIM's drawing is read past.
+        // What only changes IR-SIM's drawing is read past, each key with a warning.
         let drawn = WORLD
             .replace(
                 "world: {",
@@ -898,7 +909,11 @@ obstacle:
                 "goal: [8, 6, 0]",
                 "goal: [8, 6, 0]\n    color: 'royalblue'\n    plot: {show_trajectory: true}",
             );
-        to_toml(&drawn, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let (_, warnings) = to_toml(&drawn, "w.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let fields: Vec<&str> = warnings.iter().map(|w| w.field.as_str()).collect();
+        let drawing = ["gui", "world.plot", "world.height", "world.width"];
+        assert_eq!(fields, [&drawing[..], &["robot[1].color", "robot[1].plot"]].concat());
+        assert!(warnings.iter().all(|w| w.message == DISPLAY_ONLY));
         let e = to_toml("robot: [", "w.yaml").expect_err("bad yaml");
         assert!(e.to_string().starts_with("w.yaml:2:1: invalid IR-SIM world"), "{e}");
     }

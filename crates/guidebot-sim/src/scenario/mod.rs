@@ -88,6 +88,8 @@ struct Source {
     /// The text is guidebot's translation of another format (an IR-SIM world): its lines are
     /// not the file's, so errors name fields only.
     translated: bool,
+    /// What of the file was left out without changing what happens in it.
+    warnings: Arc<[Problem]>,
 }
 
 /// The file's layout, before presets are applied.
@@ -160,7 +162,9 @@ impl Scenario {
     /// Reads a scenario from TOML text; `origin` names it in errors (a path, say).
     pub fn from_toml(text: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
         let overrides = Vec::new();
-        resolve(Source { origin: origin.into(), text: text.into(), overrides, translated: false })
+        let origin = origin.into();
+        let warnings = Arc::from([]);
+        resolve(Source { origin, text: text.into(), overrides, translated: false, warnings })
     }
 
     /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
@@ -171,8 +175,9 @@ impl Scenario {
         let origin = origin.into();
         #[cfg(feature = "irsim")]
         {
-            let text = irsim::to_toml(yaml, &origin)?.into();
-            resolve(Source { origin, text, overrides: Vec::new(), translated: true })
+            let (text, warnings) = irsim::to_toml(yaml, &origin)?;
+            let (text, warnings) = (text.into(), warnings.into());
+            resolve(Source { origin, text, overrides: Vec::new(), translated: true, warnings })
         }
         #[cfg(not(feature = "irsim"))]
         {
@@ -248,6 +253,13 @@ impl Scenario {
     /// The TOML text it was read from (before overrides).
     pub fn source_text(&self) -> &str {
         &self.source.text
+    }
+
+    /// What of the file was read past without changing what happens in the world (an IR-SIM
+    /// world's `gui` section, colours and plot options), one entry per field: tell the user
+    /// once, as a warning.
+    pub fn warnings(&self) -> &[Problem] {
+        &self.source.warnings
     }
 
     /// The overrides applied to the source, in order.
