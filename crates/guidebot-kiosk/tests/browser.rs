@@ -7,9 +7,12 @@
 //! Where chromedriver or Chromium is missing the test prints a `SKIPPED:` line and passes
 //! (`.ci/run` installs Debian's `chromium` and `chromium-driver`).
 
+#![cfg(unix)]
+
 mod common;
 
 use std::net::{SocketAddr, TcpListener};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -22,13 +25,57 @@ use serde_json::json;
 /// Real time allowed for the page to get somewhere; the robot runs at 20x.
 const PATIENCE: Duration = Duration::from_secs(90);
 
-/// chromedriver, killed when the test ends however it ends.
+/// chromedriver and the Chromium it starts, killed when the test ends however it ends:
+/// chromedriver runs in a process group of its own, which its browser's processes join, and
+/// the whole group is killed.
 struct Driver(Child);
 
 impl Drop for Driver {
     fn drop(&mut self) {
+        // The group's id is chromedriver's pid (`process_group(0)`).
+        let group = format!("-{}", self.0.id());
+        let _ = Command::new("kill")
+            .args(["-KILL", "--", &group])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status();
         let _ = self.0.kill();
         let _ = self.0.wait();
+    }
+}
+
+/// The WebDriver session, closed when the test ends however it ends (Chromium's window goes
+/// before chromedriver is killed). Dropped on a multi-threaded runtime, within a few seconds.
+struct Session(Option<Client>);
+
+impl std::ops::Deref for Session {
+    type Target = Client;
+
+    fn deref(&self) -> &Client {
+        self.0.as_ref().expect("a session until dropped")
+    }
+}
+
+impl Session {
+    /// Ends the session; a failure to is the test's.
+    async fn close(mut self) {
+        let client = self.0.take().expect("a session");
+        client.close().await.expect("the browser closes");
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        let Some(client) = self.0.take() else { return };
+        let Ok(handle) = tokio::runtime::Handle::try_current() else { return };
+        if handle.runtime_flavor() != tokio::runtime::RuntimeFlavor::MultiThread {
+            return;
+        }
+        tokio::task::block_in_place(|| {
+            handle.block_on(async {
+                let _ = tokio::time::timeout(Duration::from_secs(5), client.close()).await;
+            });
+        });
     }
 }
 
@@ -42,10 +89,11 @@ fn free_port() -> u16 {
     listener.local_addr().expect("an address").port()
 }
 
-async fn start_browser(driver: &Path, chromium: &Path) -> (Driver, Client) {
+async fn start_browser(driver: &Path, chromium: &Path) -> (Driver, Session) {
     let port = free_port();
     let child = Command::new(driver)
         .arg(format!("--port={port}"))
+        .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -68,7 +116,7 @@ async fn start_browser(driver: &Path, chromium: &Path) -> (Driver, Client) {
         let mut builder = ClientBuilder::new(HttpConnector::new());
         builder.capabilities(capabilities.clone());
         match builder.connect(&format!("http://127.0.0.1:{port}")).await {
-            Ok(client) => return (driver, client),
+            Ok(client) => return (driver, Session(Some(client))),
             Err(e) if start.elapsed() < Duration::from_secs(20) => {
                 let _ = e;
                 tokio::time::sleep(Duration::from_millis(200)).await;
@@ -147,13 +195,14 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
         .await
         .expect("the harbour's button");
     assert_eq!(text(&client, "venue-name").await, "The Little Museum");
-    assert!(text(&client, "status").await.starts_with("Ready at the entrance"));
+    text_until(&client, "status", |s| s.starts_with("Ready at the entrance")).await;
     button.click().await.expect("clicks");
     let on_the_way =
         |s: &str| s.starts_with("Going to Harbour at Dusk") || s.starts_with("Someone");
     text_until(&client, "status", on_the_way).await;
     assert!(displayed(&client, "going").await && displayed(&client, "stop").await);
     assert_eq!(text(&client, "going-name").await, harbour.name);
+    screenshot(&client, "going.png").await;
     let arrived =
         text_until(&client, "status", |s| !s.starts_with("Going") && !s.starts_with("Someone"))
             .await;
@@ -174,19 +223,32 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
     );
     screenshot(&client, "arrived.png").await;
 
-    // Keyboard: Enter on "Next", then Escape stops the trip.
+    // Keyboard: Enter on "Next" takes the robot on to the runner (a short trip, which may end
+    // before the page is looked at again).
     let next = client.find(Locator::Id("next")).await.expect("a next button");
     assert_eq!(next.text().await.expect("text"), "Next: The Bronze Runner");
     next.send_keys("\u{E007}").await.expect("Enter");
-    text_until(&client, "status", |s| {
-        s.starts_with("Going to The Bronze Runner") || s.starts_with("Someone")
+    let arrived = text_until(&client, "status", |s| {
+        !s.starts_with("Going") && !s.starts_with("Someone") && s != "Arrived at Harbour at Dusk"
     })
     .await;
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    screenshot(&client, "going.png").await;
+    assert_eq!(arrived, "Arrived at The Bronze Runner");
+    // Then "Another place" and Enter on the café's button: the longest trip from the runner,
+    // seconds of real time, which Escape stops before anything else is asked of the browser.
+    let another = client.find(Locator::Id("another")).await.expect("another place");
+    another.send_keys("\u{E007}").await.expect("Enter");
+    displayed_until(&client, "choose", true).await;
+    let cafe =
+        client.find(Locator::Css(".destination[data-id='cafe']")).await.expect("the café's button");
+    cafe.send_keys("\u{E007}").await.expect("Enter");
+    text_until(&client, "status", |s| {
+        s.starts_with("Going to The Café") || s.starts_with("Someone")
+    })
+    .await;
     client.active_element().await.expect("focus").send_keys("\u{E00C}").await.expect("Escape");
     text_until(&client, "status", |s| s.starts_with("Stopped")).await;
     assert!(displayed(&client, "choose").await && displayed(&client, "choose-home").await);
+    screenshot(&client, "stopped.png").await;
 
     // The server restarts: the page says the connection is lost, then picks the new one up.
     server.shutdown().await.expect("shuts down");
@@ -215,7 +277,11 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
     assert!(displayed(&client, "failure-home").await);
     screenshot(&client, "failed.png").await;
     client.find(Locator::Id("failure-home")).await.expect("home").click().await.expect("clicks");
-    text_until(&client, "status", |s| s.starts_with("Going back to the door")).await;
-    client.close().await.expect("the browser closes");
+    // The trip home may be over before the page is looked at again: going or back.
+    text_until(&client, "status", |s| {
+        s.starts_with("Going back to the door") || s == "Back at the door"
+    })
+    .await;
+    client.close().await;
     server.shutdown().await.expect("shuts down");
 }
