@@ -1051,21 +1051,61 @@ fn serve_refuses_a_bad_venue_with_its_line_and_field() {
     );
 }
 
+/// A `guidebot serve` killed when the test ends however it ends, so a failed test leaves no
+/// server listening.
+struct Served(Child);
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        if matches!(self.0.try_wait(), Ok(None)) {
+            let _ = self.0.kill();
+        }
+        let _ = self.0.wait();
+    }
+}
+
+impl Served {
+    /// Its exit status, waited for at most `patience` of real time (a hang guard).
+    fn wait_at_most(&mut self, patience: Duration) -> std::process::ExitStatus {
+        let start = Instant::now();
+        loop {
+            if let Some(status) = self.0.try_wait().expect("waitable") {
+                return status;
+            }
+            assert!(start.elapsed() < patience, "guidebot serve still running after {patience:?}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
 #[cfg(target_os = "linux")]
 #[test]
 fn serve_serves_the_museum_until_ctrl_c() {
     use std::io::{BufRead, Read, Write};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_guidebot"))
-        .args(["serve", "--port", "0"])
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let mut line = String::new();
-    let stdout = child.stdout.take().expect("piped");
-    std::io::BufReader::new(stdout).read_line(&mut line).expect("a line");
+    let mut child = Served(
+        Command::new(env!("CARGO_BIN_EXE_guidebot"))
+            .args(["serve", "--port", "0"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("the binary runs"),
+    );
+    // Its first line, read on a thread of its own so a server that never prints cannot hang
+    // the test.
+    let stdout = child.0.stdout.take().expect("piped");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let read = std::io::BufReader::new(stdout).read_line(&mut line).map(|_| line);
+        let _ = tx.send(read);
+    });
+    let line = rx
+        .recv_timeout(Duration::from_secs(60))
+        .expect("guidebot serve prints its address within 60 s")
+        .expect("a line");
     assert!(line.starts_with("The Little Museum: the kiosk is at http://127.0.0.1:"), "{line}");
     let url = line.split("http://").nth(1).and_then(|rest| rest.split('/').next()).expect("a URL");
     let mut stream = std::net::TcpStream::connect(url).expect("it listens");
+    stream.set_read_timeout(Some(Duration::from_secs(30))).expect("a read timeout");
     stream
         .write_all(b"GET /api/status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
         .expect("sends");
@@ -1076,7 +1116,8 @@ fn serve_serves_the_museum_until_ctrl_c() {
         "{answer}"
     );
     let sent =
-        Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill runs");
+        Command::new("kill").args(["-INT", &child.0.id().to_string()]).status().expect("kill runs");
     assert!(sent.success());
-    assert_eq!(child.wait().expect("exits").code(), Some(i32::from(exit_codes::OK)));
+    let status = child.wait_at_most(Duration::from_secs(60));
+    assert_eq!(status.code(), Some(i32::from(exit_codes::OK)));
 }

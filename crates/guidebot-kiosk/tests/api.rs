@@ -44,13 +44,15 @@ async fn a_trip_moves_and_arrives_at_the_right_place_in_time() {
     assert_eq!(route.last(), Some(&harbour["position"]));
 
     let mut moved = false;
-    let mut progress = 0.0;
+    // Progress may dip a little (the robot swerves round someone) but never far below the best
+    // it showed.
+    let mut best: f64 = 0.0;
     let end = status_until(addr, PATIENCE, |s| {
         if s["phase"] == "going" {
             moved |= distance_to(s, &Value::from(vec![1.5, 3.0])) > 0.5;
             let p = number(s, "progress");
-            assert!(p + 1e-3 >= progress * 0.9, "progress went back: {p} after {progress}: {s}");
-            progress = p;
+            assert!(p >= best - 0.05, "progress went back: {p} after {best}: {s}");
+            best = best.max(p);
             assert!(
                 s["message"].as_str().is_some_and(
                     |m| m.starts_with("Going to Harbour at Dusk") || m.starts_with("Someone")
@@ -86,7 +88,9 @@ async fn a_trip_moves_and_arrives_at_the_right_place_in_time() {
 async fn stop_halts_the_robot_within_a_second() {
     let server = museum().await;
     let addr = server.local_addr();
-    assert_eq!(post(addr, "/api/goto", r#"{"id": "runner"}"#).await.status, 200);
+    // The café: the longest trip from home (about 18 m, seconds of real time at 20x), so the
+    // stop lands while it is under way.
+    assert_eq!(post(addr, "/api/goto", r#"{"id": "cafe"}"#).await.status, 200);
     status_until(addr, PATIENCE, |s| number(s, "speed") > 0.15).await;
     let stopped = post(addr, "/api/stop", "").await;
     assert_eq!(stopped.status, 200);
@@ -194,16 +198,17 @@ async fn the_stream_sends_the_robots_state() {
     assert!(times[9] > times[0], "{times:?}");
     // The stream ends with a close when the server stops.
     server.shutdown().await.expect("shuts down");
+    // A stream that drops without a close frame is not closed properly.
     let end = tokio::time::timeout(Duration::from_secs(5), async {
         while let Some(Ok(message)) = socket.next().await {
             if message.is_close() {
                 return true;
             }
         }
-        true
+        false
     })
     .await;
-    assert_eq!(end, Ok(true));
+    assert_eq!(end, Ok(true), "a close frame within 5 s of the shutdown");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
