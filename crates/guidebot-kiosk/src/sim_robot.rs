@@ -1,17 +1,24 @@
 //! The simulated robot: the venue's world in guidebot's simulator, driven by a navigator of the
 //! kiosk's own through the simulator's sensor frames, as a robot's firmware would drive it.
 //!
-//! The world lives on between trips (the people keep walking); each trip gets a new navigator
-//! that starts from the last one's pose estimate, as a robot that stays switched on would.
+//! The world lives on between trips (the people walk on while the robot waits); each trip gets
+//! a new navigator that starts from the last one's pose estimate, as a robot that stays switched
+//! on would. Before the simulator's duration runs out the world is made again with the robot
+//! where it stands (the people then start their walks again). Should that fail (a robot
+//! touching something cannot be placed there again) the old world runs to its end, and then the
+//! robot stands still, its clock going on, and any route it drives is blocked.
 
-use guidebot_core::{Navigator, Pose2, Route, Vec2, WheelSpeeds};
+use guidebot_core::{BlockReason, Navigator, Pose2, Route, Vec2, WheelSpeeds};
 use guidebot_sim::{Override, Scenario, Simulation};
 
 use crate::robot::{Drive, Report, Robot, RobotError};
 use crate::venue::{Point, Venue, vec2};
 
-/// Robot time left before a world's duration runs out when it is made again, s.
+/// Robot time left before a world's duration runs out when it is made again, s (at most half
+/// the duration).
 const RENEW_MARGIN: f64 = 1.0;
+/// After a world could not be made again, control ticks before the next try.
+const RENEW_RETRY_TICKS: u32 = 20;
 
 /// A simulated robot in a venue's world.
 pub struct SimRobot {
@@ -25,9 +32,14 @@ pub struct SimRobot {
     /// Robot time asked for but not yet stepped (less than a control period), s.
     carry: f64,
     speed: f32,
-    /// Time and contacts of the worlds before this one.
+    /// Time and contacts of the worlds before this one, and the time that passed after this
+    /// one's end, s.
     time_before: f64,
     contacts_before: u32,
+    /// Control ticks until a world may be made again (after a failed try).
+    renew_wait: u32,
+    /// Tries at making the world again, successful or not.
+    renewals: u32,
 }
 
 impl std::fmt::Debug for SimRobot {
@@ -52,13 +64,17 @@ impl SimRobot {
             speed: 0.0,
             time_before: 0.0,
             contacts_before: 0,
+            renew_wait: 0,
+            renewals: 0,
         })
     }
 
     /// One control tick.
     fn tick(&mut self) {
         let dt = self.scenario.control_period;
-        if self.sim.time() + RENEW_MARGIN > f64::from(self.scenario.duration) {
+        let duration = f64::from(self.scenario.duration);
+        self.renew_wait = self.renew_wait.saturating_sub(1);
+        if self.renew_wait == 0 && self.sim.time() + RENEW_MARGIN.min(duration / 2.0) > duration {
             self.renew();
         }
         let before = self.sim.true_pose();
@@ -75,35 +91,56 @@ impl SimRobot {
                 navigator.blockage().map(|b| Drive::Blocked(b.reason))
             };
             if let Some(end) = ended {
-                self.drive = end;
-                self.estimate = navigator.pose();
-                self.navigator = None;
+                self.end_route(end);
             }
         }
-        self.sim.advance(wheels);
+        if !self.sim.advance(wheels) {
+            // The world has ended and could not be made again: the robot stands where it ends,
+            // its clock goes on, and a route it was driving is blocked.
+            self.time_before += f64::from(dt);
+            if self.navigator.is_some() {
+                self.end_route(Drive::Blocked(BlockReason::Boxed));
+            }
+        }
         let after = self.sim.true_pose();
         let forward = Vec2::new(before.heading.cos(), before.heading.sin());
         self.speed = (after.position() - before.position()).dot(&forward) / dt;
     }
 
+    /// The navigator is done with its route, so: `end`.
+    fn end_route(&mut self, end: Drive) {
+        self.drive = end;
+        self.estimate = self.current_estimate();
+        self.navigator = None;
+    }
+
     /// The same world made again with the robot where it stands, before the simulator's
     /// duration runs out; the navigator drives on.
     fn renew(&mut self) {
+        self.renewals += 1;
         let pose = self.sim.true_pose();
         let start = [("start.x", pose.x), ("start.y", pose.y), ("start.heading", pose.heading)]
             .map(|(key, value)| Override::new(key, toml::Value::Float(f64::from(value))));
         // A robot touching something cannot be placed there again: it then stands where the
-        // old world ends.
-        if let Ok(sim) = self
+        // old world ends, and the next try is a while later.
+        match self
             .scenario
             .with_overrides(start)
             .map_err(|e| RobotError(e.to_string()))
             .and_then(|s| world(&s))
         {
-            self.time_before += self.sim.time();
-            self.contacts_before += self.sim.collisions();
-            self.sim = sim;
+            Ok(sim) => {
+                self.time_before += self.sim.time();
+                self.contacts_before += self.sim.collisions();
+                self.sim = sim;
+            }
+            Err(_) => self.renew_wait = RENEW_RETRY_TICKS,
         }
+    }
+
+    /// The navigator's estimate if one is driving, else the last one's.
+    fn current_estimate(&self) -> Pose2 {
+        self.navigator.as_ref().map_or(self.estimate, |n| n.pose())
     }
 }
 
@@ -155,16 +192,10 @@ impl Robot for SimRobot {
     }
 }
 
-impl SimRobot {
-    /// The navigator's estimate if one is driving, else the last one's.
-    fn current_estimate(&self) -> Pose2 {
-        self.navigator.as_ref().map_or(self.estimate, |n| n.pose())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::status::{Outcome, Phase};
 
     #[test]
     fn the_world_is_made_again_before_its_duration_runs_out() {
@@ -179,6 +210,73 @@ mod tests {
         assert!(r.pose.x > venue.home.pose.x + 1.5, "the robot drove on: {:?}", r.pose);
         assert!(matches!(r.drive, Drive::Driving { target: 0 }), "{:?}", r.drive);
         assert_eq!(r.people.len(), 3);
+    }
+
+    /// The museum's robot in a world of `duration` s that cannot be made again with the robot at
+    /// home: its scenario gains a visitor standing there (and a start elsewhere), so a new world
+    /// with the robot at home is refused, as one with a robot touching something is. Shorter
+    /// than the navigator's compass calibration (0.5 s, standing still), the world ends with
+    /// the robot at home.
+    fn robot_that_cannot_renew(duration: f32) -> (Venue, SimRobot) {
+        let mut venue = Venue::builtin("museum").expect("the museum");
+        let short = Override::new("duration", toml::Value::Float(f64::from(duration)));
+        venue.world = venue.world.with_overrides([short]).expect("valid");
+        let mut robot = SimRobot::new(&venue).expect("simulates");
+        let blocked = ["start.y=4.6", "people=[{path = [[1.5, 3.0], [1.5, 3.4]], speed = 0.1}]"]
+            .map(|o| o.parse::<Override>().expect("an override"));
+        robot.scenario = venue.world.with_overrides(blocked).expect("a valid scenario");
+        let home = venue.world.start;
+        let at_home = ["start.x", "start.y"]
+            .into_iter()
+            .zip([home.x, home.y])
+            .map(|(k, v)| Override::new(k, toml::Value::Float(f64::from(v))));
+        assert!(robot.scenario.with_overrides(at_home).is_err(), "a world at home is refused");
+        (venue, robot)
+    }
+
+    #[test]
+    fn a_world_that_cannot_be_made_again_ends_the_route_and_the_clock_goes_on() {
+        let (_, mut robot) = robot_that_cannot_renew(0.4);
+        robot.drive(&[[7.0, 3.0]]).expect("drives");
+        robot.advance(10.0);
+        let r = robot.report();
+        assert!((r.time - 10.0).abs() < 0.02, "the clock goes on past the world's end: {}", r.time);
+        assert_eq!(r.drive, Drive::Blocked(BlockReason::Boxed));
+        assert_eq!((r.behavior, r.speed), (None, 0.0));
+        assert!((r.pose.x - 1.5).abs() < 1e-3 && (r.pose.y - 3.0).abs() < 1e-3, "{:?}", r.pose);
+        // A try at most every RENEW_RETRY_TICKS ticks, from 0.2 s on.
+        let period = f64::from(robot.scenario.control_period);
+        let most = (10.0 / period / f64::from(RENEW_RETRY_TICKS)).ceil() as u32 + 1;
+        assert!(
+            (1..=most).contains(&robot.renewals),
+            "{} tries at a new world in 10 s",
+            robot.renewals
+        );
+        // A new route is blocked at once: the robot cannot move.
+        robot.drive(&[[7.0, 3.0]]).expect("drives");
+        robot.advance(0.2);
+        assert_eq!(robot.report().drive, Drive::Blocked(BlockReason::Boxed));
+    }
+
+    #[test]
+    fn a_trip_in_a_world_that_cannot_be_made_again_ends_and_never_arrives() {
+        let (venue, robot) = robot_that_cannot_renew(0.4);
+        let mut guide = crate::Guide::new(std::sync::Arc::new(venue), Box::new(robot), 1.0);
+        guide.go_to("ammonite").expect("a trip starts");
+        // 600 s of robot time, in steps (a frozen clock must not make the loop endless).
+        let mut phases = Vec::new();
+        let mut steps = 0;
+        while steps < 1200 && guide.status().phase == Phase::Going {
+            guide.advance(0.5);
+            steps += 1;
+            phases.push(guide.status().phase);
+        }
+        let s = guide.status();
+        assert_ne!(s.phase, Phase::Going, "still going at {} s: {}", s.time, s.message);
+        assert!((s.time - 0.5 * f64::from(steps)).abs() < 0.02, "the clock went on: {}", s.time);
+        assert!(s.time <= 1.0, "ended as the world did (at 0.4 s), not at {} s", s.time);
+        assert!(!phases.contains(&Phase::Ended(Outcome::Arrived)), "{phases:?}");
+        assert!(s.failed, "{:?}: {}", s.phase, s.message);
     }
 
     #[test]
