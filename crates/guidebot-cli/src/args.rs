@@ -74,13 +74,14 @@ pub struct ServeArgs {
     pub speed: f64,
 }
 
-/// A speed-up of real time, 0.1 to 100.
+/// A speed-up of real time, 0.1 to 100 (the kiosk's own bounds).
 fn speed(text: &str) -> Result<f64, String> {
+    use guidebot_kiosk::guide::{MAX_SPEED, MIN_SPEED};
     let x: f64 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
-    if (0.1..=100.0).contains(&x) {
+    if (MIN_SPEED..=MAX_SPEED).contains(&x) {
         Ok(x)
     } else {
-        Err(format!("must be between 0.1 and 100, not {x}"))
+        Err(format!("must be between {MIN_SPEED} and {MAX_SPEED}, not {x}"))
     }
 }
 

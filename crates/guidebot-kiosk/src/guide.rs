@@ -23,6 +23,11 @@ const IN_THE_WAY: f32 = 1.4;
 /// Slower than this, m/s, the robot is held up.
 const HELD_UP_SPEED: f32 = 0.05;
 
+/// The slowest a guide runs its robot, robot seconds per real second.
+pub const MIN_SPEED: f64 = 0.1;
+/// The fastest a guide runs its robot, robot seconds per real second.
+pub const MAX_SPEED: f64 = 100.0;
+
 /// Where a trip goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Target {
@@ -91,9 +96,11 @@ impl std::fmt::Debug for Guide {
 
 impl Guide {
     /// A guide for a robot standing at the venue's home; `speed` is how many robot seconds pass
-    /// in a real one.
+    /// in a real one, clamped to [`MIN_SPEED`]..=[`MAX_SPEED`] (0.1 to 100, as `guidebot
+    /// serve --speed` takes it; not a number: 1).
     pub fn new(venue: Arc<Venue>, robot: Box<dyn Robot>, speed: f64) -> Self {
         let report = robot.report();
+        let speed = if speed.is_nan() { 1.0 } else { speed.clamp(MIN_SPEED, MAX_SPEED) };
         Self {
             venue,
             robot,

@@ -172,7 +172,10 @@ impl Robot for SimRobot {
 
     fn advance(&mut self, dt: f64) {
         let period = f64::from(self.scenario.control_period);
-        self.carry += dt.max(0.0);
+        // No time, or no sensible time, passes for a negative or non-finite `dt`.
+        if dt.is_finite() && dt > 0.0 {
+            self.carry += dt;
+        }
         while self.carry >= period {
             self.carry -= period;
             self.tick();
@@ -277,6 +280,18 @@ mod tests {
         assert!(s.time <= 1.0, "ended as the world did (at 0.4 s), not at {} s", s.time);
         assert!(!phases.contains(&Phase::Ended(Outcome::Arrived)), "{phases:?}");
         assert!(s.failed, "{:?}: {}", s.phase, s.message);
+    }
+
+    #[test]
+    fn time_that_is_not_a_sensible_number_does_not_pass() {
+        let venue = Venue::builtin("museum").expect("the museum");
+        let mut robot = SimRobot::new(&venue).expect("simulates");
+        for dt in [f64::INFINITY, f64::NAN, -1.0, f64::NEG_INFINITY] {
+            robot.advance(dt);
+        }
+        assert_eq!(robot.report().time, 0.0);
+        robot.advance(0.5);
+        assert!((robot.report().time - 0.5).abs() < 0.02);
     }
 
     #[test]

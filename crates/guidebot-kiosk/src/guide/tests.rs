@@ -193,3 +193,22 @@ fn waits_are_told_in_round_numbers() {
     assert_eq!(about(61.0), "a minute");
     assert_eq!(about(150.0), "2.5 minutes");
 }
+
+#[test]
+fn the_speed_is_kept_between_a_tenth_and_a_hundred() {
+    let venue = Arc::new(Venue::builtin("museum").expect("museum"));
+    for (asked, kept) in [
+        (20.0, 20.0),
+        (0.0, MIN_SPEED),
+        (-3.0, MIN_SPEED),
+        (1e-9, MIN_SPEED),
+        (f64::INFINITY, MAX_SPEED),
+        (f64::NEG_INFINITY, MIN_SPEED),
+        (1e6, MAX_SPEED),
+        (f64::NAN, 1.0),
+    ] {
+        let guide = Guide::new(venue.clone(), Box::new(Scripted::default()), asked);
+        assert_eq!(guide.speed(), kept, "asked {asked}");
+    }
+    assert_eq!((MIN_SPEED, MAX_SPEED), (0.1, 100.0));
+}
