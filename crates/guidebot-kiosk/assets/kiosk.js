@@ -9,13 +9,17 @@ let status = null;
 // A view the visitor chose over the one the phase implies ("choose another place").
 let chosenView = null;
 let retries = 0;
+// Whether the state stream is open: the trip buttons work only while it is.
+let connected = false;
+const LOST = "Connection to the robot lost — reconnecting…";
+// The buttons that start a trip.
+const TRIP_BUTTONS = ".destination, #choose-home, #next, #arrival-home, #failure-home";
 
 async function api(method, path, body) {
   const options = { method, headers: {} };
-  if (body !== undefined) {
-    options.headers["Content-Type"] = "application/json";
-    options.body = JSON.stringify(body);
-  }
+  // The server takes a POST only as JSON (so another site's plain form cannot drive the robot).
+  if (method === "POST") options.headers["Content-Type"] = "application/json";
+  if (body !== undefined) options.body = JSON.stringify(body);
   const response = await fetch(path, options);
   const data = await response.json().catch(() => ({ error: "the server's answer was not JSON" }));
   if (!response.ok) throw new Error(data.error || response.statusText);
@@ -91,13 +95,14 @@ function update(s) {
   document.body.dataset.phase = s.phase;
   document.body.classList.toggle("failed", !!s.failed);
   document.body.classList.toggle("waiting", !!s.someone_in_the_way);
-  $("status").textContent = s.message;
+  // Only a change is written, so a screen reader announces each new state once.
+  setStatus(connected ? s.message : LOST);
   const going = s.phase === "going";
   if (going) chosenView = null;
   const view = viewFor(s);
   show(view);
+  enableTrips(!going);
   for (const b of document.querySelectorAll(".destination")) {
-    b.disabled = going;
     b.setAttribute("aria-current", s.at === b.dataset.id ? "location" : "false");
   }
   $("choose-home").hidden = s.at === "home" || going;
@@ -107,11 +112,21 @@ function update(s) {
     $("going-name").textContent = s.destination_name || "";
     $("going-eta").textContent = s.someone_in_the_way
       ? "Someone is in the way — the robot waits for them."
-      : s.eta != null ? "About " + Math.max(1, Math.round(s.eta)) + " s to go." : "";
+      : s.eta_text || "";
   }
   if (view === "arrival") showArrival(s);
   if (view === "failure") $("failure-message").textContent = s.message;
   draw();
+}
+
+function setStatus(text) {
+  const el = $("status");
+  if (el.textContent !== text) el.textContent = text;
+}
+
+// The trip buttons work while connected and, for `allowed`, otherwise not.
+function enableTrips(allowed) {
+  for (const b of document.querySelectorAll(TRIP_BUTTONS)) b.disabled = !(allowed && connected);
 }
 
 function showArrival(s) {
@@ -140,6 +155,7 @@ function connect() {
   const socket = new WebSocket(scheme + "://" + location.host + "/api/stream");
   socket.onopen = () => {
     retries = 0;
+    connected = true;
     $("connection").hidden = true;
     // The server may have restarted with another venue.
     loadVenue().catch((e) => notice(e.message));
@@ -152,8 +168,11 @@ function connect() {
     }
   };
   socket.onclose = () => {
+    connected = false;
     $("connection").hidden = false;
     document.body.dataset.phase = "disconnected";
+    setStatus(LOST);
+    enableTrips(false);
     const delay = Math.min(5000, 500 * 2 ** retries++);
     setTimeout(connect, delay);
   };
@@ -196,6 +215,7 @@ function draw() {
     g.setLineDash([]);
   };
   const s = status;
+  // The route ahead: from the robot through the points it has still to reach.
   if (s && s.phase === "going" && s.route.length) {
     line([[s.x, s.y], ...s.route], "rgba(31,95,191,0.45)", 3, [8, 8]);
   }

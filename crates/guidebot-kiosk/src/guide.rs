@@ -22,6 +22,10 @@ const PATH_POINTS: usize = 600;
 const IN_THE_WAY: f32 = 1.4;
 /// Slower than this, m/s, the robot is held up.
 const HELD_UP_SPEED: f32 = 0.05;
+/// A trip with less than this left along its route, m, ...
+const NEARLY_THERE_DISTANCE: f32 = 1.5;
+/// ... or this much of its route behind it is nearly there.
+const NEARLY_THERE_PROGRESS: f32 = 0.85;
 
 /// The slowest a guide runs its robot, robot seconds per real second.
 pub const MIN_SPEED: f64 = 0.1;
@@ -272,17 +276,27 @@ impl Guide {
             if t.length <= 0.0 { 1.0 } else { (1.0 - left / t.length).clamp(0.0, 1.0) }
         });
         let cruise = f64::from(self.venue.world.config.cruise_speed.max(0.05));
-        let eta = remaining
-            .filter(|_| self.phase == Phase::Going)
-            .map(|left| f64::from(left) / cruise / self.speed);
+        let going = self.phase == Phase::Going;
+        let eta = remaining.filter(|_| going).map(|left| f64::from(left) / cruise / self.speed);
+        let nearly_there = going
+            && (remaining.is_some_and(|left| left < NEARLY_THERE_DISTANCE)
+                || progress.is_some_and(|p| p >= NEARLY_THERE_PROGRESS));
+        let wait = match eta {
+            _ if nearly_there => Some(Wait::NearlyThere),
+            Some(eta) => Some(Wait::About(about(eta))),
+            None => None,
+        };
         let nearest_person =
             r.people.iter().map(|p| routes::distance(*p, here)).fold(f32::INFINITY, f32::min);
         let held_up = r.speed.abs() < HELD_UP_SPEED
             || r.behavior.is_some_and(|b| b != Behavior::GoToGoal && b != Behavior::AtGoal);
         let starting = trip.is_some_and(|t| r.time - t.start_time < 1.0);
-        let in_the_way =
-            self.phase == Phase::Going && held_up && !starting && nearest_person < IN_THE_WAY;
-        let message = self.message(in_the_way, eta);
+        let in_the_way = going && held_up && !starting && nearest_person < IN_THE_WAY;
+        let message = self.message(in_the_way, wait.as_ref());
+        let eta_text = wait.map(|w| match w {
+            Wait::NearlyThere => "Nearly there.".to_owned(),
+            Wait::About(time) => format!("About {time} to go."),
+        });
         let at = match self.phase {
             Phase::Ready => Some("home".to_owned()),
             Phase::Ended(Outcome::Arrived) => trip.map(|t| self.id(t.target)),
@@ -305,14 +319,17 @@ impl Guide {
             progress,
             distance_to_go: remaining,
             eta,
+            eta_text,
             someone_in_the_way: in_the_way,
             contacts: r.contacts,
-            route: trip.map(|t| t.plan.points.clone()).unwrap_or_default(),
+            route: trip
+                .map(|t| t.plan.points[t.reached.min(t.plan.points.len())..].to_vec())
+                .unwrap_or_default(),
             path: self.path.clone(),
         }
     }
 
-    fn message(&self, in_the_way: bool, eta: Option<f64>) -> String {
+    fn message(&self, in_the_way: bool, wait: Option<&Wait>) -> String {
         let Some(trip) = &self.trip else {
             return format!("Ready at {} — choose where to go", self.venue.home.name);
         };
@@ -323,9 +340,9 @@ impl Guide {
             Phase::Going if in_the_way => "Someone is in the way — waiting".to_owned(),
             Phase::Going => {
                 let verb = if home { "Going back to" } else { "Going to" };
-                match eta {
-                    Some(s) if s < 10.0 => format!("{verb} {name} — nearly there"),
-                    Some(s) => format!("{verb} {name} — about {}", about(s)),
+                match wait {
+                    Some(Wait::NearlyThere) => format!("{verb} {name} — nearly there"),
+                    Some(Wait::About(time)) => format!("{verb} {name} — about {time}"),
                     None => format!("{verb} {name}"),
                 }
             }
@@ -348,10 +365,21 @@ impl Guide {
     }
 }
 
-/// A waiting time as a visitor is told it: to 5 s under a minute, then to the half minute.
+/// How long until the robot gets there, as a visitor is told it.
+#[derive(Debug, Clone, PartialEq)]
+enum Wait {
+    /// Little of the route is left (by distance or progress, whatever the time).
+    NearlyThere,
+    /// About this long, in words: `40 s`, `a minute`, `2.5 minutes`.
+    About(String),
+}
+
+/// A waiting time as a visitor is told it: to 5 s (at least 5 s) under a minute, then to the
+/// half minute; what would round to 60 s is "a minute".
 fn about(seconds: f64) -> String {
-    if seconds < 60.0 {
-        format!("{} s", ((seconds / 5.0).round() * 5.0) as u32)
+    let fives = (seconds / 5.0).round() * 5.0;
+    if fives < 60.0 {
+        format!("{} s", fives.max(5.0) as u32)
     } else {
         let minutes = (seconds / 30.0).round() / 2.0;
         if minutes <= 1.0 { "a minute".to_owned() } else { format!("{minutes} minutes") }

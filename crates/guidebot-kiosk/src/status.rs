@@ -99,13 +99,18 @@ pub struct Status {
     pub progress: Option<f32>,
     /// How far is left along the route, m.
     pub distance_to_go: Option<f32>,
-    /// About how long until it gets there, in real seconds (at the server's speed).
+    /// About how long until it gets there, in real seconds (at the server's speed), while
+    /// going.
     pub eta: Option<f64>,
+    /// The wait in words, as the page shows it while going: "Nearly there." (under 1.5 m of
+    /// the route left, or 85 % of it behind) or "About 40 s to go.".
+    pub eta_text: Option<String>,
     /// Whether a person is holding the robot up.
     pub someone_in_the_way: bool,
     /// Contacts with anything since the server started.
     pub contacts: u32,
-    /// The current or last trip's route, m.
+    /// The current or last trip's route still ahead: its points from the one being driven to
+    /// on (empty once arrived), m.
     pub route: Vec<Point>,
     /// Where the robot went on that trip, m.
     pub path: Vec<Point>,

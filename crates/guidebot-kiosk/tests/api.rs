@@ -188,6 +188,8 @@ async fn the_stream_sends_the_robots_state() {
         assert_eq!(state["people"].as_array().map(Vec::len), Some(3));
         if state["phase"] == "going" {
             assert!(state["progress"].is_number() && state["eta"].is_number(), "{state}");
+            let eta = state["eta_text"].as_str().unwrap_or_default();
+            assert!(eta == "Nearly there." || eta.starts_with("About "), "{state}");
             if number(&state, "speed") > 0.05 {
                 assert!(!state["behavior"].is_null(), "{state}");
             }

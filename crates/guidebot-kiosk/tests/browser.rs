@@ -160,6 +160,21 @@ async fn displayed_until(client: &Client, id: &str, wanted: bool) {
     }
 }
 
+/// How many of the page's trip buttons (one per destination, and home) there are and how
+/// many are enabled.
+async fn trip_buttons(client: &Client) -> (u64, u64) {
+    let counts = client
+        .execute(
+            "const b = [...document.querySelectorAll('.destination, #choose-home')];\
+             return [b.length, b.filter((x) => !x.disabled).length];",
+            vec![],
+        )
+        .await
+        .expect("runs");
+    let count = |i: usize| counts[i].as_u64().expect("a count");
+    (count(0), count(1))
+}
+
 async fn screenshot(client: &Client, name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("kiosk");
     std::fs::create_dir_all(&dir).expect("a folder for screenshots");
@@ -202,6 +217,14 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
     text_until(&client, "status", on_the_way).await;
     assert!(displayed(&client, "going").await && displayed(&client, "stop").await);
     assert_eq!(text(&client, "going-name").await, harbour.name);
+    let eta = text(&client, "going-eta").await;
+    assert!(
+        eta.is_empty()
+            || eta.starts_with("About ")
+            || eta == "Nearly there."
+            || eta.starts_with("Someone"),
+        "{eta:?}"
+    );
     screenshot(&client, "going.png").await;
     let arrived =
         text_until(&client, "status", |s| !s.starts_with("Going") && !s.starts_with("Someone"))
@@ -250,12 +273,16 @@ async fn a_visitor_is_taken_to_the_harbour_painting() {
     assert!(displayed(&client, "choose").await && displayed(&client, "choose-home").await);
     screenshot(&client, "stopped.png").await;
 
-    // The server restarts: the page says the connection is lost, then picks the new one up.
+    // The server restarts: the page says the connection is lost, with the trip buttons off,
+    // then picks the new one up.
     server.shutdown().await.expect("shuts down");
     displayed_until(&client, "connection", true).await;
+    text_until(&client, "status", |s| s == "Connection to the robot lost — reconnecting…").await;
+    assert_eq!(trip_buttons(&client).await, (8, 0), "every trip button is off");
     let server = common::museum_at(SocketAddr::from(([127, 0, 0, 1], addr.port()))).await;
     displayed_until(&client, "connection", false).await;
     text_until(&client, "status", |s| s.starts_with("Ready at the entrance")).await;
+    assert_eq!(trip_buttons(&client).await, (8, 8), "every trip button is on again");
 
     // Another venue behind the same address, whose one place cannot be reached: the page takes
     // up the new venue, says the robot could not get there and offers home.

@@ -190,8 +190,49 @@ fn going_back_home_retraces_the_trail() {
 #[test]
 fn waits_are_told_in_round_numbers() {
     assert_eq!(about(42.0), "40 s");
+    assert_eq!(about(1.2), "5 s");
+    assert_eq!(about(57.4), "55 s");
+    assert_eq!(about(57.5), "a minute");
+    assert_eq!(about(59.9), "a minute");
     assert_eq!(about(61.0), "a minute");
     assert_eq!(about(150.0), "2.5 minutes");
+}
+
+#[test]
+fn nearly_there_is_told_by_the_way_left_not_the_time() {
+    let venue = Arc::new(Venue::builtin("museum").expect("museum"));
+    let robot = Scripted::default();
+    let state = robot.state.clone();
+    state.lock().expect("unpoisoned").pose = venue.home.pose;
+    // At 20 times real time the whole trip takes a few real seconds: not nearly there yet.
+    let mut guide = Guide::new(venue, Box::new(robot), 20.0);
+    guide.go_to("harbour").expect("starts");
+    let s = guide.status();
+    assert!(s.eta.is_some_and(|eta| eta < 10.0), "{:?}", s.eta);
+    assert_eq!(s.message, "Going to Harbour at Dusk — about 5 s");
+    assert_eq!(s.eta_text.as_deref(), Some("About 5 s to go."));
+    assert_eq!(s.route, [[7.0, 3.0], [9.0, 3.0], [11.0, 1.4]]);
+    // Past the first point the route ahead starts at the second.
+    run(&mut guide, 1);
+    assert_eq!(guide.status().route, [[9.0, 3.0], [11.0, 1.4]]);
+    run(&mut guide, 1);
+    let s = guide.status();
+    assert!(s.progress.is_some_and(|p| p < 0.85), "{:?}", s.progress);
+    assert!(s.message.ends_with("— about 5 s"), "{}", s.message);
+    // Under 1.5 m left: nearly there.
+    {
+        let mut st = state.lock().expect("unpoisoned");
+        st.frozen = true;
+        st.pose = Pose2::new(10.5, 1.8, 0.0);
+    }
+    run(&mut guide, 1);
+    let s = guide.status();
+    assert_eq!(s.message, "Going to Harbour at Dusk — nearly there");
+    assert_eq!(s.eta_text.as_deref(), Some("Nearly there."));
+    assert_eq!(s.route, [[11.0, 1.4]]);
+    guide.stop();
+    let s = guide.status();
+    assert_eq!((s.eta, s.eta_text), (None, None));
 }
 
 #[test]
