@@ -53,7 +53,8 @@ pub enum Command {
 #[derive(Debug, Args)]
 #[command(after_help = "\
 The page is at http://ADDRESS:PORT/; the JSON API (GET /api/venue, GET /api/status, POST \
-/api/goto {\"id\": ID}, POST /api/stop, POST /api/home) and the WebSocket state stream \
+/api/goto {\"id\": ID}, POST /api/stop, POST /api/home; each POST with Content-Type: \
+application/json) and the WebSocket state stream \
 (/api/stream, 20 messages a second) are described in crates/guidebot-kiosk/README.md, the venue \
 format in crates/guidebot-kiosk/venues/README.md. One trip at a time: a goto or home while the \
 robot is on its way is refused (409) until Stop. A trip arrives only when the simulator's true \

@@ -1,6 +1,7 @@
 //! The guide: one trip at a time to a venue's destinations or home, judged on where the robot
 //! really is, and told in words.
 
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 
 use guidebot_core::{Behavior, BlockReason};
@@ -75,6 +76,9 @@ struct Trip {
     trail: Vec<Point>,
     /// How many of the plan's points the robot has reached.
     reached: usize,
+    /// Whether the robot has said it is driving this trip's route: until it has, an idle or
+    /// finished report is taken as one from before the trip.
+    driving: bool,
 }
 
 /// The guide of one venue and one robot.
@@ -90,6 +94,10 @@ pub struct Guide {
     /// Where the robot went on the current or last trip.
     path: Vec<Point>,
     report: Report,
+    /// Why the robot is out of order: it panicked. It is asked nothing more.
+    fault: Option<String>,
+    /// Whether that ended a trip.
+    fault_ended_trip: bool,
 }
 
 impl std::fmt::Debug for Guide {
@@ -114,6 +122,8 @@ impl Guide {
             trip: None,
             path: Vec::new(),
             report,
+            fault: None,
+            fault_ended_trip: false,
         }
     }
 
@@ -160,7 +170,13 @@ impl Guide {
             }
         };
         let plan = routes::plan(&self.trail, waypoints, goal);
-        self.robot.drive(&plan.points)?;
+        match self.with_robot(|robot| robot.drive(&plan.points)) {
+            Some(driving) => driving?,
+            None => {
+                let why = self.fault.as_deref().unwrap_or("a fault");
+                return Err(RobotError(format!("it is out of order ({why})")).into());
+            }
+        }
         let here = [self.report.pose.x, self.report.pose.y];
         let length = routes::length(here, &plan.points);
         let cruise = f64::from(self.venue.world.config.cruise_speed.max(0.05));
@@ -172,6 +188,7 @@ impl Guide {
             plan,
             trail: self.trail.clone(),
             reached: 0,
+            driving: false,
         });
         self.path.clear();
         self.path.push(here);
@@ -181,26 +198,68 @@ impl Guide {
 
     /// Stops the robot; a trip under way ends as stopped.
     pub fn stop(&mut self) {
-        self.robot.stop();
+        if let Some(report) = self.with_robot(|robot| {
+            robot.stop();
+            robot.report()
+        }) {
+            self.report = report;
+        }
         if self.phase == Phase::Going {
             self.phase = Phase::Ended(Outcome::Stopped);
         }
-        self.report = self.robot.report();
+    }
+
+    /// Why the robot is out of order, if it is: it panicked, and is asked nothing more.
+    pub fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
+    }
+
+    /// Runs `f` on the robot unless it is out of order; a panic puts it out of order, the
+    /// phase [`Outcome::Fault`] (ending a trip under way), and gives `None`.
+    fn with_robot<T>(&mut self, f: impl FnOnce(&mut dyn Robot) -> T) -> Option<T> {
+        if self.fault.is_some() {
+            return None;
+        }
+        match catch_unwind(AssertUnwindSafe(|| f(self.robot.as_mut()))) {
+            Ok(value) => Some(value),
+            Err(panic) => {
+                let why = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| (*s).to_owned())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "it panicked".to_owned());
+                self.fault = Some(why.chars().take(200).collect());
+                self.fault_ended_trip = self.phase == Phase::Going;
+                self.phase = Phase::Ended(Outcome::Fault);
+                // Told to stop, should it still listen.
+                let _ = catch_unwind(AssertUnwindSafe(|| self.robot.stop()));
+                None
+            }
+        }
     }
 
     /// Lets `dt` seconds of robot time pass and follows the trip.
     pub fn advance(&mut self, dt: f64) {
-        self.robot.advance(dt);
-        self.report = self.robot.report();
+        let Some(report) = self.with_robot(|robot| {
+            robot.advance(dt);
+            robot.report()
+        }) else {
+            return;
+        };
+        self.report = report;
         let here = [self.report.pose.x, self.report.pose.y];
         if self.phase != Phase::Going {
             return;
         }
         self.record_path(here);
         let Some(trip) = self.trip.as_mut() else { return };
+        // A robot reports driving once it took the route; an idle or finished report before
+        // that is from before the trip.
+        trip.driving |= matches!(self.report.drive, Drive::Driving { .. });
+        let fresh = trip.driving;
         trip.reached = match self.report.drive {
             Drive::Driving { target } => target.max(trip.reached),
-            Drive::Finished => trip.plan.points.len(),
+            Drive::Finished if fresh => trip.plan.points.len(),
             _ => trip.reached,
         };
         self.trail = match trip.reached.checked_sub(1) {
@@ -210,7 +269,7 @@ impl Guide {
         let goal = trip.plan.points.last().copied().unwrap_or(here);
         let elapsed = self.report.time - trip.start_time;
         let outcome = match self.report.drive {
-            Drive::Finished => {
+            Drive::Finished if fresh => {
                 let off = routes::distance(here, goal);
                 Some(if off <= self.venue.arrival_tolerance {
                     Outcome::Arrived
@@ -219,15 +278,15 @@ impl Guide {
                 })
             }
             Drive::Blocked(reason) => Some(Outcome::Blocked(reason)),
-            Drive::Idle => Some(Outcome::Stopped),
-            Drive::Driving { .. } if elapsed > trip.limit => Some(Outcome::TimedOut),
-            Drive::Driving { .. } => None,
+            Drive::Idle if fresh => Some(Outcome::Stopped),
+            _ if elapsed > trip.limit => Some(Outcome::TimedOut),
+            _ => None,
         };
         if let Some(outcome) = outcome {
-            if outcome != Outcome::Arrived {
-                self.robot.stop();
-            }
             self.phase = Phase::Ended(outcome);
+            if outcome != Outcome::Arrived {
+                self.with_robot(|robot| robot.stop());
+            }
         }
     }
 
@@ -330,6 +389,9 @@ impl Guide {
     }
 
     fn message(&self, in_the_way: bool, wait: Option<&Wait>) -> String {
+        if let (Some(why), false) = (&self.fault, self.fault_ended_trip) {
+            return format!("The robot is out of order ({why}): please ask a member of staff");
+        }
         let Some(trip) = &self.trip else {
             return format!("Ready at {} — choose where to go", self.venue.home.name);
         };
@@ -360,6 +422,10 @@ impl Guide {
             }
             Phase::Ended(Outcome::StoppedShort { distance }) => {
                 format!("The robot stopped {distance:.1} m short of {name}")
+            }
+            Phase::Ended(Outcome::Fault) => {
+                let why = self.fault.as_deref().unwrap_or("a fault");
+                format!("Cannot get to {name}: the robot is out of order ({why})")
             }
         }
     }

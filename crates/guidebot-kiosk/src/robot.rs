@@ -38,7 +38,8 @@ pub struct Report {
     pub drive: Drive,
     /// Where the people near it are, m.
     pub people: Vec<Point>,
-    /// Contacts with anything since it started.
+    /// Contacts with anything since the robot started (the simulated one: since it was made,
+    /// which `guidebot serve` does as the server starts).
     pub contacts: u32,
 }
 
@@ -51,15 +52,24 @@ pub struct RobotError(pub String);
 ///
 /// The kiosk calls [`advance`](Robot::advance) about twenty times a second with the robot time
 /// that passed; a simulator steps that much, a real robot's link reads its latest state.
+///
+/// A method that panics puts the robot out of order: the guide ends the trip under way as a
+/// fault, says so, and asks the robot nothing more.
 pub trait Robot: Send {
     /// Starts driving `route` (points in order, the last the destination) from wherever the
     /// robot is, replacing any route it had.
+    ///
+    /// Once it returns `Ok`, [`report`](Robot::report) must say [`Drive::Driving`] (from the
+    /// very next call, or after a while for a link that waits for the robot's word) before it
+    /// says the route [`Finished`](Drive::Finished): the guide takes an `Idle` or `Finished`
+    /// before the first `Driving` as left over from before the route (and the trip's time limit
+    /// still runs). A `Blocked` is taken at once.
     fn drive(&mut self, route: &[Point]) -> Result<(), RobotError>;
 
     /// Stops at once and forgets the route.
     fn stop(&mut self);
 
-    /// Lets `dt` seconds of robot time pass.
+    /// Lets `dt` seconds of robot time pass (the guide passes a finite `dt` of 0 or more).
     fn advance(&mut self, dt: f64);
 
     /// Where it is and what it is doing now.

@@ -9,10 +9,11 @@ use std::time::{Duration, Instant};
 
 use axum::Router;
 use axum::body::Bytes;
-use axum::extract::rejection::BytesRejection;
+use axum::extract::rejection::{BytesRejection, PathRejection};
+use axum::extract::ws::rejection::WebSocketUpgradeRejection;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::{StatusCode, header};
+use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use serde::Deserialize;
@@ -21,6 +22,7 @@ use tokio::sync::watch;
 
 use crate::guide::{Guide, GuideError};
 use crate::page;
+use crate::venue::Venue;
 
 /// The state stream's period: 20 messages a second.
 pub const STREAM_PERIOD: Duration = Duration::from_millis(50);
@@ -29,10 +31,15 @@ pub const STREAM_PERIOD: Duration = Duration::from_millis(50);
 const MOST_REAL_STEP: f64 = 0.2;
 /// The largest request body, bytes.
 const BODY_LIMIT: usize = 4096;
+/// How long a shutdown waits for the connections to close, and then for the robot's thread,
+/// before it cuts them off.
+const SHUTDOWN_PATIENCE: Duration = Duration::from_secs(3);
 
 /// What the handlers and the driver share.
 struct Shared {
     guide: Mutex<Guide>,
+    /// The guide's venue, which never changes: read without the guide's lock.
+    venue: Arc<Venue>,
     venue_json: String,
     /// The latest status, as JSON.
     status: watch::Sender<Arc<str>>,
@@ -47,6 +54,13 @@ impl Shared {
         self.guide.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// Ends the robot's loop, stops the robot and tells the streams and the server to end.
+    fn stop_all(&self) {
+        self.driving.store(false, Ordering::Relaxed);
+        self.guide().stop();
+        self.stopping.send_replace(true);
+    }
+
     /// Sends the guide's status to every stream, and returns it.
     fn publish(&self, guide: &Guide) -> Arc<str> {
         let json: Arc<str> = match serde_json::to_string(&guide.status()) {
@@ -58,12 +72,15 @@ impl Shared {
     }
 }
 
-/// A running kiosk server.
+/// A running kiosk server. [`shutdown`](Server::shutdown) ends it and waits; dropping it ends
+/// it too (the robot stopped, its thread told to end, the connections closed within a few
+/// seconds) without waiting.
 pub struct Server {
     addr: SocketAddr,
     shared: Arc<Shared>,
-    serve: tokio::task::JoinHandle<io::Result<()>>,
-    driver: std::thread::JoinHandle<()>,
+    /// `None` once shut down.
+    serve: Option<tokio::task::JoinHandle<io::Result<()>>>,
+    driver: Option<std::thread::JoinHandle<()>>,
 }
 
 impl std::fmt::Debug for Server {
@@ -88,6 +105,7 @@ impl Server {
         let (status, _) = watch::channel(Arc::from(""));
         let (stopping, _) = watch::channel(false);
         let shared = Arc::new(Shared {
+            venue: guide.venue().clone(),
             guide: Mutex::new(guide),
             venue_json,
             status,
@@ -108,7 +126,7 @@ impl Server {
                 })
                 .await
         });
-        Ok(Self { addr, shared, serve, driver })
+        Ok(Self { addr, shared, serve: Some(serve), driver: Some(driver) })
     }
 
     /// Where it listens.
@@ -116,18 +134,50 @@ impl Server {
         self.addr
     }
 
-    /// Stops the robot, closes every stream and connection, and waits for the server to end.
-    pub async fn shutdown(self) -> io::Result<()> {
-        self.shared.driving.store(false, Ordering::Relaxed);
-        self.shared.guide().stop();
-        self.shared.stopping.send_replace(true);
-        let served = self.serve.await.map_err(io::Error::other)?;
-        let driver = self.driver;
-        tokio::task::spawn_blocking(move || driver.join())
-            .await
-            .map_err(io::Error::other)?
-            .map_err(|_| io::Error::other("the robot's thread panicked"))?;
+    /// Stops the robot, closes every stream and connection, and waits for the server to end:
+    /// connections still open after a few seconds (a client that never finishes its request)
+    /// are cut off.
+    pub async fn shutdown(mut self) -> io::Result<()> {
+        self.shared.stop_all();
+        let served = match self.serve.take() {
+            Some(mut serve) => match tokio::time::timeout(SHUTDOWN_PATIENCE, &mut serve).await {
+                Ok(joined) => joined.map_err(io::Error::other)?,
+                Err(_) => {
+                    serve.abort();
+                    let _ = serve.await;
+                    Ok(())
+                }
+            },
+            None => Ok(()),
+        };
+        if let Some(driver) = self.driver.take() {
+            let joined = tokio::task::spawn_blocking(move || driver.join());
+            tokio::time::timeout(SHUTDOWN_PATIENCE, joined)
+                .await
+                .map_err(|_| io::Error::other("the robot's thread did not end"))?
+                .map_err(io::Error::other)?
+                .map_err(|_| io::Error::other("the robot's thread panicked"))?;
+        }
         served
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let Some(mut serve) = self.serve.take() else { return };
+        self.shared.stop_all();
+        // The server closes its connections gracefully, cut off after a while; the robot's
+        // thread ends on its own.
+        match tokio::runtime::Handle::try_current() {
+            Ok(runtime) => {
+                runtime.spawn(async move {
+                    if tokio::time::timeout(SHUTDOWN_PATIENCE, &mut serve).await.is_err() {
+                        serve.abort();
+                    }
+                });
+            }
+            Err(_) => serve.abort(),
+        }
     }
 }
 
@@ -149,7 +199,9 @@ fn drive(shared: &Shared) {
         }
         let mut guide = shared.guide();
         let step = real * guide.speed();
-        // In slices, so a request waits for at most one slice of simulation.
+        // In slices of at most 0.1 s of robot time, the lock let go between them, so a request
+        // is not held up for a whole step at a high speed (the lock is not fair: a request may
+        // still wait for more than one slice).
         let slices = (step / 0.1).ceil().max(1.0);
         for _ in 0..slices as u32 {
             guide.advance(step / slices);
@@ -225,7 +277,32 @@ struct Goto {
     id: String,
 }
 
-async fn goto(State(shared): State<Arc<Shared>>, body: Result<Bytes, BytesRejection>) -> Response {
+/// A POST's body must be JSON, said so by its `Content-Type`: a page of another site can
+/// send a plain-text or form POST without asking, but not a JSON one.
+fn require_json(headers: &HeaderMap) -> Result<(), Response> {
+    let json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.split(';').next())
+        .is_some_and(|media| media.trim().eq_ignore_ascii_case("application/json"));
+    if json {
+        Ok(())
+    } else {
+        Err(error(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "a POST to the API takes JSON: send it with Content-Type: application/json",
+        ))
+    }
+}
+
+async fn goto(
+    State(shared): State<Arc<Shared>>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Response {
+    if let Err(response) = require_json(&headers) {
+        return response;
+    }
     let body = match body {
         Ok(body) => body,
         Err(rejection) => return error(rejection.status(), &rejection.body_text()),
@@ -240,7 +317,10 @@ async fn goto(State(shared): State<Arc<Shared>>, body: Result<Bytes, BytesReject
     trip(&shared, |guide| guide.go_to(&goto.id))
 }
 
-async fn home(State(shared): State<Arc<Shared>>) -> Response {
+async fn home(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
+    if let Err(response) = require_json(&headers) {
+        return response;
+    }
     trip(&shared, Guide::go_home)
 }
 
@@ -259,16 +339,24 @@ fn trip(shared: &Shared, start: impl FnOnce(&mut Guide) -> Result<(), GuideError
     }
 }
 
-async fn stop(State(shared): State<Arc<Shared>>) -> Response {
+async fn stop(State(shared): State<Arc<Shared>>, headers: HeaderMap) -> Response {
+    if let Err(response) = require_json(&headers) {
+        return response;
+    }
     let mut guide = shared.guide();
     guide.stop();
     json(StatusCode::OK, shared.publish(&guide).to_string())
 }
 
-async fn image(State(shared): State<Arc<Shared>>, Path(id): Path<String>) -> Response {
-    let guide = shared.guide();
-    let image = guide.venue().destination(&id).and_then(|(_, d)| d.image.clone());
-    drop(guide);
+async fn image(
+    State(shared): State<Arc<Shared>>,
+    id: Result<Path<String>, PathRejection>,
+) -> Response {
+    let Path(id) = match id {
+        Ok(id) => id,
+        Err(rejection) => return error(rejection.status(), &rejection.body_text()),
+    };
+    let image = shared.venue.destination(&id).and_then(|(_, d)| d.image.clone());
     match image {
         Some(image) => {
             let headers = [
@@ -283,8 +371,14 @@ async fn image(State(shared): State<Arc<Shared>>, Path(id): Path<String>) -> Res
     }
 }
 
-async fn stream(State(shared): State<Arc<Shared>>, upgrade: WebSocketUpgrade) -> Response {
-    upgrade.on_upgrade(move |socket| send_states(socket, shared))
+async fn stream(
+    State(shared): State<Arc<Shared>>,
+    upgrade: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
+) -> Response {
+    match upgrade {
+        Ok(upgrade) => upgrade.on_upgrade(move |socket| send_states(socket, shared)),
+        Err(rejection) => error(rejection.status(), &rejection.body_text()),
+    }
 }
 
 /// Sends each new status until the page goes or the server stops.

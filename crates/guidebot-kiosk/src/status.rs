@@ -23,6 +23,8 @@ pub enum Outcome {
         /// How far from the place, m.
         distance: f32,
     },
+    /// The robot failed (its code panicked): it is out of order until the server restarts.
+    Fault,
 }
 
 /// Where the guide is with its trips.
@@ -38,7 +40,7 @@ pub enum Phase {
 
 impl Phase {
     /// Its name in the API: `ready`, `going`, `arrived`, `stopped`, `blocked`, `timed-out`,
-    /// `stopped-short`.
+    /// `stopped-short`, `fault`.
     pub fn name(self) -> &'static str {
         match self {
             Phase::Ready => "ready",
@@ -48,14 +50,21 @@ impl Phase {
             Phase::Ended(Outcome::Blocked(_)) => "blocked",
             Phase::Ended(Outcome::TimedOut) => "timed-out",
             Phase::Ended(Outcome::StoppedShort { .. }) => "stopped-short",
+            Phase::Ended(Outcome::Fault) => "fault",
         }
     }
 
-    /// Whether the trip ended without getting there (blocked, timed out, stopped short).
+    /// Whether the trip ended without getting there (blocked, timed out, stopped short, a
+    /// fault).
     pub fn failed(self) -> bool {
         matches!(
             self,
-            Phase::Ended(Outcome::Blocked(_) | Outcome::TimedOut | Outcome::StoppedShort { .. })
+            Phase::Ended(
+                Outcome::Blocked(_)
+                    | Outcome::TimedOut
+                    | Outcome::StoppedShort { .. }
+                    | Outcome::Fault
+            )
         )
     }
 }
@@ -71,7 +80,8 @@ impl Serialize for Phase {
 pub struct Status {
     /// Where the guide is with its trips.
     pub phase: Phase,
-    /// Whether the last trip ended without getting there: blocked, timed out, stopped short.
+    /// Whether the last trip ended without getting there: blocked, timed out, stopped short,
+    /// a fault.
     pub failed: bool,
     /// The state in words, for the page.
     pub message: String,
@@ -107,7 +117,8 @@ pub struct Status {
     pub eta_text: Option<String>,
     /// Whether a person is holding the robot up.
     pub someone_in_the_way: bool,
-    /// Contacts with anything since the server started.
+    /// The robot's contacts with anything since it started (the simulated robot: since it was
+    /// made, as the server started).
     pub contacts: u32,
     /// The current or last trip's route still ahead: its points from the one being driven to
     /// on (empty once arrived), m.

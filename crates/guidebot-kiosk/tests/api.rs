@@ -5,7 +5,7 @@ mod common;
 
 use std::time::Duration;
 
-use common::{SPEED, distance_to, get, museum, number, post, request, status_until};
+use common::{SPEED, distance_to, get, museum, number, post, request, request_as, status_until};
 use futures_util::StreamExt;
 use serde_json::Value;
 
@@ -113,7 +113,7 @@ async fn stop_halts_the_robot_within_a_second() {
 async fn bad_requests_get_json_errors_and_the_server_goes_on() {
     let server = museum().await;
     let addr = server.local_addr();
-    let cases: [(&str, &str, &[u8], u16, &str); 8] = [
+    let cases: [(&str, &str, &[u8], u16, &str); 10] = [
         (
             "POST",
             "/api/goto",
@@ -128,6 +128,10 @@ async fn bad_requests_get_json_errors_and_the_server_goes_on() {
         ("GET", "/api/goto", b"", 405, "another method"),
         ("GET", "/api/teleport", b"", 404, "no such page"),
         ("GET", "/api/images/atlantis", b"", 404, "no destination with that id"),
+        // Not UTF-8 once decoded.
+        ("GET", "/api/images/%FF", b"", 400, "Invalid URL"),
+        // Not a WebSocket handshake.
+        ("GET", "/api/stream", b"", 400, "upgrade"),
     ];
     for (method, path, body, status, message) in cases {
         let response = request(addr, method, path, body).await;
@@ -135,6 +139,23 @@ async fn bad_requests_get_json_errors_and_the_server_goes_on() {
         let error = response.error();
         assert!(error.contains(message), "{method} {path}: {error}");
     }
+    // A POST that is not JSON by its Content-Type (as another site's page could send without
+    // asking) is refused, and the robot stays where it is.
+    for (path, content_type, body) in [
+        ("/api/goto", Some("text/plain"), &br#"{"id": "cafe"}"#[..]),
+        ("/api/goto", None, br#"{"id": "cafe"}"#),
+        ("/api/home", Some("application/x-www-form-urlencoded"), b""),
+        ("/api/home", None, b""),
+        ("/api/stop", Some("text/plain;charset=UTF-8"), b""),
+    ] {
+        let response = request_as(addr, "POST", path, content_type, body).await;
+        assert_eq!(response.status, 415, "{path} as {content_type:?}: {response:?}");
+        assert!(response.error().contains("Content-Type: application/json"), "{response:?}");
+    }
+    assert_eq!(get(addr, "/api/status").await["phase"], "ready");
+    let with_charset =
+        request_as(addr, "POST", "/api/stop", Some("Application/JSON; charset=utf-8"), b"").await;
+    assert_eq!(with_charset.status, 200, "{with_charset:?}");
     let huge = format!(r#"{{"id": "{}"}}"#, "x".repeat(10_000));
     let response = post(addr, "/api/goto", &huge).await;
     assert_eq!(response.status, 413, "{response:?}");
@@ -239,4 +260,117 @@ async fn a_place_that_cannot_be_reached_is_never_arrived_at() {
     );
     assert_eq!(back["message"], "Back at the door");
     server.shutdown().await.expect("shuts down");
+}
+
+/// A robot that tells when it is dropped, and panics on its first advance after a route when
+/// asked to; the rest is the simulated robot's.
+struct Watched {
+    inner: guidebot_kiosk::SimRobot,
+    dropped: std::sync::mpsc::Sender<()>,
+    panics: bool,
+    driving: bool,
+}
+
+impl Drop for Watched {
+    fn drop(&mut self) {
+        let _ = self.dropped.send(());
+    }
+}
+
+impl guidebot_kiosk::Robot for Watched {
+    fn drive(&mut self, route: &[[f32; 2]]) -> Result<(), guidebot_kiosk::RobotError> {
+        self.driving = true;
+        self.inner.drive(route)
+    }
+
+    fn stop(&mut self) {
+        self.inner.stop();
+    }
+
+    fn advance(&mut self, dt: f64) {
+        assert!(!(self.panics && self.driving), "the motor controller stopped answering");
+        self.inner.advance(dt);
+    }
+
+    fn report(&self) -> guidebot_kiosk::Report {
+        self.inner.report()
+    }
+}
+
+/// The museum with a watched robot, on an ephemeral port; the receiver hears of its drop.
+async fn watched_museum(panics: bool) -> (guidebot_kiosk::Server, std::sync::mpsc::Receiver<()>) {
+    use std::sync::Arc;
+    let venue = Arc::new(guidebot_kiosk::Venue::builtin("museum").expect("the museum"));
+    let (dropped, heard) = std::sync::mpsc::channel();
+    let inner = guidebot_kiosk::SimRobot::new(&venue).expect("simulates");
+    let robot = Watched { inner, dropped, panics, driving: false };
+    let guide = guidebot_kiosk::Guide::new(venue, Box::new(robot), SPEED);
+    let addr = std::net::SocketAddr::from(([127, 0, 0, 1], 0));
+    (guidebot_kiosk::Server::bind(addr, guide).await.expect("binds"), heard)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_robot_that_panics_ends_the_trip_and_the_page_is_told() {
+    let (server, _) = watched_museum(true).await;
+    let addr = server.local_addr();
+    let (mut socket, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/api/stream"))
+        .await
+        .expect("connects");
+    assert_eq!(post(addr, "/api/goto", r#"{"id": "cafe"}"#).await.status, 200);
+    // The stream says so (the robot's thread lives on and publishes it).
+    let told = tokio::time::timeout(PATIENCE, async {
+        while let Some(Ok(message)) = socket.next().await {
+            let Ok(text) = message.into_text() else { continue };
+            let state: Value = serde_json::from_str(&text).expect("JSON");
+            if state["phase"] == "fault" {
+                return state;
+            }
+            assert!(state["phase"] == "going" || state["phase"] == "ready", "{state}");
+        }
+        panic!("the stream ended before the fault");
+    })
+    .await
+    .expect("the fault within the patience");
+    assert_eq!(told["failed"], true);
+    assert_eq!(
+        told["message"],
+        "Cannot get to The Café: the robot is out of order (the motor controller stopped answering)"
+    );
+    let status = get(addr, "/api/status").await;
+    assert_eq!(status["phase"], "fault", "{status}");
+    let again = post(addr, "/api/home", "").await;
+    assert_eq!(again.status, 503, "{again:?}");
+    assert!(again.error().contains("out of order"), "{again:?}");
+    server.shutdown().await.expect("shuts down");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dropped_server_stops_its_robot_and_lets_go_of_it() {
+    let (server, heard) = watched_museum(false).await;
+    let addr = server.local_addr();
+    assert_eq!(post(addr, "/api/goto", r#"{"id": "cafe"}"#).await.status, 200);
+    drop(server);
+    // The robot's thread ends, the server closes, and the guide with its robot is dropped.
+    let dropped =
+        tokio::task::spawn_blocking(move || heard.recv_timeout(PATIENCE)).await.expect("joins");
+    assert_eq!(dropped, Ok(()), "the robot was never dropped");
+    assert!(tokio::net::TcpStream::connect(addr).await.is_err(), "still listening");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_that_never_finishes_its_request_does_not_hold_up_the_shutdown() {
+    use tokio::io::AsyncWriteExt;
+    let server = museum().await;
+    let addr = server.local_addr();
+    let mut slow = tokio::net::TcpStream::connect(addr).await.expect("connects");
+    slow.write_all(b"POST /api/goto HTTP/1.1\r\nHost: x\r\nContent-Length: 100\r\n\r\n{")
+        .await
+        .expect("half a request");
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    // A hang guard only: the shutdown cuts the connection off after a few seconds.
+    tokio::time::timeout(PATIENCE, server.shutdown())
+        .await
+        .expect("the shutdown ends")
+        .expect("shuts down");
+    drop(slow);
 }

@@ -24,6 +24,11 @@ struct ScriptState {
     lands_at: Option<Point>,
     blocked: bool,
     frozen: bool,
+    /// Advancing panics.
+    panics: bool,
+    /// The next this many reports say this drive, and the robot waits (a link slow to pass a
+    /// new route on).
+    stale: Option<(Drive, u32)>,
 }
 
 impl Robot for Scripted {
@@ -40,8 +45,12 @@ impl Robot for Scripted {
 
     fn advance(&mut self, dt: f64) {
         let mut s = self.state.lock().expect("unpoisoned");
+        if s.panics {
+            drop(s);
+            panic!("the wheel encoder is gone");
+        }
         s.time += dt;
-        if s.frozen {
+        if s.frozen || s.stale.is_some() {
             return;
         }
         if let Some(Drive::Driving { target }) = s.drive {
@@ -60,13 +69,18 @@ impl Robot for Scripted {
     }
 
     fn report(&self) -> Report {
-        let s = self.state.lock().expect("unpoisoned");
+        let mut s = self.state.lock().expect("unpoisoned");
+        let mut drive = s.drive.unwrap_or(Drive::Idle);
+        if let Some((old, n)) = s.stale {
+            drive = old;
+            s.stale = n.checked_sub(1).filter(|n| *n > 0).map(|n| (old, n));
+        }
         Report {
             time: s.time,
             pose: s.pose,
             speed: 0.3,
             behavior: None,
-            drive: s.drive.unwrap_or(Drive::Idle),
+            drive,
             people: Vec::new(),
             contacts: 0,
         }
@@ -252,4 +266,74 @@ fn the_speed_is_kept_between_a_tenth_and_a_hundred() {
         assert_eq!(guide.speed(), kept, "asked {asked}");
     }
     assert_eq!((MIN_SPEED, MAX_SPEED), (0.1, 100.0));
+}
+
+#[test]
+fn a_report_from_before_the_route_is_not_taken_for_its_end() {
+    for stale in [Drive::Finished, Drive::Idle] {
+        let (mut guide, state) = guide();
+        guide.go_to("harbour").expect("starts");
+        run(&mut guide, 5);
+        assert_eq!(guide.status().phase, Phase::Ended(Outcome::Arrived));
+        // The link still says the last route's end, or idle, for three reports.
+        guide.go_to("runner").expect("starts");
+        state.lock().expect("unpoisoned").stale = Some((stale, 3));
+        run(&mut guide, 2);
+        let s = guide.status();
+        assert_eq!(s.phase, Phase::Going, "{stale:?} from before the route: {}", s.message);
+        run(&mut guide, 10);
+        let s = guide.status();
+        assert_eq!((s.phase, s.at.as_deref()), (Phase::Ended(Outcome::Arrived), Some("runner")));
+    }
+}
+
+#[test]
+fn a_robot_that_never_says_it_drives_times_out() {
+    let (mut guide, state) = guide();
+    guide.go_to("harbour").expect("starts");
+    state.lock().expect("unpoisoned").stale = Some((Drive::Idle, u32::MAX));
+    let limit = guide.trip.as_ref().expect("a trip").limit;
+    for _ in 0..=(limit as usize + 1) {
+        guide.advance(1.0);
+    }
+    assert_eq!(guide.status().phase, Phase::Ended(Outcome::TimedOut));
+}
+
+#[test]
+fn a_robot_that_panics_ends_the_trip_as_a_fault() {
+    let (mut guide, state) = guide();
+    guide.go_to("cafe").expect("starts");
+    run(&mut guide, 2);
+    state.lock().expect("unpoisoned").panics = true;
+    run(&mut guide, 3);
+    let s = guide.status();
+    assert_eq!((s.phase, s.phase.name(), s.failed), (Phase::Ended(Outcome::Fault), "fault", true));
+    assert_eq!(
+        s.message,
+        "Cannot get to The Café: the robot is out of order (the wheel encoder is gone)"
+    );
+    assert_eq!(guide.fault(), Some("the wheel encoder is gone"));
+    assert_eq!(state.lock().expect("unpoisoned").drive, Some(Drive::Idle), "told to stop");
+    // Out of order: no more trips, and a stop changes nothing.
+    let e = guide.go_home().expect_err("out of order");
+    assert_eq!(
+        e.to_string(),
+        "the robot cannot start: it is out of order (the wheel encoder is gone)"
+    );
+    guide.stop();
+    assert_eq!(guide.status().phase, Phase::Ended(Outcome::Fault));
+}
+
+#[test]
+fn a_robot_that_panics_between_trips_is_out_of_order() {
+    let (mut guide, state) = guide();
+    state.lock().expect("unpoisoned").panics = true;
+    run(&mut guide, 1);
+    let s = guide.status();
+    assert_eq!(s.phase, Phase::Ended(Outcome::Fault));
+    assert_eq!(
+        s.message,
+        "The robot is out of order (the wheel encoder is gone): please ask a member of staff"
+    );
+    assert!(matches!(guide.go_to("cafe"), Err(GuideError::Robot(_))));
 }

@@ -48,12 +48,25 @@ impl Response {
     }
 }
 
-/// One HTTP/1.1 request with `Connection: close`, the body sent as it is.
+/// One HTTP/1.1 request with `Connection: close`, the body sent as it is, as JSON.
 pub async fn request(addr: SocketAddr, method: &str, path: &str, body: &[u8]) -> Response {
+    request_as(addr, method, path, Some("application/json"), body).await
+}
+
+/// One HTTP/1.1 request with `Connection: close` and this `Content-Type` (or none), the body
+/// sent as it is.
+pub async fn request_as(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    content_type: Option<&str>,
+    body: &[u8],
+) -> Response {
     let mut stream = TcpStream::connect(addr).await.expect("connects");
+    let content_type = content_type.map(|t| format!("Content-Type: {t}\r\n")).unwrap_or_default();
     let head = format!(
         "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\
-         Content-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+         {content_type}Content-Length: {}\r\n\r\n",
         body.len()
     );
     stream.write_all(head.as_bytes()).await.expect("sends");
