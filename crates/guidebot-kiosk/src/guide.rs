@@ -238,8 +238,10 @@ impl Guide {
         }
     }
 
-    /// Lets `dt` seconds of robot time pass and follows the trip.
+    /// Lets `dt` seconds of robot time pass and follows the trip (none for a negative or
+    /// non-finite `dt`).
     pub fn advance(&mut self, dt: f64) {
+        let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
         let Some(report) = self.with_robot(|robot| {
             robot.advance(dt);
             robot.report()

@@ -31,8 +31,7 @@ pub const STREAM_PERIOD: Duration = Duration::from_millis(50);
 const MOST_REAL_STEP: f64 = 0.2;
 /// The largest request body, bytes.
 const BODY_LIMIT: usize = 4096;
-/// How long a shutdown waits for the connections to close, and then for the robot's thread,
-/// before it cuts them off.
+/// How long a shutdown waits for the connections to close, and then for the robot's thread.
 const SHUTDOWN_PATIENCE: Duration = Duration::from_secs(3);
 
 /// What the handlers and the driver share.
@@ -73,8 +72,8 @@ impl Shared {
 }
 
 /// A running kiosk server. [`shutdown`](Server::shutdown) ends it and waits; dropping it ends
-/// it too (the robot stopped, its thread told to end, the connections closed within a few
-/// seconds) without waiting.
+/// it too without waiting (the robot stopped, its thread told to end, the streams closed, the
+/// server waiting a few seconds at most for its connections).
 pub struct Server {
     addr: SocketAddr,
     shared: Arc<Shared>,
@@ -135,8 +134,9 @@ impl Server {
     }
 
     /// Stops the robot, closes every stream and connection, and waits for the server to end:
-    /// connections still open after a few seconds (a client that never finishes its request)
-    /// are cut off.
+    /// a connection still open after a few seconds (a client that never finishes its request)
+    /// is waited for no longer (the listener is closed by then; it ends when its client goes
+    /// or the runtime does).
     pub async fn shutdown(mut self) -> io::Result<()> {
         self.shared.stop_all();
         let served = match self.serve.take() {
@@ -166,8 +166,8 @@ impl Drop for Server {
     fn drop(&mut self) {
         let Some(mut serve) = self.serve.take() else { return };
         self.shared.stop_all();
-        // The server closes its connections gracefully, cut off after a while; the robot's
-        // thread ends on its own.
+        // The server closes its connections gracefully, waiting for them a few seconds at most;
+        // the robot's thread ends on its own.
         match tokio::runtime::Handle::try_current() {
             Ok(runtime) => {
                 runtime.spawn(async move {
