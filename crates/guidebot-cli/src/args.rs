@@ -53,7 +53,8 @@ pub enum Command {
 #[derive(Debug, Args)]
 #[command(after_help = "\
 The page is at http://ADDRESS:PORT/; the JSON API (GET /api/venue, GET /api/status, POST \
-/api/goto {\"id\": ID}, POST /api/stop, POST /api/home) and the WebSocket state stream \
+/api/goto {\"id\": ID}, POST /api/stop, POST /api/home; each POST with Content-Type: \
+application/json) and the WebSocket state stream \
 (/api/stream, 20 messages a second) are described in crates/guidebot-kiosk/README.md, the venue \
 format in crates/guidebot-kiosk/venues/README.md. One trip at a time: a goto or home while the \
 robot is on its way is refused (409) until Stop. A trip arrives only when the simulator's true \
@@ -74,13 +75,14 @@ pub struct ServeArgs {
     pub speed: f64,
 }
 
-/// A speed-up of real time, 0.1 to 100.
+/// A speed-up of real time, 0.1 to 100 (the kiosk's own bounds).
 fn speed(text: &str) -> Result<f64, String> {
+    use guidebot_kiosk::guide::{MAX_SPEED, MIN_SPEED};
     let x: f64 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
-    if (0.1..=100.0).contains(&x) {
+    if (MIN_SPEED..=MAX_SPEED).contains(&x) {
         Ok(x)
     } else {
-        Err(format!("must be between 0.1 and 100, not {x}"))
+        Err(format!("must be between {MIN_SPEED} and {MAX_SPEED}, not {x}"))
     }
 }
 

@@ -1,6 +1,7 @@
 //! The guide: one trip at a time to a venue's destinations or home, judged on where the robot
 //! really is, and told in words.
 
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 
 use guidebot_core::{Behavior, BlockReason};
@@ -22,6 +23,15 @@ const PATH_POINTS: usize = 600;
 const IN_THE_WAY: f32 = 1.4;
 /// Slower than this, m/s, the robot is held up.
 const HELD_UP_SPEED: f32 = 0.05;
+/// A trip with less than this left along its route, m, ...
+const NEARLY_THERE_DISTANCE: f32 = 1.5;
+/// ... or this much of its route behind it is nearly there.
+const NEARLY_THERE_PROGRESS: f32 = 0.85;
+
+/// The slowest a guide runs its robot, robot seconds per real second.
+pub const MIN_SPEED: f64 = 0.1;
+/// The fastest a guide runs its robot, robot seconds per real second.
+pub const MAX_SPEED: f64 = 100.0;
 
 /// Where a trip goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,6 +76,9 @@ struct Trip {
     trail: Vec<Point>,
     /// How many of the plan's points the robot has reached.
     reached: usize,
+    /// Whether the robot has said it is driving this trip's route: until it has, an idle or
+    /// finished report is taken as one from before the trip.
+    driving: bool,
 }
 
 /// The guide of one venue and one robot.
@@ -81,6 +94,10 @@ pub struct Guide {
     /// Where the robot went on the current or last trip.
     path: Vec<Point>,
     report: Report,
+    /// Why the robot is out of order: it panicked. It is asked nothing more.
+    fault: Option<String>,
+    /// Whether that ended a trip.
+    fault_ended_trip: bool,
 }
 
 impl std::fmt::Debug for Guide {
@@ -91,9 +108,11 @@ impl std::fmt::Debug for Guide {
 
 impl Guide {
     /// A guide for a robot standing at the venue's home; `speed` is how many robot seconds pass
-    /// in a real one.
+    /// in a real one, clamped to [`MIN_SPEED`]..=[`MAX_SPEED`] (0.1 to 100, as `guidebot
+    /// serve --speed` takes it; not a number: 1).
     pub fn new(venue: Arc<Venue>, robot: Box<dyn Robot>, speed: f64) -> Self {
         let report = robot.report();
+        let speed = if speed.is_nan() { 1.0 } else { speed.clamp(MIN_SPEED, MAX_SPEED) };
         Self {
             venue,
             robot,
@@ -103,6 +122,8 @@ impl Guide {
             trip: None,
             path: Vec::new(),
             report,
+            fault: None,
+            fault_ended_trip: false,
         }
     }
 
@@ -149,7 +170,13 @@ impl Guide {
             }
         };
         let plan = routes::plan(&self.trail, waypoints, goal);
-        self.robot.drive(&plan.points)?;
+        match self.with_robot(|robot| robot.drive(&plan.points)) {
+            Some(driving) => driving?,
+            None => {
+                let why = self.fault.as_deref().unwrap_or("a fault");
+                return Err(RobotError(format!("it is out of order ({why})")).into());
+            }
+        }
         let here = [self.report.pose.x, self.report.pose.y];
         let length = routes::length(here, &plan.points);
         let cruise = f64::from(self.venue.world.config.cruise_speed.max(0.05));
@@ -161,6 +188,7 @@ impl Guide {
             plan,
             trail: self.trail.clone(),
             reached: 0,
+            driving: false,
         });
         self.path.clear();
         self.path.push(here);
@@ -170,26 +198,70 @@ impl Guide {
 
     /// Stops the robot; a trip under way ends as stopped.
     pub fn stop(&mut self) {
-        self.robot.stop();
+        if let Some(report) = self.with_robot(|robot| {
+            robot.stop();
+            robot.report()
+        }) {
+            self.report = report;
+        }
         if self.phase == Phase::Going {
             self.phase = Phase::Ended(Outcome::Stopped);
         }
-        self.report = self.robot.report();
     }
 
-    /// Lets `dt` seconds of robot time pass and follows the trip.
+    /// Why the robot is out of order, if it is: it panicked, and is asked nothing more.
+    pub fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
+    }
+
+    /// Runs `f` on the robot unless it is out of order; a panic puts it out of order, the
+    /// phase [`Outcome::Fault`] (ending a trip under way), and gives `None`.
+    fn with_robot<T>(&mut self, f: impl FnOnce(&mut dyn Robot) -> T) -> Option<T> {
+        if self.fault.is_some() {
+            return None;
+        }
+        match catch_unwind(AssertUnwindSafe(|| f(self.robot.as_mut()))) {
+            Ok(value) => Some(value),
+            Err(panic) => {
+                let why = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| (*s).to_owned())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "it panicked".to_owned());
+                self.fault = Some(why.chars().take(200).collect());
+                self.fault_ended_trip = self.phase == Phase::Going;
+                self.phase = Phase::Ended(Outcome::Fault);
+                // Told to stop, should it still listen.
+                let _ = catch_unwind(AssertUnwindSafe(|| self.robot.stop()));
+                None
+            }
+        }
+    }
+
+    /// Lets `dt` seconds of robot time pass and follows the trip (none for a negative or
+    /// non-finite `dt`).
     pub fn advance(&mut self, dt: f64) {
-        self.robot.advance(dt);
-        self.report = self.robot.report();
+        let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
+        let Some(report) = self.with_robot(|robot| {
+            robot.advance(dt);
+            robot.report()
+        }) else {
+            return;
+        };
+        self.report = report;
         let here = [self.report.pose.x, self.report.pose.y];
         if self.phase != Phase::Going {
             return;
         }
         self.record_path(here);
         let Some(trip) = self.trip.as_mut() else { return };
+        // A robot reports driving once it took the route; an idle or finished report before
+        // that is from before the trip.
+        trip.driving |= matches!(self.report.drive, Drive::Driving { .. });
+        let fresh = trip.driving;
         trip.reached = match self.report.drive {
             Drive::Driving { target } => target.max(trip.reached),
-            Drive::Finished => trip.plan.points.len(),
+            Drive::Finished if fresh => trip.plan.points.len(),
             _ => trip.reached,
         };
         self.trail = match trip.reached.checked_sub(1) {
@@ -199,7 +271,7 @@ impl Guide {
         let goal = trip.plan.points.last().copied().unwrap_or(here);
         let elapsed = self.report.time - trip.start_time;
         let outcome = match self.report.drive {
-            Drive::Finished => {
+            Drive::Finished if fresh => {
                 let off = routes::distance(here, goal);
                 Some(if off <= self.venue.arrival_tolerance {
                     Outcome::Arrived
@@ -208,15 +280,15 @@ impl Guide {
                 })
             }
             Drive::Blocked(reason) => Some(Outcome::Blocked(reason)),
-            Drive::Idle => Some(Outcome::Stopped),
-            Drive::Driving { .. } if elapsed > trip.limit => Some(Outcome::TimedOut),
-            Drive::Driving { .. } => None,
+            Drive::Idle if fresh => Some(Outcome::Stopped),
+            _ if elapsed > trip.limit => Some(Outcome::TimedOut),
+            _ => None,
         };
         if let Some(outcome) = outcome {
-            if outcome != Outcome::Arrived {
-                self.robot.stop();
-            }
             self.phase = Phase::Ended(outcome);
+            if outcome != Outcome::Arrived {
+                self.with_robot(|robot| robot.stop());
+            }
         }
     }
 
@@ -265,17 +337,27 @@ impl Guide {
             if t.length <= 0.0 { 1.0 } else { (1.0 - left / t.length).clamp(0.0, 1.0) }
         });
         let cruise = f64::from(self.venue.world.config.cruise_speed.max(0.05));
-        let eta = remaining
-            .filter(|_| self.phase == Phase::Going)
-            .map(|left| f64::from(left) / cruise / self.speed);
+        let going = self.phase == Phase::Going;
+        let eta = remaining.filter(|_| going).map(|left| f64::from(left) / cruise / self.speed);
+        let nearly_there = going
+            && (remaining.is_some_and(|left| left < NEARLY_THERE_DISTANCE)
+                || progress.is_some_and(|p| p >= NEARLY_THERE_PROGRESS));
+        let wait = match eta {
+            _ if nearly_there => Some(Wait::NearlyThere),
+            Some(eta) => Some(Wait::About(about(eta))),
+            None => None,
+        };
         let nearest_person =
             r.people.iter().map(|p| routes::distance(*p, here)).fold(f32::INFINITY, f32::min);
         let held_up = r.speed.abs() < HELD_UP_SPEED
             || r.behavior.is_some_and(|b| b != Behavior::GoToGoal && b != Behavior::AtGoal);
         let starting = trip.is_some_and(|t| r.time - t.start_time < 1.0);
-        let in_the_way =
-            self.phase == Phase::Going && held_up && !starting && nearest_person < IN_THE_WAY;
-        let message = self.message(in_the_way, eta);
+        let in_the_way = going && held_up && !starting && nearest_person < IN_THE_WAY;
+        let message = self.message(in_the_way, wait.as_ref());
+        let eta_text = wait.map(|w| match w {
+            Wait::NearlyThere => "Nearly there.".to_owned(),
+            Wait::About(time) => format!("About {time} to go."),
+        });
         let at = match self.phase {
             Phase::Ready => Some("home".to_owned()),
             Phase::Ended(Outcome::Arrived) => trip.map(|t| self.id(t.target)),
@@ -298,14 +380,20 @@ impl Guide {
             progress,
             distance_to_go: remaining,
             eta,
+            eta_text,
             someone_in_the_way: in_the_way,
             contacts: r.contacts,
-            route: trip.map(|t| t.plan.points.clone()).unwrap_or_default(),
+            route: trip
+                .map(|t| t.plan.points[t.reached.min(t.plan.points.len())..].to_vec())
+                .unwrap_or_default(),
             path: self.path.clone(),
         }
     }
 
-    fn message(&self, in_the_way: bool, eta: Option<f64>) -> String {
+    fn message(&self, in_the_way: bool, wait: Option<&Wait>) -> String {
+        if let (Some(why), false) = (&self.fault, self.fault_ended_trip) {
+            return format!("The robot is out of order ({why}): please ask a member of staff");
+        }
         let Some(trip) = &self.trip else {
             return format!("Ready at {} — choose where to go", self.venue.home.name);
         };
@@ -316,9 +404,9 @@ impl Guide {
             Phase::Going if in_the_way => "Someone is in the way — waiting".to_owned(),
             Phase::Going => {
                 let verb = if home { "Going back to" } else { "Going to" };
-                match eta {
-                    Some(s) if s < 10.0 => format!("{verb} {name} — nearly there"),
-                    Some(s) => format!("{verb} {name} — about {}", about(s)),
+                match wait {
+                    Some(Wait::NearlyThere) => format!("{verb} {name} — nearly there"),
+                    Some(Wait::About(time)) => format!("{verb} {name} — about {time}"),
                     None => format!("{verb} {name}"),
                 }
             }
@@ -337,14 +425,29 @@ impl Guide {
             Phase::Ended(Outcome::StoppedShort { distance }) => {
                 format!("The robot stopped {distance:.1} m short of {name}")
             }
+            Phase::Ended(Outcome::Fault) => {
+                let why = self.fault.as_deref().unwrap_or("a fault");
+                format!("Cannot get to {name}: the robot is out of order ({why})")
+            }
         }
     }
 }
 
-/// A waiting time as a visitor is told it: to 5 s under a minute, then to the half minute.
+/// How long until the robot gets there, as a visitor is told it.
+#[derive(Debug, Clone, PartialEq)]
+enum Wait {
+    /// Little of the route is left (by distance or progress, whatever the time).
+    NearlyThere,
+    /// About this long, in words: `40 s`, `a minute`, `2.5 minutes`.
+    About(String),
+}
+
+/// A waiting time as a visitor is told it: to 5 s (at least 5 s) under a minute, then to the
+/// half minute; what would round to 60 s is "a minute".
 fn about(seconds: f64) -> String {
-    if seconds < 60.0 {
-        format!("{} s", ((seconds / 5.0).round() * 5.0) as u32)
+    let fives = (seconds / 5.0).round() * 5.0;
+    if fives < 60.0 {
+        format!("{} s", fives.max(5.0) as u32)
     } else {
         let minutes = (seconds / 30.0).round() / 2.0;
         if minutes <= 1.0 { "a minute".to_owned() } else { format!("{minutes} minutes") }
