@@ -5,10 +5,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use guidebot_core::Pose2;
-use guidebot_sim::scenario::{line_column, locate_nearest};
+use guidebot_sim::scenario::{self, line_column, locate_nearest};
 use guidebot_sim::{Problem, Scenario, ScenarioError};
 use serde::Deserialize;
-use serde::de::DeserializeOwned;
 use toml::{Table, Value};
 
 use super::{
@@ -140,7 +139,7 @@ pub(super) fn parse(
     if !problems.is_empty() {
         return fail(problems);
     }
-    let file: VenueFile = match typed(Value::Table(doc)) {
+    let file: VenueFile = match scenario::typed(Value::Table(doc), "") {
         Ok(file) => file,
         Err(p) => return fail(vec![p]),
     };
@@ -309,23 +308,4 @@ fn located(text: &str, origin: &str, mut problems: Vec<Problem>) -> ScenarioErro
     }
     problems.sort_by_key(|p| p.location.map_or(usize::MAX, |l| l.0));
     ScenarioError { origin: origin.to_owned(), problems }
-}
-
-/// Deserializes with the failing field's path.
-fn typed<T: DeserializeOwned>(value: Value) -> Result<T, Problem> {
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let mut path = e.path().to_string();
-        if path == "." {
-            path.clear();
-        }
-        let message = e.inner().message().to_owned();
-        if let Some(name) =
-            message.strip_prefix("unknown field `").and_then(|m| m.split('`').next())
-            && path != name
-            && !path.ends_with(&format!(".{name}"))
-        {
-            path = if path.is_empty() { name.to_owned() } else { format!("{path}.{name}") };
-        }
-        Problem::new(path, message)
-    })
 }

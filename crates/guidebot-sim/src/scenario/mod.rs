@@ -432,8 +432,10 @@ where
     typed(Value::Table(base), field).map_err(|p| problems.push(p)).ok()
 }
 
-/// Deserializes with the failing field's path; `prefix` is the path of `value` itself.
-fn typed<T: DeserializeOwned>(value: Value, prefix: &str) -> Result<T, Problem> {
+/// Deserializes a TOML value into `T`; a failure is a [`Problem`] naming the failing field's
+/// path as scenario errors do (`prefix` is the path of `value` itself), for files that embed
+/// scenario fields in their own format, such as the kiosk's venues.
+pub fn typed<T: DeserializeOwned>(value: Value, prefix: &str) -> Result<T, Problem> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let mut path = e.path().to_string();
         if path == "." {
