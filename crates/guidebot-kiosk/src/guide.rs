@@ -179,10 +179,9 @@ impl Guide {
         }
         let here = [self.report.pose.x, self.report.pose.y];
         let length = routes::length(here, &plan.points);
-        let cruise = f64::from(self.venue.world.config.cruise_speed.max(0.05));
         self.trip = Some(Trip {
             target,
-            limit: LIMIT_BASE + LIMIT_FACTOR * f64::from(length) / cruise,
+            limit: LIMIT_BASE + LIMIT_FACTOR * f64::from(length) / self.cruise(),
             start_time: self.report.time,
             length,
             plan,
@@ -306,6 +305,11 @@ impl Guide {
         self.path.push(here);
     }
 
+    /// The navigator's cruise speed (at least 5 cm/s), m/s: what trips are timed by.
+    fn cruise(&self) -> f64 {
+        f64::from(self.venue.world.config.cruise_speed.max(0.05))
+    }
+
     /// The name of a place, as visitors are told it.
     fn name(&self, target: Target) -> String {
         match target {
@@ -336,9 +340,9 @@ impl Guide {
         let progress = trip.zip(remaining).map(|(t, left)| {
             if t.length <= 0.0 { 1.0 } else { (1.0 - left / t.length).clamp(0.0, 1.0) }
         });
-        let cruise = f64::from(self.venue.world.config.cruise_speed.max(0.05));
         let going = self.phase == Phase::Going;
-        let eta = remaining.filter(|_| going).map(|left| f64::from(left) / cruise / self.speed);
+        let eta =
+            remaining.filter(|_| going).map(|left| f64::from(left) / self.cruise() / self.speed);
         let nearly_there = going
             && (remaining.is_some_and(|left| left < NEARLY_THERE_DISTANCE)
                 || progress.is_some_and(|p| p >= NEARLY_THERE_PROGRESS));

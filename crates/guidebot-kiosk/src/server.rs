@@ -3,7 +3,6 @@
 
 use std::io;
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -42,9 +41,8 @@ struct Shared {
     venue_json: String,
     /// The latest status, as JSON.
     status: watch::Sender<Arc<str>>,
-    /// Raised to end the driver and the streams.
+    /// Raised to end the driver, the streams and the server.
     stopping: watch::Sender<bool>,
-    driving: AtomicBool,
 }
 
 impl Shared {
@@ -55,9 +53,13 @@ impl Shared {
 
     /// Ends the robot's loop, stops the robot and tells the streams and the server to end.
     fn stop_all(&self) {
-        self.driving.store(false, Ordering::Relaxed);
-        self.guide().stop();
         self.stopping.send_replace(true);
+        self.guide().stop();
+    }
+
+    /// Whether [`stop_all`](Self::stop_all) was called.
+    fn stopped(&self) -> bool {
+        *self.stopping.borrow()
     }
 
     /// Sends the guide's status to every stream, and returns it.
@@ -109,7 +111,6 @@ impl Server {
             venue_json,
             status,
             stopping,
-            driving: AtomicBool::new(true),
         });
         shared.publish(&shared.guide());
         let driver = {
@@ -185,7 +186,7 @@ impl Drop for Server {
 fn drive(shared: &Shared) {
     let mut last = Instant::now();
     let mut next = last + STREAM_PERIOD;
-    while shared.driving.load(Ordering::Relaxed) {
+    while !shared.stopped() {
         let now = Instant::now();
         if let Some(wait) = next.checked_duration_since(now) {
             std::thread::sleep(wait);
@@ -205,7 +206,7 @@ fn drive(shared: &Shared) {
         let slices = (step / 0.1).ceil().max(1.0);
         for _ in 0..slices as u32 {
             guide.advance(step / slices);
-            if !shared.driving.load(Ordering::Relaxed) {
+            if shared.stopped() {
                 break;
             }
             drop(guide);

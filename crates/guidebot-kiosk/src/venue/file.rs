@@ -31,7 +31,7 @@ const WORLD_KEYS: &[&str] = &[
 ];
 /// How long one simulated world lasts before it is made again at the robot's pose, s (the
 /// scenario loader's longest duration).
-pub(crate) const WORLD_DURATION: f32 = 86_400.0;
+pub(crate) const WORLD_DURATION: f32 = scenario::limits::MAX_DURATION;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -230,7 +230,7 @@ fn check_own(file: &VenueFile, problems: &mut Vec<Problem>) {
                 field("id"),
                 format!(
                     "`{}` is not an id: 1 to 40 lower-case letters, digits, `-` and `_`, starting with a letter or digit",
-                    guidebot_sim::scenario::printable(&d.id)
+                    scenario::printable(&d.id)
                 ),
             );
         } else if d.id == "home" {

@@ -16,8 +16,7 @@ use std::sync::Arc;
 use guidebot_core::{Pose2, Vec2};
 use guidebot_sim::{Problem, Scenario, ScenarioError};
 
-/// A point in the world frame, m.
-pub type Point = [f32; 2];
+pub use guidebot_sim::world::Point;
 
 /// Whether two route points are the same place (they come from the same file's numbers).
 pub(crate) fn same_point(a: Point, b: Point) -> bool {
@@ -106,15 +105,7 @@ impl Venue {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = guidebot_sim::input::read_to_string(path).map_err(|e| {
-            let message = if e.kind() == std::io::ErrorKind::NotFound {
-                let names = Self::names().collect::<Vec<_>>().join(", ");
-                format!("no such file (nor a built-in venue: those are {names})")
-            } else {
-                format!("cannot read the file: {e}")
-            };
-            ScenarioError::single(origin.clone(), Problem::new("", message))
-        })?;
+        let text = guidebot_sim::scenario::read_input(path, "venue", Self::names())?;
         let dir = path.parent().map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
         let read = |name: &str| file::read_image(&dir.join(name));
         file::parse(&text, origin, &read)

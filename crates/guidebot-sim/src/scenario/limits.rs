@@ -19,6 +19,8 @@ pub const MAX_PATH_POINTS: usize = 1_000;
 pub const MAX_POLYGON_POINTS: usize = 64;
 /// Compass disturbances (`[[faults.compass.disturbances]]`).
 pub const MAX_DISTURBANCES: usize = 1_000;
+/// The longest `duration` a scenario may have: a simulated day, s.
+pub const MAX_DURATION: f32 = 86_400.0;
 
 /// A problem for every list in the document longer than its limit.
 pub(crate) fn check(doc: &Table) -> Vec<Problem> {

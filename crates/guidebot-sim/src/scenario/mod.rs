@@ -192,15 +192,7 @@ impl Scenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let origin = path.display().to_string();
-        let text = crate::input::read_to_string(path).map_err(|e| {
-            let message = if e.kind() == std::io::ErrorKind::NotFound {
-                let names = Self::names().collect::<Vec<_>>().join(", ");
-                format!("no such file (nor a built-in scenario: those are {names})")
-            } else {
-                format!("cannot read the file: {e}")
-            };
-            ScenarioError::single(origin.clone(), Problem::new("", message))
-        })?;
+        let text = read_input(path, "scenario", Self::names())?;
         match path.extension().and_then(|e| e.to_str()) {
             Some("yaml" | "yml") => Self::from_irsim(&text, origin),
             _ => Self::from_toml(&text, origin),
@@ -430,6 +422,25 @@ where
         return None;
     }
     typed(Value::Table(base), field).map_err(|p| problems.push(p)).ok()
+}
+
+/// The text of an input file named by a user, or the error they are shown, naming the file:
+/// `kind` is what the file holds (`scenario`, `venue`), and a file that is not there lists the
+/// built-in ones of that kind, since the name may have meant one.
+pub fn read_input<'a>(
+    path: &Path,
+    kind: &str,
+    builtins: impl Iterator<Item = &'a str>,
+) -> Result<String, ScenarioError> {
+    crate::input::read_to_string(path).map_err(|e| {
+        let message = if e.kind() == std::io::ErrorKind::NotFound {
+            let names = builtins.collect::<Vec<_>>().join(", ");
+            format!("no such file (nor a built-in {kind}: those are {names})")
+        } else {
+            format!("cannot read the file: {e}")
+        };
+        ScenarioError::single(path.display().to_string(), Problem::new("", message))
+    })
 }
 
 /// Deserializes a TOML value into `T`; a failure is a [`Problem`] naming the failing field's

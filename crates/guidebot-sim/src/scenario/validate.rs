@@ -45,7 +45,7 @@ impl Checks {
 /// Every problem with a resolved scenario's values.
 pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
     let mut c = Checks(Vec::new());
-    c.within("duration", s.duration, 0.01, 86_400.0);
+    c.within("duration", s.duration, 0.01, super::limits::MAX_DURATION);
     c.within("control_period", s.control_period, 0.001, 0.1);
     c.require(
         (1..=50).contains(&s.physics_substeps),
