@@ -68,3 +68,10 @@ def test_plain_path_without_a_world(test5_outcome: guidebot.Outcome) -> None:
     ax = gplot.path(test5_outcome.trace, by_behavior=False, estimate=False, people=False)
     assert [line.get_label() for line in ax.get_lines()] == ["path"]
     assert not ax.patches
+
+
+def test_every_behavior_has_a_colour() -> None:
+    # A path through clutter escapes and may end blocked: each behavior the trace can hold
+    # is drawn in its own colour.
+    assert set(gplot.BEHAVIOR_COLORS) == set(guidebot.BEHAVIORS)
+    assert len(set(gplot.BEHAVIOR_COLORS.values())) == len(gplot.BEHAVIOR_COLORS)

@@ -47,6 +47,10 @@ pub(crate) const MAX_DT: f32 = 1.0;
 /// In double-unsafe, the robot crawls away only once it faces within this of away, rad.
 const DOUBLE_UNSAFE_ALIGNED: f32 = 0.3;
 
+/// In the unsafe mode the robot turns in place until it faces its way within this, rad: a
+/// turn while creeping on swings the front corners through space the beams have not seen.
+const UNSAFE_ALIGNED: f32 = 0.5;
+
 /// Turning along a followed boundary that counts as having gone round it, rad (a little under
 /// a full turn, for the turns a robot cuts when it meets and leaves a boundary).
 const FULL_TURN: f32 = 5.8;
@@ -920,9 +924,21 @@ impl Navigator {
                 };
                 towards(follow(around, c, wall.side, boundary), cruise)
             }
-            Mode::Unsafe(_) => {
-                let plan = towards(away(), c.unsafe_speed);
-                slide(&plan, &decision.limits).unwrap_or(plan)
+            Mode::Unsafe(wall) => {
+                // Heading for the goal (no wall followed), creep along the look-ahead's way
+                // — it keeps clear of what is near — rather than straight away from the
+                // nearest thing, which turns the robot off its way and back, over and over.
+                let along_way = decision.gap.filter(|gap| {
+                    wall.is_none()
+                        && heading_of(*gap).is_some_and(|b| {
+                            let turn = angle_between(pose.heading, b);
+                            turn.abs() < SLIDE_BEARING || decision.limits.turn_allowed(turn)
+                        })
+                });
+                let aligned = self.last_heading_error.abs() < UNSAFE_ALIGNED;
+                let speed = if aligned { c.unsafe_speed } else { 0.0 };
+                let plan = towards(along_way.unwrap_or_else(away), speed);
+                slide(&Plan { speed: c.unsafe_speed, ..plan }, &decision.limits).unwrap_or(plan)
             }
             // Far too close: turn in place to face away, and only then crawl away.
             Mode::DoubleUnsafe(_) => {

@@ -19,6 +19,11 @@ const CELLS: usize = SIDE * SIDE;
 pub(crate) const CELL: f32 = 0.1;
 /// Half the grid's width: it reaches this far from the robot each way, m.
 pub(crate) const REACH: f32 = SIDE as f32 * CELL / 2.0;
+/// Cells within this much more than the clearance of an obstacle cost more to cross, so a
+/// way keeps to the middle of a gap rather than grazing one side of it, m.
+const NEAR: f32 = 0.12;
+/// What crossing such a cell adds, in tenths of the step's cost.
+const NEAR_COST: u32 = 5;
 /// Cost units per metre (a straight step between cells costs 10, a diagonal one 14).
 const PER_METRE: f32 = 100.0;
 /// How many cells the search may have waiting at once; a search that needs more gives up.
@@ -74,7 +79,7 @@ pub(crate) fn find_way(
     if !(goal.x.is_finite() && goal.y.is_finite()) {
         return None;
     }
-    let blocked = inflate(obstacles, clearance);
+    let (blocked, near) = inflate(obstacles, clearance);
     let start = cell_of(Vec2::zeros())?;
     let goal_cell = cell_of(goal);
     // Heuristic: the straight distance from a cell's centre to the goal, in cost units.
@@ -116,7 +121,10 @@ pub(crate) fn find_way(
             }
             let off_side = side
                 .is_some_and(|side| crate::geometry::cross(goal, centre(next)) * side.sign() < 0.0);
-            let reached = here + if off_side { step + step / 4 } else { step };
+            let mut reached = here + if off_side { step + step / 4 } else { step };
+            if is_set(&near, next) {
+                reached += step * NEAR_COST / 10;
+            }
             if reached < u32::from(cost[next]) {
                 cost[next] = reached as u16;
                 parent[next] = k as u8;
@@ -134,11 +142,13 @@ fn key(estimate: u32, cell: usize) -> u32 {
     (estimate.min(MAX_ESTIMATE) << INDEX_BITS) | cell as u32
 }
 
-/// The cells within `clearance` of any obstacle, a bit each.
-fn inflate(obstacles: &[Vec2], clearance: f32) -> [u32; SIDE] {
+/// The cells within `clearance` of any obstacle, and those within [`NEAR`] more, a bit each.
+fn inflate(obstacles: &[Vec2], clearance: f32) -> ([u32; SIDE], [u32; SIDE]) {
     let mut blocked = [0u32; SIDE];
+    let mut near = [0u32; SIDE];
     let clearance = if clearance.is_finite() { clearance.max(0.0) } else { 0.0 };
-    let reach = (clearance / CELL) as i32 + 1;
+    let soft = clearance + NEAR;
+    let reach = (soft / CELL) as i32 + 1;
     for p in obstacles {
         let Some(cell) = cell_of(*p) else { continue };
         let (ci, cj) = ((cell % SIDE) as i32, (cell / SIDE) as i32);
@@ -149,8 +159,11 @@ fn inflate(obstacles: &[Vec2], clearance: f32) -> [u32; SIDE] {
                     continue;
                 }
                 let index = j as usize * SIDE + i as usize;
-                if (centre(index) - p).norm_squared() <= clearance * clearance {
+                let d2 = (centre(index) - p).norm_squared();
+                if d2 <= clearance * clearance {
                     blocked[j as usize] |= 1 << i;
+                } else if d2 <= soft * soft {
+                    near[j as usize] |= 1 << i;
                 }
             }
         }
@@ -159,7 +172,7 @@ fn inflate(obstacles: &[Vec2], clearance: f32) -> [u32; SIDE] {
     if let Some(start) = cell_of(Vec2::zeros()) {
         blocked[start / SIDE] &= !(1 << (start % SIDE));
     }
-    blocked
+    (blocked, near)
 }
 
 fn is_set(bits: &[u32; SIDE], cell: usize) -> bool {
@@ -232,6 +245,17 @@ mod tests {
         let left = find_way(&post, goal, 0.25, 0.7, Some(Side::Left)).expect("round");
         let right = find_way(&post, goal, 0.25, 0.7, Some(Side::Right)).expect("round");
         assert!(left.towards.y > 0.05 && right.towards.y < -0.05, "{left:?} {right:?}");
+    }
+
+    #[test]
+    fn a_way_through_a_gap_keeps_to_its_middle() {
+        // Two posts 0.8 m apart at x = 1, the goal beyond them off to the right: the shortest
+        // way passes the gap at y = -0.17, grazing the right-hand post (0.23 m from it); the
+        // way taken passes within 5 cm of the middle, where no cell costs more.
+        let posts: heapless::Vec<Vec2, 8> =
+            [Vec2::new(1.0, 0.4), Vec2::new(1.0, -0.4)].into_iter().collect();
+        let way = find_way(&posts, Vec2::new(2.0, -0.6), 0.23, 1.0, None).expect("through");
+        assert!((way.towards.x - 1.0).abs() < 0.1 && way.towards.y > -0.08, "{way:?}");
     }
 
     #[test]

@@ -41,7 +41,9 @@ BEHAVIOR_COLORS: dict[str, str] = {
     "follow-wall-right": "tab:olive",
     "unsafe": "tab:red",
     "double-unsafe": "tab:purple",
+    "escape": "tab:pink",
     "at-goal": "tab:gray",
+    "blocked": "tab:brown",
 }
 
 
