@@ -1,0 +1,107 @@
+//! The estimate's heading: odometry corrected from walls of known direction (on straight
+//! moves) or from the compass while its gates let it through, and the right wheel's scale
+//! learnt from the corrections.
+
+use super::*;
+
+/// The heading's doubt when it learns the walls surveyed at rest, over its own, rad (the
+/// survey's mean angle is that good).
+pub(super) const SURVEY_DOUBT: f32 = 0.01;
+
+/// The heading's doubt while a known wall is seen, over the wall's own, rad.
+pub(super) const SIGHTING_DOUBT: f32 = 0.01;
+
+/// A compass reading may differ from the heading estimate by this much, rad, plus three times
+/// the heading's doubt.
+pub(super) const COMPASS_AGREE: f32 = 0.05;
+
+impl Navigator {
+    /// Corrects the odometry heading from the wall (on straight moves) or the compass (while
+    /// its gate lets it through), and learns the right wheel's scale from the corrections.
+    pub(super) fn fuse_heading(
+        &mut self,
+        frame: &SensorFrame,
+        scan: &Scan,
+        travel: Option<WheelTravel>,
+        dt: f32,
+    ) {
+        if !self.config.mitigations.heading_hold {
+            return;
+        }
+        let heading = self.odometry.pose().heading;
+        for angle in core::mem::take(&mut self.survey).walls().into_iter().flatten() {
+            self.walls.learn(heading + angle, self.doubt.get() + SURVEY_DOUBT);
+        }
+        let straight = *self.supervisor.mode() == Mode::GoToGoal
+            && self.last_heading_error.abs() < self.config.straight_tolerance;
+        let odometry = travel.map(|t| t.driven_and_turned(self.config.drive.axle_length));
+        let (driven, turned) = odometry.unwrap_or((0.0, 0.0));
+        let compass = self.compass_heading(frame, heading);
+        let allowance = self.wheel_scale.drift_allowance();
+        let compass = self.compass_gate.check(
+            compass,
+            heading,
+            odometry.map(|(driven, turned)| (turned, driven)),
+            allowance,
+            dt,
+        );
+        // Walls of known direction measure the heading itself; a wall held since the move
+        // began, only how far the robot has turned since. Both only on a straight move.
+        let walls = if straight {
+            wall_angles(&self.sensors, scan, self.config.wall_hold_range)
+        } else {
+            [None; 2]
+        };
+        // A sighting a steady compass contradicts is of something else than the known wall.
+        let known = self
+            .walls
+            .heading_from(heading, walls, self.doubt.get(), turned, driven)
+            .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
+        let held = self.hold.observe(&self.config, walls, heading, travel, straight);
+        if let Some(direction) = self.hold.unplaced() {
+            // A wall held past its probation, met while the heading is sure, becomes known.
+            self.walls.learn(direction, self.doubt.get());
+            self.hold.place();
+        }
+        let from_wall = match known {
+            Some((measured, learnt)) => {
+                self.doubt.set(learnt + SIGHTING_DOUBT);
+                Some(measured)
+            }
+            None => {
+                if !self.hold.is_measuring()
+                    && let Some(travel) = travel
+                {
+                    self.doubt.grow(allowance, travel.right);
+                }
+                held
+            }
+        };
+        // A compass far from a sure heading is near steel, however steadily it reads (without
+        // encoders there is no sure heading to judge it by).
+        let compass_gate = COMPASS_AGREE + 3.0 * self.doubt.get();
+        let compass = compass
+            .filter(|c| travel.is_none() || angle_between(heading, *c).abs() <= compass_gate);
+        let (measured, time_constant) = match from_wall {
+            Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
+            None => (compass, self.config.compass_time_constant),
+        };
+        if let Some(measured) = measured {
+            let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
+            self.odometry.set_heading(fused);
+            if let Some(travel) = travel {
+                let innovation = angle_between(heading, measured);
+                let scale = self.wheel_scale.learn(innovation, travel.right);
+                self.odometry.set_right_scale(scale);
+            }
+        }
+    }
+
+    /// The compass reading in the world frame. The offset between the compass's zero and the
+    /// world's +x is the mean of the calibration window, or, if no reading came during it, the
+    /// offset of the first reading after it.
+    pub(super) fn compass_heading(&mut self, frame: &SensorFrame, heading: f32) -> Option<f32> {
+        let raw = frame.compass.filter(|c| c.is_finite())?;
+        Some(raw + self.compass.fix(raw, heading))
+    }
+}
