@@ -1,6 +1,7 @@
-//! The estimate's heading: odometry corrected from walls of known direction (on straight
-//! moves) or from the compass while its gates let it through, and the right wheel's scale
-//! learnt from the corrections.
+//! The estimate phase: odometry (eq. 3) with its heading corrected from walls of known
+//! direction (on straight moves) or from the compass while its gates let it through, the
+//! right wheel's scale learnt from the corrections, and the obstacle memory brought up to
+//! date with this tick's readings.
 
 use super::*;
 
@@ -16,6 +17,26 @@ pub(super) const SIGHTING_DOUBT: f32 = 0.01;
 pub(super) const COMPASS_AGREE: f32 = 0.05;
 
 impl Navigator {
+    /// Estimate: the pose (odometry and heading fusion) and the obstacle memory.
+    pub(super) fn estimate(
+        &mut self,
+        frame: &SensorFrame,
+        scan: &Scan,
+        travel: Option<WheelTravel>,
+        measured: Option<WheelSpeeds>,
+        dt: f32,
+    ) -> Estimate {
+        self.fuse_heading(frame, scan, travel, dt);
+        let pose = self.odometry.pose();
+        let keep_ms = (self.config.memory_time * 1000.0) as u32;
+        self.memory.update(&self.sensors, scan, &pose, self.clock_ms, keep_ms);
+        let moved = length(pose.position() - self.last_position);
+        let turned = angle_between(self.last_heading, pose.heading);
+        self.last_position = pose.position();
+        self.last_heading = pose.heading;
+        Estimate { pose, measured, moved: if moved.is_finite() { moved } else { 0.0 }, turned }
+    }
+
     /// Corrects the odometry heading from the wall (on straight moves) or the compass (while
     /// its gate lets it through), and learns the right wheel's scale from the corrections.
     pub(super) fn fuse_heading(
