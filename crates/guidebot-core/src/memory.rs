@@ -165,12 +165,14 @@ impl ObstacleMemory {
             if ray.ultrasonic && range > ULTRASONIC_REACH {
                 continue;
             }
-            self.remember(frame.to_world(ray.point_at(range)), now_ms);
+            self.remember(frame.to_world(ray.point_at(range)), here, now_ms, keep_ms);
         }
     }
 
-    /// Stores a point, replacing the one in its cell if there is one.
-    fn remember(&mut self, point: Vec2, now_ms: u32) {
+    /// Stores a point, replacing the one in its cell if there is one. Full, the memory gives
+    /// up the next point in turn, passing over those within [`NEAR_RADIUS`] of the robot at
+    /// `here` seen within `keep_ms`.
+    fn remember(&mut self, point: Vec2, here: Vec2, now_ms: u32, keep_ms: u32) {
         let cell = (math::floor(point.x / CELL) as i32, math::floor(point.y / CELL) as i32);
         let hash = cell_hash(cell);
         let known = usize::from(self.index[hash]);
@@ -184,8 +186,20 @@ impl ObstacleMemory {
             free.trailing_zeros() as usize
         } else {
             // Full: the slot under the cursor goes; the cursor walks round, so no point stays
-            // in the way of new ones for long.
-            let slot = usize::from(self.cursor) % MEMORY_POINTS;
+            // in the way of new ones for long. It passes over what the robot is pressed
+            // against, which no beam sees again: forgotten while the robot turned there, such
+            // points let its corners swing into the posts they were (half the contacts in
+            // clutter, BENCHMARKS.md).
+            let start = usize::from(self.cursor) % MEMORY_POINTS;
+            let near = |i: usize| {
+                let slot = &self.slots[i];
+                (slot.point - here).norm_squared() < NEAR_RADIUS * NEAR_RADIUS
+                    && now_ms.wrapping_sub(slot.seen_ms) <= keep_ms
+            };
+            let slot = (0..MEMORY_POINTS)
+                .map(|k| (start + k) % MEMORY_POINTS)
+                .find(|&i| !near(i))
+                .unwrap_or(start);
             self.cursor = ((slot + 1) % MEMORY_POINTS) as u8;
             slot
         };
@@ -240,6 +254,33 @@ mod tests {
 
     fn geometry() -> SensorGeometry {
         SensorGeometry::new(&SensorLayout::paper_robot())
+    }
+
+    #[test]
+    fn full_it_gives_up_far_points_before_fresh_near_ones() {
+        let mut memory = ObstacleMemory::new();
+        let here = Vec2::zeros();
+        // A ring of near points, then far ones until the memory is full.
+        let near: heapless::Vec<Vec2, 8> =
+            (0..8).map(|k| Vec2::new(0.33, -0.21 + 0.06 * k as f32)).collect();
+        for p in &near {
+            memory.remember(*p, here, 0, 1000);
+        }
+        for k in 0..(MEMORY_POINTS - near.len()) {
+            memory.remember(Vec2::new(1.53, -2.97 + 0.06 * k as f32), here, 0, 1000);
+        }
+        assert_eq!(memory.len(), MEMORY_POINTS);
+        for k in 0..40 {
+            memory.remember(Vec2::new(-1.47, 0.03 + 0.06 * k as f32), here, 500, 1000);
+        }
+        assert_eq!(memory.len(), MEMORY_POINTS);
+        let held: heapless::Vec<Vec2, MEMORY_POINTS> = memory.points().collect();
+        assert!(near.iter().all(|p| held.contains(p)), "the near points stay");
+        // Older than the memory time, near points go in turn like the rest.
+        for k in 0..MEMORY_POINTS {
+            memory.remember(Vec2::new(-1.77, 0.03 + 0.06 * k as f32), here, 1500, 1000);
+        }
+        assert!(!memory.points().any(|p| near.contains(&p)), "old near points go");
     }
 
     #[test]
