@@ -56,6 +56,10 @@ use guard::{SLIDE_BEARING, motion_limits, slide};
 pub use route::{MAX_WAYPOINTS, NavigatorError, Route, RouteFull};
 use route::{check_route, check_start};
 
+/// Points kept of the way the robot came, and their spacing, m.
+const TRAIL_POINTS: usize = 8;
+const TRAIL_SPACING: f32 = 0.05;
+
 /// Longest control period the navigator integrates over, s; a longer `dt` is clamped.
 pub(crate) const MAX_DT: f32 = 1.0;
 
@@ -115,6 +119,9 @@ pub struct Navigator {
     left_wall: Option<(WallState, Vec2)>,
     /// Where the robot was last tick, odometry frame.
     last_position: Vec2,
+    /// The way the robot came: points of its path a few centimetres apart, newest first,
+    /// odometry frame. Backing off is safe only along it (there are no rear sensors).
+    trail: [Vec2; TRAIL_POINTS],
     /// Its heading estimate then, rad.
     last_heading: f32,
     /// The navigator's clock, ms (wraps after 49 days; only differences are used).
@@ -217,6 +224,7 @@ impl Navigator {
             watchdog: Watchdog::new(start.position(), length(first - start.position())),
             left_wall: None,
             last_position: start.position(),
+            trail: [start.position(); TRAIL_POINTS],
             last_heading: start.heading,
             clock_ms: 0,
             clock_rest: 0.0,
@@ -516,6 +524,21 @@ mod tests {
         assert_eq!(side_of(north, Vec2::new(1.0, 0.0)), Some(Side::Right));
         assert_eq!(side_of(north, Vec2::new(f32::NAN, 0.0)), None);
         assert_eq!(side_of(north, Vec2::zeros()), None, "two stops at one place");
+    }
+
+    #[test]
+    fn it_backs_off_only_along_the_way_it_came() {
+        let mut nav = navigator(Vec2::new(5.0, 0.0));
+        // Just started: nothing is known behind.
+        assert!(!nav.came_from_behind(&Pose2::default()));
+        // Came along +x to the origin.
+        for (k, p) in nav.trail.iter_mut().enumerate() {
+            *p = Vec2::new(-TRAIL_SPACING * k as f32, 0.0);
+        }
+        assert!(nav.came_from_behind(&Pose2::default()));
+        // A quarter turn in place since: behind is where no sensor looked.
+        assert!(!nav.came_from_behind(&Pose2::new(0.0, 0.0, 1.57)));
+        assert!(!nav.came_from_behind(&Pose2::new(0.0, 0.0, 0.5)));
     }
 
     #[test]

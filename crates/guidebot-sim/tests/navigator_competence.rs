@@ -90,7 +90,7 @@ fn a_u_trap_is_left_round_an_arm() {
 #[test]
 fn clutter_is_threaded_without_stalling() {
     // Twenty worlds, as ten say little at this rate: 12 of 20 measured, none touching (80% of
-    // seeds 100..300 held out, 3.5% touching); the rest time out or give up, blocked.
+    // seeds 100..300 held out, 2% touching); the rest time out or give up, blocked.
     let tally = run_family(Family::Clutter, 0..20);
     assert!(tally.reached >= 12, "{} of 20 reached", tally.reached);
     assert!(tally.contacts <= 1, "{} of 20 touched", tally.contacts);
@@ -115,11 +115,11 @@ fn a_crowd_is_waited_for_or_gone_round() {
 
 #[test]
 fn an_office_tour_goes_in_and_out_of_the_offices() {
-    // 7 of 10 measured, two touching (95% of 300 held out, 2% touching): one gives up in
-    // the pocket between a cupboard and the corridor's end wall.
+    // 9 of 10 measured, one touching (96% of 300 held out, 1% touching), since the robot
+    // backs off only along the way it came.
     let tally = run_family(Family::OfficeTour, SEEDS);
-    assert!(tally.reached >= 7, "{} of 10 reached", tally.reached);
-    assert!(tally.contacts <= 2, "{} of 10 touched", tally.contacts);
+    assert!(tally.reached >= 8, "{} of 10 reached", tally.reached);
+    assert!(tally.contacts <= 1, "{} of 10 touched", tally.contacts);
 }
 
 #[test]

@@ -33,6 +33,10 @@ impl Navigator {
         let moved = length(pose.position() - self.last_position);
         let turned = angle_between(self.last_heading, pose.heading);
         self.last_position = pose.position();
+        if (pose.position() - self.trail[0]).norm_squared() >= TRAIL_SPACING * TRAIL_SPACING {
+            self.trail.copy_within(0..TRAIL_POINTS - 1, 1);
+            self.trail[0] = pose.position();
+        }
         self.last_heading = pose.heading;
         Estimate { pose, measured, moved: if moved.is_finite() { moved } else { 0.0 }, turned }
     }
