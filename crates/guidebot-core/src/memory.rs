@@ -187,8 +187,8 @@ impl ObstacleMemory {
         } else {
             // Full: the slot under the cursor goes; the cursor walks round, so no point stays
             // in the way of new ones for long. It passes over what the robot is pressed
-            // against, which no beam sees again: forgotten while the robot turned there, such
-            // points let its corners swing into the posts they were (half the contacts in
+            // against, which no beam sees again: forgetting those while the robot turned
+            // there let its corners swing into the posts they stood for (half the contacts in
             // clutter, BENCHMARKS.md).
             let start = usize::from(self.cursor) % MEMORY_POINTS;
             let near = |i: usize| {
@@ -260,7 +260,7 @@ mod tests {
     fn full_it_gives_up_far_points_before_fresh_near_ones() {
         let mut memory = ObstacleMemory::new();
         let here = Vec2::zeros();
-        // A ring of near points, then far ones until the memory is full.
+        // Eight near points, then far ones until the memory is full.
         let near: heapless::Vec<Vec2, 8> =
             (0..8).map(|k| Vec2::new(0.33, -0.21 + 0.06 * k as f32)).collect();
         for p in &near {
