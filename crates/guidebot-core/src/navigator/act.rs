@@ -1,11 +1,7 @@
 //! The act phase: the active behavior's vector through the motion guard and the tracker
 //! (eqs. 16-18), giving the wheel command.
 
-use super::escape::BACK_DISTANCE;
 use super::*;
-
-/// How far off the robot's axis the way it came may lie for backing along it, m.
-const BACK_LANE: f32 = 0.06;
 
 /// In double-unsafe, the robot crawls away only once it faces within this of away, rad.
 const DOUBLE_UNSAFE_ALIGNED: f32 = 0.3;
@@ -107,15 +103,5 @@ impl Navigator {
             estimate.measured,
             dt,
         )
-    }
-
-    /// Whether the way the robot came lies straight behind it: a point of its path at least
-    /// `BACK_DISTANCE` behind, within a few centimetres of its axis.
-    pub(super) fn came_from_behind(&self, pose: &Pose2) -> bool {
-        let back = -unit(pose.heading);
-        self.trail.iter().any(|p| {
-            let d = p - pose.position();
-            d.dot(&back) >= BACK_DISTANCE * 0.75 && cross(back, d).abs() <= BACK_LANE
-        })
     }
 }

@@ -11,8 +11,12 @@ pub(super) const TURN_SLACK: f32 = TURN_LOOKAHEAD + TURN_STEP - ESCAPE_ALIGNED;
 
 /// Backing off in an escape: the speed, m/s, and the most it backs before turning, m.
 pub(super) const BACK_SPEED: f32 = 0.06;
-
 pub(super) const BACK_DISTANCE: f32 = 0.2;
+
+/// Backing off goes only where the robot has been: a point of its path at least this far
+/// straight behind it, m, and at most [`BACK_LANE`] off its axis, m.
+const BACK_KNOWN: f32 = 0.15;
+const BACK_LANE: f32 = 0.06;
 
 /// An escape stage that has not finished within this is over, s.
 pub(super) const ESCAPE_STAGE_TIME: f32 = 5.0;
@@ -31,6 +35,16 @@ pub(super) const ESCAPE_SPEED: f32 = 2.0;
 pub(super) const ESCAPE_ROOM: f32 = 0.1;
 
 impl Navigator {
+    /// Whether the way the robot came lies straight behind it (there are no rear sensors):
+    /// a point of its trail [`BACK_KNOWN`] or more behind, within [`BACK_LANE`] of its axis.
+    pub(super) fn came_from_behind(&self, pose: &Pose2) -> bool {
+        let back = -unit(pose.heading);
+        self.trail.iter().any(|p| {
+            let d = p - pose.position();
+            d.dot(&back) >= BACK_KNOWN && cross(back, d).abs() <= BACK_LANE
+        })
+    }
+
     /// Moves an escape on by one tick; returns its next state and whether it is done.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn advance_escape(
