@@ -398,6 +398,11 @@ impl KnownWalls {
         (count > 0.0).then(|| (wrap_angle(heading + sum / count), learnt))
     }
 
+    /// Which sides' walls (left, right) were taken for a known wall long enough this tick.
+    pub(crate) fn sighted(&self) -> [bool; 2] {
+        self.sightings.map(|s| s.is_some_and(|s| s.ticks >= SIGHTING_TICKS))
+    }
+
     #[cfg(test)]
     /// Forgets the sightings under way (the heading estimate was set anew).
     pub(crate) fn lose_sight(&mut self) {

@@ -59,6 +59,7 @@ pub mod quadrature;
 pub mod ramp;
 pub mod sensors;
 mod tracker;
+mod wall_map;
 mod watchdog;
 
 pub use automaton::{Behavior, BlockReason, Blockage, Events, Mode, Transition};

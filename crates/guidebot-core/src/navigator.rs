@@ -38,8 +38,9 @@ use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
 use crate::tracker::{
     ARC_HORIZON, ARC_MARGIN, COMMIT_ABOVE, HeadingHold, MotionLimits, Tracker, TrackerOutput,
-    WallSurvey, wall_angles,
+    WallSurvey, wall_lines,
 };
+use crate::wall_map::{WallLine, WallMap};
 use crate::watchdog::Watchdog;
 
 mod act;
@@ -110,6 +111,8 @@ pub struct Navigator {
     wheel_scale: WheelScaleLearner,
     /// Walls whose direction is known, and how sure the heading is.
     walls: KnownWalls,
+    /// The lines of the walls surveyed at rest, by which sightings fix the position across.
+    wall_map: WallMap,
     doubt: HeadingDoubt,
     /// The walls seen while standing still for the compass calibration.
     survey: WallSurvey,
@@ -218,6 +221,7 @@ impl Navigator {
             compass_gate: CompassGate::default(),
             wheel_scale: WheelScaleLearner::default(),
             walls: KnownWalls::default(),
+            wall_map: WallMap::default(),
             doubt: HeadingDoubt::default(),
             survey: WallSurvey::default(),
             memory: ObstacleMemory::new(),
@@ -346,7 +350,7 @@ impl Navigator {
             }
             if self.config.mitigations.heading_hold {
                 let range = self.config.wall_hold_range;
-                self.survey.observe(wall_angles(&self.sensors, &scan, range));
+                self.survey.observe(wall_lines(&self.sensors, &scan, range));
             }
             return self.hold_still(measured, dt);
         }
@@ -501,6 +505,34 @@ mod tests {
         let around = Surroundings::of_points(&pinned);
         let escape = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
         assert_eq!(escape.stage, EscapeStage::Back);
+    }
+
+    #[test]
+    fn a_back_off_with_no_known_way_behind_is_over_at_once() {
+        let nav = navigator(Vec2::new(5.0, 0.0));
+        let c = config();
+        let pose = Pose2::default();
+        // Pinned as above, a wall just ahead and posts beside: only backing off is left.
+        let closer: [(f32, f32); 9] = core::array::from_fn(|i| (0.45, -0.4 + 0.1 * i as f32));
+        let mut pinned = closer.to_vec();
+        pinned.extend([(0.0, 0.25), (0.0, -0.25)]);
+        let around = Surroundings::of_points(&pinned);
+        let free = MotionLimits::FREE;
+        let back = plan_escape(&around, &free, &c, &pose, Vec2::new(1.0, 0.0));
+        assert_eq!(back.stage, EscapeStage::Back);
+        // Just started, nothing is known behind: the stage does not wait out its time, it
+        // plans again, and with nowhere else to go the escape is done (it counts as fruitless).
+        let (next, done) =
+            nav.advance_escape(back, &pose, &around, &free, Vec2::new(1.0, 0.0), 0.0, 0.01);
+        assert!(done, "{next:?}");
+        // Having come along +x, it backs off as before.
+        let mut came = nav.clone();
+        for (k, p) in came.trail.iter_mut().enumerate() {
+            *p = Vec2::new(-TRAIL_SPACING * k as f32, 0.0);
+        }
+        let (next, done) =
+            came.advance_escape(back, &pose, &around, &free, Vec2::new(1.0, 0.0), 0.0, 0.01);
+        assert!(!done && next.stage == EscapeStage::Back, "{next:?}");
     }
 
     #[test]

@@ -15,6 +15,7 @@ use crate::perception::NearPoints;
 use crate::pid::{Pid, PidOutput};
 use crate::ramp::Ramp;
 use crate::sensors::{Scan, SensorGeometry};
+pub(crate) use crate::wall_map::WallLine;
 
 /// What the tracker commanded and why.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -469,48 +470,62 @@ const SURVEY_TICKS: u16 = 10;
 /// A surveyed wall's readings must agree this well: the length of the mean of their unit
 /// doubled-angle vectors (1 when all agree; 0.95 is about 0.16 rad of spread).
 const SURVEY_AGREEMENT: f32 = 0.95;
+/// Two walls surveyed within this of parallel are taken to be, rad (three times the spread
+/// of the difference of two sides' mean angles over a 50-tick survey).
+const SURVEY_PARALLEL: f32 = 0.03;
 
 /// The walls beside a robot at rest (the start-up calibration window), their angles in the
-/// robot frame averaged over the ticks it stands: the first known walls.
+/// robot frame and distances averaged over the ticks it stands: the first known walls.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct WallSurvey {
-    /// Per side (left, right): the sums of the cosine and sine of twice the angle, and the
-    /// readings summed (angles of lines are averaged doubled).
-    sums: [(f32, f32, u16); 2],
+    /// Per side (left, right): the sums of the cosine and sine of twice the angle (angles of
+    /// lines are averaged doubled) and of the distance, and the readings summed.
+    sums: [(f32, f32, f32, u16); 2],
 }
 
 impl WallSurvey {
-    /// Takes one tick's walls, as [`wall_angles`] reads them.
-    pub(crate) fn observe(&mut self, walls: [Option<f32>; 2]) {
+    /// Takes one tick's walls, as [`wall_lines`] reads them.
+    pub(crate) fn observe(&mut self, walls: [Option<WallLine>; 2]) {
         for (wall, sums) in walls.into_iter().zip(&mut self.sums) {
-            if let Some(angle) = wall {
-                let (sin, cos) = math::sin_cos(2.0 * angle);
-                let (c, s, n) = sums;
+            if let Some(line) = wall {
+                let (sin, cos) = math::sin_cos(2.0 * line.angle);
+                let (c, s, d, n) = sums;
                 *c += cos;
                 *s += sin;
+                *d += line.distance;
                 *n = n.saturating_add(1);
             }
         }
     }
 
-    /// The walls surveyed, as angles in the robot frame (rad), if seen often enough and
-    /// steadily.
-    pub(crate) fn walls(&self) -> [Option<f32>; 2] {
-        self.sums.map(|(c, s, n)| {
+    /// The walls surveyed, if seen often enough and steadily.
+    pub(crate) fn lines(&self) -> [Option<WallLine>; 2] {
+        let mut lines = self.sums.map(|(c, s, d, n)| {
             let steady = n >= SURVEY_TICKS && math::hypot(c, s) >= SURVEY_AGREEMENT * f32::from(n);
-            steady.then(|| math::atan2(s, c) / 2.0)
-        })
+            steady.then(|| WallLine { angle: math::atan2(s, c) / 2.0, distance: d / f32::from(n) })
+        });
+        // A corridor's two walls are parallel: read together, their direction is surer than
+        // either's.
+        if let [Some(left), Some(right)] = &mut lines
+            && crate::heading::direction_between(left.angle, right.angle).abs() < SURVEY_PARALLEL
+        {
+            let [(cl, sl, _, _), (cr, sr, _, _)] = self.sums;
+            let both = math::atan2(sl + sr, cl + cr) / 2.0;
+            left.angle = both;
+            right.angle = both;
+        }
+        lines
     }
 }
 
-/// The angles in the robot frame of the straight walls beside the robot this tick (left,
-/// right), as [`wall_angle`] reads them: read once a tick for everything that holds a wall.
-pub(crate) fn wall_angles(
+/// The straight walls beside the robot this tick (left, right), as [`wall_line`] reads them:
+/// read once a tick for everything that holds a wall.
+pub(crate) fn wall_lines(
     sensors: &SensorGeometry,
     scan: &Scan,
     max_range: f32,
-) -> [Option<f32>; 2] {
-    [Side::Left, Side::Right].map(|side| wall_angle(sensors, scan, side, max_range))
+) -> [Option<WallLine>; 2] {
+    [Side::Left, Side::Right].map(|side| wall_line(sensors, scan, side, max_range))
 }
 
 /// Where `side`'s entry is in a (left, right) pair.
@@ -518,13 +533,18 @@ fn side_index(side: Side) -> usize {
     usize::from(side == Side::Right)
 }
 
-/// The angle in the robot frame of a straight wall seen by one side's ultrasonic pair, if both
+/// The straight wall seen by one side's ultrasonic pair (robot frame), if both
 /// echoes are valid and within `max_range`, and the other sensors looking out of that side do
 /// not object: one that reads near must see a point on the pair's line, and one that reads
 /// nothing must have been too short to reach the line. A wall near enough for them to test
 /// must be confirmed by one of them; beyond, in a wide corridor, only the pair sees it (the
 /// probation of [`HeadingHold`] and the known walls' directions still test it).
-fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32) -> Option<f32> {
+fn wall_line(
+    sensors: &SensorGeometry,
+    scan: &Scan,
+    side: Side,
+    max_range: f32,
+) -> Option<WallLine> {
     let (front, rear) = sensors.ultrasonic_pair(side)?;
     let rays = sensors.rays();
     let readings = scan.readings();
@@ -562,8 +582,10 @@ fn wall_angle(sensors: &SensorGeometry, scan: &Scan, side: Side, max_range: f32)
     }
     // `heading_of(along)`: a vector normalized by its length has a direction whenever that
     // length allowed the normalization, so the length of `along` need not be taken.
-    ((confirmed || nearest > CONFIRM_RANGE) && direction_defined(norm))
-        .then(|| math::atan2(along.y, along.x))
+    ((confirmed || nearest > CONFIRM_RANGE) && direction_defined(norm)).then(|| WallLine {
+        angle: math::atan2(along.y, along.x),
+        distance: cross(along, pr).abs(),
+    })
 }
 
 #[cfg(test)]
@@ -711,7 +733,7 @@ mod tests {
 
     /// The walls the paper robot's hold sees in `scan`.
     fn walls(sensors: &SensorGeometry, scan: &Scan) -> [Option<f32>; 2] {
-        wall_angles(sensors, scan, Config::paper_robot().wall_hold_range)
+        wall_lines(sensors, scan, Config::paper_robot().wall_hold_range).map(|l| l.map(|l| l.angle))
     }
 
     fn forward(metres: f32) -> Option<WheelTravel> {
@@ -772,18 +794,57 @@ mod tests {
         let config = Config::paper_robot();
         let sensors = SensorGeometry::new(&config.sensors);
         let mut survey = WallSurvey::default();
-        assert_eq!(survey.walls(), [None, None]);
+        assert_eq!(survey.lines(), [None, None]);
         for _ in 0..SURVEY_TICKS {
-            survey.observe(wall_angles(
+            survey.observe(wall_lines(
                 &sensors,
                 &Scan::new(&sensors, &wall_frame(0.30, 0.05)),
                 1.5,
             ));
         }
-        let [left, right] = survey.walls();
-        // The robot turned 0.05 rad left of the wall: the wall runs 0.05 rad to its right.
-        assert!(left.is_some_and(|a| (a + 0.05).abs() < 1e-3), "{left:?}");
+        let [left, right] = survey.lines();
+        // The robot turned 0.05 rad left of the wall: the wall runs 0.05 rad to its right, its
+        // face 0.48 m from the robot's centre across the wall.
+        let expected = 0.48 * math::cos(0.05);
+        assert!(
+            left.is_some_and(
+                |l| (l.angle + 0.05).abs() < 1e-3 && (l.distance - expected).abs() < 1e-3
+            ),
+            "{left:?}"
+        );
         assert_eq!(right, None);
+    }
+
+    #[test]
+    fn a_corridor_surveyed_reads_one_direction_for_both_walls() {
+        let config = Config::paper_robot();
+        let sensors = SensorGeometry::new(&config.sensors);
+        let mut survey = WallSurvey::default();
+        // The left wall as the robot turned 0.05 rad to it, the right as turned 0.06 rad: two
+        // readings of one corridor's direction.
+        let mut frame = wall_frame(0.30, 0.05);
+        for i in [10, 11, 14, 15] {
+            let x = config.sensors.sensors()[i].pose.x;
+            frame.ranges[i] = 0.40 + x * math::sin(0.06) / math::cos(0.06);
+        }
+        for _ in 0..SURVEY_TICKS {
+            survey.observe(wall_lines(&sensors, &Scan::new(&sensors, &frame), 1.5));
+        }
+        let [Some(left), Some(right)] = survey.lines() else { panic!("both walls") };
+        assert!((left.angle + 0.055).abs() < 1e-3, "{left:?}");
+        assert_eq!(left.angle, right.angle);
+        // Walls farther apart than the survey's spread are two directions.
+        let mut frame = wall_frame(0.30, 0.05);
+        for i in [10, 11, 14, 15] {
+            let x = config.sensors.sensors()[i].pose.x;
+            frame.ranges[i] = 0.40 + x * math::sin(0.15) / math::cos(0.15);
+        }
+        let mut survey = WallSurvey::default();
+        for _ in 0..SURVEY_TICKS {
+            survey.observe(wall_lines(&sensors, &Scan::new(&sensors, &frame), 1.5));
+        }
+        let [Some(left), Some(right)] = survey.lines() else { panic!("both walls") };
+        assert!((left.angle + 0.05).abs() < 1e-3 && (right.angle + 0.15).abs() < 1e-3);
     }
 
     #[test]
@@ -796,13 +857,13 @@ mod tests {
         frame.ranges[0] = f32::INFINITY;
         frame.ranges[1] = f32::INFINITY;
         let scan = Scan::new(&sensors, &frame);
-        assert_eq!(wall_angle(&sensors, &scan, Side::Left, 1.5), None);
+        assert_eq!(wall_line(&sensors, &scan, Side::Left, 1.5), None);
         // At 1.2 m they cannot reach it, and only the pair sees the wall.
         let mut frame = wall_frame(1.20, 0.0);
         frame.ranges[0] = f32::INFINITY;
         frame.ranges[1] = f32::INFINITY;
         let scan = Scan::new(&sensors, &frame);
-        assert!(wall_angle(&sensors, &scan, Side::Left, 1.5).is_some_and(|a| a.abs() < 1e-4));
+        assert!(wall_line(&sensors, &scan, Side::Left, 1.5).is_some_and(|l| l.angle.abs() < 1e-4));
     }
 
     #[test]

@@ -91,7 +91,11 @@ impl Navigator {
                 (escape, timed_out || blocked || escape.travelled >= c.escape_distance)
             }
             EscapeStage::Back => {
-                let backed = escape.travelled >= BACK_DISTANCE || around.nearest_behind < STOP_GAP;
+                // With no known way behind, the stage is over at once: standing in it would
+                // only wait out its time.
+                let backed = escape.travelled >= BACK_DISTANCE
+                    || around.nearest_behind < STOP_GAP
+                    || !self.came_from_behind(pose);
                 if !(backed || timed_out) {
                     return (escape, false);
                 }

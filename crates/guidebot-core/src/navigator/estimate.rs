@@ -16,6 +16,13 @@ pub(super) const SIGHTING_DOUBT: f32 = 0.01;
 /// the heading's doubt.
 pub(super) const COMPASS_AGREE: f32 = 0.05;
 
+/// The position fix across a surveyed wall takes out its shift over this much driving, m (half
+/// a second at cruise speed; a side pair's distance is good to a centimetre a tick, and the
+/// fix averages some fifty). By distance, not time: the position drifts across only as the
+/// robot drives, and a fix that moved a robot standing still would look like progress to the
+/// watchdog that starts an escape.
+const WALL_FIX_DISTANCE: f32 = 0.15;
+
 impl Navigator {
     /// Estimate: the pose (odometry and heading fusion) and the obstacle memory.
     pub(super) fn estimate(
@@ -53,9 +60,14 @@ impl Navigator {
         if !self.config.mitigations.heading_hold {
             return;
         }
-        let heading = self.odometry.pose().heading;
-        for angle in core::mem::take(&mut self.survey).walls().into_iter().flatten() {
-            self.walls.learn(heading + angle, self.doubt.get() + SURVEY_DOUBT);
+        let pose = self.odometry.pose();
+        let heading = pose.heading;
+        let surveyed = core::mem::take(&mut self.survey).lines();
+        for (line, side) in surveyed.iter().zip([Side::Left, Side::Right]) {
+            if let Some(line) = line {
+                self.walls.learn(heading + line.angle, self.doubt.get() + SURVEY_DOUBT);
+                self.wall_map.learn(&pose, side, line);
+            }
         }
         let straight = *self.supervisor.mode() == Mode::GoToGoal
             && self.last_heading_error.abs() < self.config.straight_tolerance;
@@ -72,16 +84,18 @@ impl Navigator {
         );
         // Walls of known direction measure the heading itself; a wall held since the move
         // began, only how far the robot has turned since. Both only on a straight move.
-        let walls = if straight {
-            wall_angles(&self.sensors, scan, self.config.wall_hold_range)
+        let lines = if straight {
+            wall_lines(&self.sensors, scan, self.config.wall_hold_range)
         } else {
             [None; 2]
         };
+        let walls = lines.map(|line| line.map(|l| l.angle));
         // A sighting a steady compass contradicts is of something else than the known wall.
         let known = self
             .walls
             .heading_from(heading, walls, self.doubt.get(), turned, driven)
             .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
+        let across = self.shift_across(&lines);
         let held = self.hold.observe(&self.config, walls, heading, travel, straight);
         if let Some(direction) = self.hold.unplaced() {
             // A wall held past its probation, met while the heading is sure, becomes known.
@@ -111,6 +125,12 @@ impl Navigator {
             Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
             None => (compass, self.config.compass_time_constant),
         };
+        if let Some(shift) = across {
+            let gain = driven.abs() / (WALL_FIX_DISTANCE + driven.abs());
+            let pose = self.odometry.pose();
+            let at = pose.position() + shift * gain;
+            self.odometry.set_pose(Pose2::new(at.x, at.y, pose.heading));
+        }
         if let Some(measured) = measured {
             let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
             self.odometry.set_heading(fused);
@@ -120,6 +140,21 @@ impl Navigator {
                 self.odometry.set_right_scale(scale);
             }
         }
+    }
+
+    /// Where the walls sighted this tick say the robot is, across them, as a shift of the
+    /// position estimate (world frame, m): each side whose wall was taken for a known one and
+    /// lies on a surveyed face; `None` if no side does.
+    fn shift_across(&self, lines: &[Option<WallLine>; 2]) -> Option<Vec2> {
+        let pose = self.odometry.pose();
+        lines
+            .iter()
+            .zip([Side::Left, Side::Right])
+            .zip(self.walls.sighted())
+            .filter_map(|((line, side), sighted)| {
+                line.as_ref().filter(|_| sighted).and_then(|l| self.wall_map.fix(&pose, side, l))
+            })
+            .reduce(|a, b| a + b)
     }
 
     /// The compass reading in the world frame. The offset between the compass's zero and the
