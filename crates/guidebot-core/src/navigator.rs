@@ -113,6 +113,10 @@ pub struct Navigator {
     walls: KnownWalls,
     /// The lines of the walls surveyed at rest, by which sightings fix the position across.
     wall_map: WallMap,
+    /// How far the robot has driven since a surveyed wall last fixed its position, m.
+    unfixed: f32,
+    /// The surveyed walls' shift of the position, smoothed, m.
+    across: Vec2,
     doubt: HeadingDoubt,
     /// The walls seen while standing still for the compass calibration.
     survey: WallSurvey,
@@ -222,6 +226,8 @@ impl Navigator {
             wheel_scale: WheelScaleLearner::default(),
             walls: KnownWalls::default(),
             wall_map: WallMap::default(),
+            unfixed: 0.0,
+            across: Vec2::zeros(),
             doubt: HeadingDoubt::default(),
             survey: WallSurvey::default(),
             memory: ObstacleMemory::new(),

@@ -38,7 +38,7 @@ pub(crate) const WALL_LINES: usize = 4;
 const SAME_DIRECTION: f32 = 0.1;
 /// ...and this of its place, m: well under any corridor's width, so the wall across the
 /// corridor is never taken for this one, and over what the position drifts between sightings.
-const SAME_PLACE: f32 = 0.15;
+pub(crate) const SAME_PLACE: f32 = 0.15;
 
 /// One face of a known wall: a line in the world frame and the side it is seen from.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -76,7 +76,7 @@ impl WallMap {
             return false;
         }
         let len = usize::from(self.len);
-        if len >= WALL_LINES || self.nearest(pose, side, line).is_some() {
+        if len >= WALL_LINES || self.nearest(pose, side, line, SAME_PLACE).is_some() {
             return false;
         }
         let direction = direction_between(0.0, pose.heading + line.angle);
@@ -88,13 +88,27 @@ impl WallMap {
 
     /// The known line the wall seen on `side` from `pose` is taken for, as the shift (world
     /// frame, m) that puts the robot where that line says it is; `None` if none is near.
-    pub(crate) fn fix(&self, pose: &Pose2, side: Side, line: &WallLine) -> Option<Vec2> {
-        let (direction, shift) = self.nearest(pose, side, line)?;
+    /// Only a line within `within` m of where the wall is seen counts (at most
+    /// [`SAME_PLACE`]).
+    pub(crate) fn fix(
+        &self,
+        pose: &Pose2,
+        side: Side,
+        line: &WallLine,
+        within: f32,
+    ) -> Option<Vec2> {
+        let (direction, shift) = self.nearest(pose, side, line, within.min(SAME_PLACE))?;
         Some(unit(direction + core::f32::consts::FRAC_PI_2) * shift)
     }
 
     /// The nearest known line to the wall seen, as its direction and the offset still to go.
-    fn nearest(&self, pose: &Pose2, side: Side, line: &WallLine) -> Option<(f32, f32)> {
+    fn nearest(
+        &self,
+        pose: &Pose2,
+        side: Side,
+        line: &WallLine,
+        within: f32,
+    ) -> Option<(f32, f32)> {
         let seen = pose.heading + line.angle;
         self.faces[..usize::from(self.len)]
             .iter()
@@ -103,7 +117,7 @@ impl WallMap {
                 let (offset, from_above) = Self::offset(pose, side, line, face.direction);
                 (from_above == face.from_above).then_some((face.direction, face.offset - offset))
             })
-            .filter(|(_, shift)| shift.abs() < SAME_PLACE)
+            .filter(|(_, shift)| shift.abs() < within)
             .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
     }
 }
@@ -123,18 +137,26 @@ mod tests {
         // Three metres on, the robot believes it is at y = 0.05 and reads the wall 0.6 m away,
         // turned 0.02 rad: it is in fact at y = 0, and the fix says so, whatever the heading.
         let later = Pose2::new(3.0, 0.05, 0.02);
-        let shift = map.fix(&later, Side::Left, &WallLine { angle: -0.02, distance: 0.6 });
+        let shift =
+            map.fix(&later, Side::Left, &WallLine { angle: -0.02, distance: 0.6 }, SAME_PLACE);
         let shift = shift.expect("the known wall");
         assert!(shift.x.abs() < 1e-3 && (shift.y + 0.05).abs() < 1e-3, "{shift:?}");
         // The wall across the corridor, 1.4 m off this one, is not taken for it.
-        let across = map.fix(&later, Side::Right, &WallLine { angle: 0.0, distance: 0.85 });
+        let across =
+            map.fix(&later, Side::Right, &WallLine { angle: 0.0, distance: 0.85 }, SAME_PLACE);
         assert_eq!(across, None);
         // Nor is the wall's other face, 0.1 m behind it, seen from beyond.
         let beyond = Pose2::new(3.0, 0.8, 0.0);
-        assert_eq!(map.fix(&beyond, Side::Right, &WallLine { angle: 0.0, distance: 0.1 }), None);
+        assert_eq!(
+            map.fix(&beyond, Side::Right, &WallLine { angle: 0.0, distance: 0.1 }, SAME_PLACE),
+            None
+        );
         // Nor is a wall across the robot's way.
         let turned = Pose2::new(3.0, 0.05, 1.5);
-        assert_eq!(map.fix(&turned, Side::Left, &WallLine { angle: 0.0, distance: 0.6 }), None);
+        assert_eq!(
+            map.fix(&turned, Side::Left, &WallLine { angle: 0.0, distance: 0.6 }, SAME_PLACE),
+            None
+        );
     }
 
     #[test]
@@ -144,7 +166,8 @@ mod tests {
         let up = Pose2::new(0.0, 0.0, core::f32::consts::FRAC_PI_2 - 0.01);
         assert!(map.learn(&up, Side::Left, &WallLine { angle: 0.01, distance: 0.5 }));
         let down = Pose2::new(0.03, 2.0, -core::f32::consts::FRAC_PI_2);
-        let shift = map.fix(&down, Side::Right, &WallLine { angle: 0.0, distance: 0.5 });
+        let shift =
+            map.fix(&down, Side::Right, &WallLine { angle: 0.0, distance: 0.5 }, SAME_PLACE);
         let shift = shift.expect("the same wall from the other way");
         assert!((shift.x + 0.03).abs() < 2e-3 && shift.y.abs() < 2e-3, "{shift:?}");
     }
@@ -159,8 +182,14 @@ mod tests {
         }
         assert!(map.learn(&pose, Side::Left, &WallLine { angle: 0.0, distance: 0.5 }));
         for bad in [f32::NAN, f32::INFINITY] {
-            assert_eq!(map.fix(&pose, Side::Left, &WallLine { angle: bad, distance: 0.5 }), None);
-            assert_eq!(map.fix(&pose, Side::Left, &WallLine { angle: 0.0, distance: bad }), None);
+            assert_eq!(
+                map.fix(&pose, Side::Left, &WallLine { angle: bad, distance: 0.5 }, SAME_PLACE),
+                None
+            );
+            assert_eq!(
+                map.fix(&pose, Side::Left, &WallLine { angle: 0.0, distance: bad }, SAME_PLACE),
+                None
+            );
         }
     }
 }

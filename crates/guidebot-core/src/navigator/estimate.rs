@@ -23,6 +23,17 @@ pub(super) const COMPASS_AGREE: f32 = 0.05;
 /// watchdog that starts an escape.
 const WALL_FIX_DISTANCE: f32 = 0.15;
 
+/// The smoothed shift across surveyed walls within this is left alone, m (twice a side pair's
+/// noise a tick).
+const FIX_DEAD_BAND: f32 = 0.02;
+
+/// A wall seen is taken for a surveyed face within this of it, m (four times a side pair's
+/// noise: a person walking beside a wall reads nearer)...
+const FIX_NEAR: f32 = 0.04;
+/// ...plus this much per metre driven since the last fix (a heading 0.1 rad off moves the
+/// robot that far across), up to `wall_map::SAME_PLACE`.
+const FIX_GROWTH: f32 = 0.1;
+
 impl Navigator {
     /// Estimate: the pose (odometry and heading fusion) and the obstacle memory.
     pub(super) fn estimate(
@@ -125,11 +136,21 @@ impl Navigator {
             Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
             None => (compass, self.config.compass_time_constant),
         };
+        self.unfixed += driven.abs();
         if let Some(shift) = across {
+            // The sightings' shift, smoothed over the fix distance; only what is beyond the
+            // dead band moves the estimate: a drive that keeps its place is left alone.
             let gain = driven.abs() / (WALL_FIX_DISTANCE + driven.abs());
-            let pose = self.odometry.pose();
-            let at = pose.position() + shift * gain;
-            self.odometry.set_pose(Pose2::new(at.x, at.y, pose.heading));
+            self.across += (shift - self.across) * gain;
+            let off = length(self.across);
+            if off > FIX_DEAD_BAND {
+                let step = self.across * ((off - FIX_DEAD_BAND) / off * gain);
+                let pose = self.odometry.pose();
+                let at = pose.position() + step;
+                self.odometry.set_pose(Pose2::new(at.x, at.y, pose.heading));
+                self.across -= step;
+            }
+            self.unfixed = 0.0;
         }
         if let Some(measured) = measured {
             let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
@@ -147,12 +168,15 @@ impl Navigator {
     /// lies on a surveyed face; `None` if no side does.
     fn shift_across(&self, lines: &[Option<WallLine>; 2]) -> Option<Vec2> {
         let pose = self.odometry.pose();
+        let within = FIX_NEAR + FIX_GROWTH * self.unfixed;
         lines
             .iter()
             .zip([Side::Left, Side::Right])
             .zip(self.walls.sighted())
             .filter_map(|((line, side), sighted)| {
-                line.as_ref().filter(|_| sighted).and_then(|l| self.wall_map.fix(&pose, side, l))
+                line.as_ref()
+                    .filter(|_| sighted)
+                    .and_then(|l| self.wall_map.fix(&pose, side, l, within))
             })
             .reduce(|a, b| a + b)
     }
