@@ -332,6 +332,9 @@ impl Navigator {
         // The walls' directions are the world's: kept, and the heading is sure again.
         self.doubt = HeadingDoubt::default();
         self.survey = WallSurvey::default();
+        // So are the surveyed walls' lines; the position is known again.
+        self.across = Vec2::zeros();
+        self.unfixed = 0.0;
         self.memory.clear();
         self.last_position = pose.position();
         self.last_heading = pose.heading;

@@ -819,31 +819,25 @@ mod tests {
     fn a_corridor_surveyed_reads_one_direction_for_both_walls() {
         let config = Config::paper_robot();
         let sensors = SensorGeometry::new(&config.sensors);
-        let mut survey = WallSurvey::default();
-        // The left wall as the robot turned 0.05 rad to it, the right as turned 0.06 rad: two
-        // readings of one corridor's direction.
-        let mut frame = wall_frame(0.30, 0.05);
-        for i in [10, 11, 14, 15] {
-            let x = config.sensors.sensors()[i].pose.x;
-            frame.ranges[i] = 0.40 + x * math::sin(0.06) / math::cos(0.06);
-        }
-        for _ in 0..SURVEY_TICKS {
-            survey.observe(wall_lines(&sensors, &Scan::new(&sensors, &frame), 1.5));
-        }
-        let [Some(left), Some(right)] = survey.lines() else { panic!("both walls") };
+        // The left wall as the robot turned 0.05 rad to it, the right as turned `right` rad.
+        let survey = |right: f32| {
+            let mut frame = wall_frame(0.30, 0.05);
+            for i in [10, 11, 14, 15] {
+                let x = config.sensors.sensors()[i].pose.x;
+                frame.ranges[i] = 0.40 + x * math::sin(right) / math::cos(right);
+            }
+            let mut survey = WallSurvey::default();
+            for _ in 0..SURVEY_TICKS {
+                survey.observe(wall_lines(&sensors, &Scan::new(&sensors, &frame), 1.5));
+            }
+            survey.lines()
+        };
+        // Two readings of one corridor's direction, 0.01 rad apart: one direction for both.
+        let [Some(left), Some(right)] = survey(0.06) else { panic!("both walls") };
         assert!((left.angle + 0.055).abs() < 1e-3, "{left:?}");
         assert_eq!(left.angle, right.angle);
         // Walls farther apart than the survey's spread are two directions.
-        let mut frame = wall_frame(0.30, 0.05);
-        for i in [10, 11, 14, 15] {
-            let x = config.sensors.sensors()[i].pose.x;
-            frame.ranges[i] = 0.40 + x * math::sin(0.15) / math::cos(0.15);
-        }
-        let mut survey = WallSurvey::default();
-        for _ in 0..SURVEY_TICKS {
-            survey.observe(wall_lines(&sensors, &Scan::new(&sensors, &frame), 1.5));
-        }
-        let [Some(left), Some(right)] = survey.lines() else { panic!("both walls") };
+        let [Some(left), Some(right)] = survey(0.15) else { panic!("both walls") };
         assert!((left.angle + 0.05).abs() < 1e-3 && (right.angle + 0.15).abs() < 1e-3);
     }
 

@@ -136,11 +136,12 @@ impl Navigator {
             Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
             None => (compass, self.config.compass_time_constant),
         };
-        self.unfixed += driven.abs();
+        let driven = if driven.is_finite() { driven.abs() } else { 0.0 };
+        self.unfixed += driven;
         if let Some(shift) = across {
             // The sightings' shift, smoothed over the fix distance; only what is beyond the
             // dead band moves the estimate: a drive that keeps its place is left alone.
-            let gain = driven.abs() / (WALL_FIX_DISTANCE + driven.abs());
+            let gain = driven / (WALL_FIX_DISTANCE + driven);
             self.across += (shift - self.across) * gain;
             let off = length(self.across);
             if off > FIX_DEAD_BAND {
