@@ -15,7 +15,7 @@ use crate::perception::NearPoints;
 use crate::pid::{Pid, PidOutput};
 use crate::ramp::Ramp;
 use crate::sensors::{Scan, SensorGeometry};
-pub(crate) use crate::wall_map::WallLine;
+use crate::wall_map::WallLine;
 
 /// What the tracker commanded and why.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

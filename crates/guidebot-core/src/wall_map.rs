@@ -33,7 +33,7 @@ impl WallLine {
 }
 
 /// How many lines [`WallMap`] keeps.
-pub(crate) const WALL_LINES: usize = 4;
+const WALL_LINES: usize = 4;
 /// A wall seen is taken for a known line within this of its direction, rad...
 const SAME_DIRECTION: f32 = 0.1;
 /// ...and this of its place, m: well under any corridor's width, so the wall across the

@@ -106,7 +106,6 @@ impl Navigator {
             .walls
             .heading_from(heading, walls, self.doubt.get(), turned, driven)
             .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
-        let across = self.shift_across(&lines);
         let held = self.hold.observe(&self.config, walls, heading, travel, straight);
         if let Some(direction) = self.hold.unplaced() {
             // A wall held past its probation, met while the heading is sure, becomes known.
@@ -136,23 +135,7 @@ impl Navigator {
             Some(from_wall) => (Some(from_wall), self.config.wall_time_constant),
             None => (compass, self.config.compass_time_constant),
         };
-        let driven = if driven.is_finite() { driven.abs() } else { 0.0 };
-        self.unfixed += driven;
-        if let Some(shift) = across {
-            // The sightings' shift, smoothed over the fix distance; only what is beyond the
-            // dead band moves the estimate: a drive that keeps its place is left alone.
-            let gain = driven / (WALL_FIX_DISTANCE + driven);
-            self.across += (shift - self.across) * gain;
-            let off = length(self.across);
-            if off > FIX_DEAD_BAND {
-                let step = self.across * ((off - FIX_DEAD_BAND) / off * gain);
-                let pose = self.odometry.pose();
-                let at = pose.position() + step;
-                self.odometry.set_pose(Pose2::new(at.x, at.y, pose.heading));
-                self.across -= step;
-            }
-            self.unfixed = 0.0;
-        }
+        self.fix_across(&pose, &lines, driven);
         if let Some(measured) = measured {
             let fused = HeadingFusion { time_constant }.fuse(heading, measured, dt);
             self.odometry.set_heading(fused);
@@ -164,22 +147,34 @@ impl Navigator {
         }
     }
 
-    /// Where the walls sighted this tick say the robot is, across them, as a shift of the
-    /// position estimate (world frame, m): each side whose wall was taken for a known one and
-    /// lies on a surveyed face; `None` if no side does.
-    fn shift_across(&self, lines: &[Option<WallLine>; 2]) -> Option<Vec2> {
-        let pose = self.odometry.pose();
+    /// Moves the position estimate (at `pose`) across the walls sighted this tick that lie
+    /// near a surveyed face, by what their shift, smoothed over the distance `driven`, is
+    /// beyond the dead band: a drive that keeps its place is left alone.
+    fn fix_across(&mut self, pose: &Pose2, lines: &[Option<WallLine>; 2], driven: f32) {
         let within = FIX_NEAR + FIX_GROWTH * self.unfixed;
-        lines
+        let driven = if driven.is_finite() { driven.abs() } else { 0.0 };
+        self.unfixed += driven;
+        let shift = lines
             .iter()
             .zip([Side::Left, Side::Right])
             .zip(self.walls.sighted())
             .filter_map(|((line, side), sighted)| {
                 line.as_ref()
                     .filter(|_| sighted)
-                    .and_then(|l| self.wall_map.fix(&pose, side, l, within))
+                    .and_then(|l| self.wall_map.fix(pose, side, l, within))
             })
-            .reduce(|a, b| a + b)
+            .reduce(|a, b| a + b);
+        let Some(shift) = shift else { return };
+        self.unfixed = 0.0;
+        let gain = driven / (WALL_FIX_DISTANCE + driven);
+        self.across += (shift - self.across) * gain;
+        let off = length(self.across);
+        if off > FIX_DEAD_BAND {
+            let step = self.across * ((off - FIX_DEAD_BAND) / off * gain);
+            let at = pose.position() + step;
+            self.odometry.set_pose(Pose2::new(at.x, at.y, pose.heading));
+            self.across -= step;
+        }
     }
 
     /// The compass reading in the world frame. The offset between the compass's zero and the
