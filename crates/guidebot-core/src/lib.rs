@@ -67,7 +67,10 @@ pub use config::{Config, ConfigError, Mitigations};
 pub use footprint::Footprint;
 pub use geometry::{Pose2, Side, Vec2, wrap_angle};
 pub use kinematics::{DiffDrive, MotorLimits, Unicycle, WheelSpeeds};
-pub use navigator::{Command, MAX_WAYPOINTS, Navigator, NavigatorError, Route, RouteFull};
+pub use navigator::{
+    Command, FixOutcome, HeadingFix, MAX_WAYPOINTS, Navigator, NavigatorError, PositionFix, Route,
+    RouteFull,
+};
 pub use odometry::EncoderCounts;
 pub use sensors::{
     MAX_RANGE_SENSORS, SensorFrame, SensorGeometry, SensorGroup, SensorKind, SensorLayout,

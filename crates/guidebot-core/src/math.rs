@@ -36,6 +36,10 @@ pub(crate) fn atan2(y: f32, x: f32) -> f32 {
     libm::atan2f(y, x)
 }
 
+pub(crate) fn sqrt(x: f32) -> f32 {
+    libm::sqrtf(x)
+}
+
 pub(crate) fn hypot(x: f32, y: f32) -> f32 {
     libm::hypotf(x, y)
 }

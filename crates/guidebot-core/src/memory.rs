@@ -6,7 +6,7 @@
 //! [`Config::memory_time`](crate::Config) seconds while it is within
 //! [`MEMORY_RADIUS`] of the robot, so the behaviors steer by everything seen lately, not only
 //! by this tick's readings. A point a beam now sees through (a person who walked on) is
-//! forgotten. Capacity is fixed: [`MEMORY_POINTS`] points, 12 bytes each.
+//! forgotten. Capacity is fixed: [`MEMORY_POINTS`] points, 20 bytes each.
 
 use crate::geometry::{Pose2, Vec2, cross};
 use crate::math;
@@ -125,6 +125,24 @@ impl ObstacleMemory {
         })
     }
 
+    /// Moves every point by `by` (the estimate they were seen from was moved by a position
+    /// fix), with the cell index made again.
+    pub(crate) fn shift(&mut self, by: Vec2) {
+        if !(by.x.is_finite() && by.y.is_finite()) {
+            return;
+        }
+        self.index = [NO_SLOT; INDEX];
+        let mut used = self.used;
+        while used != 0 {
+            let i = used.trailing_zeros() as usize;
+            used &= used - 1;
+            let slot = &mut self.slots[i];
+            slot.point += by;
+            slot.cell = cell_of(slot.point);
+            self.index[cell_hash(slot.cell)] = i as u8;
+        }
+    }
+
     /// Takes in one tick: drops points older than `keep_ms` or beyond [`MEMORY_RADIUS`] of
     /// `pose`, erases points this tick's beams see through, and adds the points they hit.
     pub(crate) fn update(
@@ -173,7 +191,7 @@ impl ObstacleMemory {
     /// up the next point in turn, passing over those within [`NEAR_RADIUS`] of the robot at
     /// `here` seen within `keep_ms`.
     fn remember(&mut self, point: Vec2, here: Vec2, now_ms: u32, keep_ms: u32) {
-        let cell = (math::floor(point.x / CELL) as i32, math::floor(point.y / CELL) as i32);
+        let cell = cell_of(point);
         let hash = cell_hash(cell);
         let known = usize::from(self.index[hash]);
         if known < MEMORY_POINTS && self.used & (1 << known) != 0 && self.slots[known].cell == cell
@@ -227,6 +245,11 @@ impl ObstacleMemory {
             }
         }
     }
+}
+
+/// The cell a point lies in.
+fn cell_of(point: Vec2) -> (i32, i32) {
+    (math::floor(point.x / CELL) as i32, math::floor(point.y / CELL) as i32)
 }
 
 /// The index entry of a cell.
@@ -303,6 +326,28 @@ mod tests {
         assert_eq!(memory.len(), 1);
         memory.update(&sensors, &empty, &turned, 1011, 1000);
         assert!(memory.is_empty());
+    }
+
+    #[test]
+    fn a_shift_moves_every_point_and_its_cell() {
+        let sensors = geometry();
+        let mut memory = ObstacleMemory::new();
+        let mut frame = SensorFrame::empty();
+        frame.ranges[5] = 0.8;
+        let pose = Pose2::default();
+        memory.update(&sensors, &Scan::new(&sensors, &frame), &pose, 0, 1000);
+        let before = memory.points().next().expect("one point seen");
+        let by = Vec2::new(0.31, -0.2);
+        memory.shift(by);
+        assert_eq!(memory.points().next(), Some(before + by));
+        assert_eq!(memory.len(), 1);
+        // Seen again where it now lies, it is refreshed in its new cell, not added twice.
+        let moved = Pose2::new(by.x, by.y, 0.0);
+        memory.update(&sensors, &Scan::new(&sensors, &frame), &moved, 10, 1000);
+        assert_eq!(memory.len(), 1);
+        // A shift that is not a number moves nothing.
+        memory.shift(Vec2::new(f32::NAN, 0.0));
+        assert!(memory.points().all(|p| p.x.is_finite()));
     }
 
     #[test]

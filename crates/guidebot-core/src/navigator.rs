@@ -48,11 +48,13 @@ mod boundary;
 mod decide;
 mod escape;
 mod estimate;
+mod fix;
 mod guard;
 mod route;
 
 use boundary::{best_leave, choose_side, follow, side_of};
 use escape::{BACK_SPEED, ESCAPE_SPEED, plan_escape};
+pub use fix::{FixOutcome, HeadingFix, PositionFix};
 use guard::{SLIDE_BEARING, motion_limits, slide};
 pub use route::{MAX_WAYPOINTS, NavigatorError, Route, RouteFull};
 use route::{check_route, check_start};
@@ -117,6 +119,8 @@ pub struct Navigator {
     unfixed: f32,
     /// The surveyed walls' shift of the position, smoothed, m.
     across: Vec2,
+    /// How sure the position is: a standard deviation on each axis, m (see `fix`).
+    position_doubt: f32,
     doubt: HeadingDoubt,
     /// The walls seen while standing still for the compass calibration.
     survey: WallSurvey,
@@ -228,6 +232,7 @@ impl Navigator {
             wall_map: WallMap::default(),
             unfixed: 0.0,
             across: Vec2::zeros(),
+            position_doubt: fix::START_DOUBT,
             doubt: HeadingDoubt::default(),
             survey: WallSurvey::default(),
             memory: ObstacleMemory::new(),
@@ -335,6 +340,7 @@ impl Navigator {
         // So are the surveyed walls' lines; the position is known again.
         self.across = Vec2::zeros();
         self.unfixed = 0.0;
+        self.position_doubt = fix::START_DOUBT;
         self.memory.clear();
         self.last_position = pose.position();
         self.last_heading = pose.heading;

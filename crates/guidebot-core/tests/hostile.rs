@@ -15,8 +15,8 @@ use guidebot_core::ramp::Ramp;
 use guidebot_core::sensors::{IrCurve, Scan, SensorSpec};
 use guidebot_core::{
     Config, DiffDrive, EncoderCounts, Footprint, MAX_RANGE_SENSORS, MotorLimits, Navigator, Pose2,
-    Route, SensorFrame, SensorGeometry, SensorLayout, Side, Unicycle, Vec2, WheelSpeeds,
-    wrap_angle,
+    PositionFix, Route, SensorFrame, SensorGeometry, SensorLayout, Side, Unicycle, Vec2,
+    WheelSpeeds, wrap_angle,
 };
 use proptest::prelude::*;
 
@@ -129,6 +129,25 @@ proptest! {
             prop_assert!(limits.allows(command.wheels.left) && limits.allows(command.wheels.right), "{:?}", command.wheels);
         }
         let _ = nav.set_pose(Pose2::new(compass, dt, compass));
+    }
+
+    #[test]
+    fn position_fixes_of_any_numbers_leave_a_finite_estimate(fixes in proptest::collection::vec((any_vec(), any_f32(), proptest::option::of((any_f32(), any_f32()))), 1..12), ranges in proptest::collection::vec(any_f32(), MAX_RANGE_SENSORS)) {
+        let route = Route::from_points(&[Vec2::new(2.0, 0.0)]).expect("fits");
+        let mut nav = Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid");
+        let mut frame = SensorFrame::empty();
+        frame.ranges.copy_from_slice(&ranges);
+        for (k, (position, std_dev, heading)) in fixes.into_iter().enumerate() {
+            let fix = PositionFix { heading: None, ..PositionFix::at(position, std_dev) };
+            let fix = heading.map_or(fix, |(h, sd)| fix.with_heading(h, sd));
+            let _ = nav.observe_fix(&fix);
+            let pose = nav.pose();
+            prop_assert!(pose.x.is_finite() && pose.y.is_finite() && pose.heading.is_finite(), "{pose:?} after {fix:?}");
+            prop_assert!(nav.position_doubt().is_finite() && nav.position_doubt() >= 0.0);
+            frame.encoders = Some(EncoderCounts::new(k as i32 * 40, k as i32 * 40));
+            let command = nav.step(&frame, 0.01);
+            prop_assert!(command.wheels.left.is_finite() && command.wheels.right.is_finite());
+        }
     }
 
     #[test]

@@ -49,6 +49,8 @@ impl Navigator {
         let keep_ms = (self.config.memory_time * 1000.0) as u32;
         self.memory.update(&self.sensors, scan, &pose, self.clock_ms, keep_ms);
         let moved = length(pose.position() - self.last_position);
+        let moved = if moved.is_finite() { moved } else { 0.0 };
+        self.grow_position_doubt(moved);
         let turned = angle_between(self.last_heading, pose.heading);
         self.last_position = pose.position();
         if (pose.position() - self.trail[0]).norm_squared() >= TRAIL_SPACING * TRAIL_SPACING {
@@ -56,7 +58,7 @@ impl Navigator {
             self.trail[0] = pose.position();
         }
         self.last_heading = pose.heading;
-        Estimate { pose, measured, moved: if moved.is_finite() { moved } else { 0.0 }, turned }
+        Estimate { pose, measured, moved, turned }
     }
 
     /// Corrects the odometry heading from the wall (on straight moves) or the compass (while
