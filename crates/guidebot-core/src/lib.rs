@@ -15,6 +15,8 @@
 //! - [`Navigator`]: the whole pipeline over a route — estimate, decide, act — with the
 //!   tracker that turns a reference vector into wheel set-points; [`config`] holds every
 //!   parameter.
+//! - `link` (cargo feature `link`): the framed messages and the watchdog of the serial line
+//!   between a robot's navigator board and its wheel board.
 //!
 //! The root exports what a robot's firmware uses: [`Navigator`], [`Route`], [`Config`] and
 //! its parts, [`SensorFrame`], [`Command`] and the geometry types. The modules above are
@@ -49,6 +51,8 @@ mod free_space;
 pub mod geometry;
 mod heading;
 pub mod kinematics;
+#[cfg(feature = "link")]
+pub mod link;
 mod memory;
 mod navigator;
 pub mod odometry;
