@@ -22,10 +22,12 @@ use crate::controller::Controller;
 use crate::crowd::Crowd;
 use crate::instruments::{Instruments, Readings};
 use crate::judge::Judge;
+use crate::linked::Linked;
 use crate::metrics::Metrics;
 use crate::motor::Motor;
 use crate::raycast::{RayIndex, Shape};
 use crate::scenario::Scenario;
+use crate::serial::LinkTally;
 use crate::trace::Trace;
 
 /// Standard gravity, m/s², for the wheels' normal loads.
@@ -62,6 +64,8 @@ struct Robot {
     motors: [Motor; 2],
     instruments: Instruments,
     controller: Controller,
+    /// The serial line between its boards, when the scenario has one.
+    link: Option<Linked>,
     command: WheelSpeeds,
 }
 
@@ -178,6 +182,7 @@ impl Simulation {
                 motors: [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)],
                 instruments,
                 controller: Controller::new(&s.config, s.dash, start, route)?,
+                link: s.link.map(|link| Linked::new(link, s.seed.wrapping_add(i as u64))),
                 command: WheelSpeeds::ZERO,
             });
         }
@@ -309,6 +314,7 @@ impl Simulation {
             self.trace.clear();
         }
         self.update_moving();
+        let now = self.time();
         let mut first = None;
         for i in 0..self.robots.len() {
             let pose = *self.world.bodies[self.robots[i].body].position();
@@ -317,7 +323,10 @@ impl Simulation {
             let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
             let readings = robot.instruments.read(&self.rays, &self.moving, own, &pose, angles);
             let truth = Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle());
-            let command = robot.controller.decide(&readings.frame, truth, dt);
+            let command = match &mut robot.link {
+                None => robot.controller.decide(&readings.frame, truth, dt),
+                Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
+            };
             robot.command = command.wheels;
             if i == 0 {
                 if self.record {
@@ -380,6 +389,12 @@ impl Simulation {
         self.advance_world();
         self.done = self.tick >= self.max_ticks;
         true
+    }
+
+    /// What the serial line did to the first robot's frames so far (`None` without a
+    /// `[link]`).
+    pub fn link_tally(&self) -> Option<LinkTally> {
+        self.robots[0].link.as_ref().map(Linked::tally)
     }
 
     /// Contacts between the first robot and anything else so far.

@@ -278,3 +278,20 @@ fn missing_file_and_unknown_builtin() {
     let e = Scenario::builtin("table9").expect_err("unknown");
     assert!(e.to_string().contains("table2-test5"), "lists the built-ins: {e}");
 }
+
+#[test]
+fn a_bad_link_value_is_named() {
+    for (line, field, what) in [
+        ("baud = 0", "link.baud", "between 300 and 10000000 bit/s"),
+        ("baud = -9600", "link.baud", "invalid value"),
+        ("byte_error_rate = 1.5", "link.byte_error_rate", "between 0 and 1"),
+        ("dropped_byte_rate = nan", "link.dropped_byte_rate", "between 0 and 1"),
+        ("latency = -0.01", "link.latency", "between 0 and 1"),
+        ("cut_time = -2.0", "link.cut_time", "must be zero or more"),
+        ("watchdog_timeout = 0.001", "link.watchdog_timeout", "at least the control period"),
+        ("bauds = 9600", "link.bauds", "unknown field `bauds`"),
+    ] {
+        let e = error_for("duration = 30.0", &format!("duration = 30.0\n[link]\n{line}"));
+        expect(&e, 4, field, what);
+    }
+}

@@ -29,6 +29,7 @@ use crate::body::Body;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
 use crate::faults::Faults;
 use crate::judge::Success;
+use crate::serial::SerialLink;
 use crate::world::{Hall, Obstacle, Person, Point};
 
 /// The robot presets a scenario may start from (`[robot] preset = "..."`).
@@ -75,6 +76,9 @@ pub struct Scenario {
     pub dash: Option<Dash>,
     /// More robots, after the first (whose trace and metrics a run reports).
     pub robots: Vec<ExtraRobot>,
+    /// A serial line between each robot's wheel board and navigator board, if any; without
+    /// one the navigator reads the sensors and drives the wheels directly.
+    pub link: Option<SerialLink>,
     /// How a run is judged, on the robot's true position.
     pub success: Success,
     source: Source,
@@ -128,6 +132,8 @@ struct ScenarioFile {
     dash: Option<Dash>,
     #[serde(default)]
     robots: Vec<ExtraRobot>,
+    #[serde(default)]
+    link: Option<SerialLink>,
     #[serde(default)]
     success: Success,
 }
@@ -259,8 +265,8 @@ impl Scenario {
         &self.source.overrides
     }
 
-    /// Whether the seed changes a run: some sensor, compass or lidar noise or a dropout is on.
-    /// Without, every seed gives the same run.
+    /// Whether the seed changes a run: some sensor, compass or lidar noise, a dropout, or
+    /// bytes corrupted or lost on the link is on. Without, every seed gives the same run.
     pub fn is_random(&self) -> bool {
         let sensors = self
             .faults
@@ -268,7 +274,8 @@ impl Scenario {
             .is_some_and(|s| s.ir_noise != 0.0 || s.ultrasonic_noise != 0.0 || s.dropout != 0.0);
         let compass = self.faults.compass.as_ref().is_some_and(|c| c.noise != 0.0);
         let lidar = self.lidar.is_some_and(|l| l.noise != 0.0);
-        sensors || compass || lidar
+        let link = self.link.is_some_and(|l| l.is_random());
+        sensors || compass || lidar || link
     }
 
     /// The range sensors' names in frame order, as traces and logs use them: `ir0`, `ir1`, ...,
@@ -397,6 +404,7 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         lidar: file.lidar,
         dash: file.dash,
         robots: file.robots,
+        link: file.link,
         success: file.success,
         source: source.clone(),
     };

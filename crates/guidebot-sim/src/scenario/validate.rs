@@ -242,6 +242,27 @@ fn check_extras(c: &mut Checks, s: &Scenario) {
         c.non_negative("dash.angle_tolerance", d.angle_tolerance);
         c.positive("dash.goal_threshold", d.goal_threshold);
     }
+    if let Some(l) = &s.link {
+        c.require(
+            (300..=10_000_000).contains(&l.baud),
+            "link.baud",
+            format!("must be between 300 and 10000000 bit/s, not {}", l.baud),
+        );
+        c.within("link.byte_error_rate", l.byte_error_rate, 0.0, 1.0);
+        c.within("link.dropped_byte_rate", l.dropped_byte_rate, 0.0, 1.0);
+        c.within("link.latency", l.latency, 0.0, 1.0);
+        if let Some(cut) = l.cut_time {
+            c.non_negative("link.cut_time", cut);
+        }
+        c.require(
+            l.watchdog_timeout.is_finite() && l.watchdog_timeout >= s.control_period,
+            "link.watchdog_timeout",
+            format!(
+                "must be at least the control period ({} s), not {}",
+                s.control_period, l.watchdog_timeout
+            ),
+        );
+    }
     for (i, r) in s.robots.iter().enumerate() {
         let at = format!("robots[{i}]");
         c.finite(format!("{at}.start"), &[r.start.x, r.start.y, r.start.heading]);
