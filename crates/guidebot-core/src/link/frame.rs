@@ -97,6 +97,37 @@ mod tests {
     }
 
     #[test]
+    fn wire_sizes_are_as_docs_link_md_gives_them() {
+        use crate::link::{ErrorCode, ErrorReport, LinkState, Status};
+        use crate::{Behavior, sensors::SensorFrame};
+        let wire = |message: Message| {
+            let mut out = [0u8; MAX_FRAME_LEN];
+            encode(&message, &mut out).expect("fits")
+        };
+        let mut frame = SensorFrame::empty();
+        frame.ranges[..16].fill(1.0);
+        assert_eq!(wire(Message::Sensors(frame)), 22 + 4 * 16);
+        assert_eq!(wire(Message::Command(WheelSpeeds::new(1.0, 2.0))), 16);
+        // COBS adds a byte for each run of 254 bytes without a zero: 1.0 has zero bytes,
+        // 1.1 and -2.3 have none.
+        let route = |p: usize, at: Vec2| Route::from_points(&[at; MAX_WAYPOINTS][..p]);
+        let (zeros, no_zeros) = (Vec2::new(1.0, 1.0), Vec2::new(1.1, -2.3));
+        assert_eq!(wire(Message::Route(route(64, zeros).expect("fits"))), 9 + 8 * 64);
+        let longest = wire(Message::Route(route(64, no_zeros).expect("fits")));
+        assert!((9 + 8 * 64 + 1..=MAX_FRAME_LEN).contains(&longest), "{longest}");
+        assert_eq!(MAX_FRAME_LEN, 523);
+        let status = Status {
+            sequence: 1,
+            behavior: Behavior::Blocked,
+            link: LinkState::Lost,
+            bad_frames: 2,
+        };
+        assert_eq!(wire(Message::Status(status)), 18);
+        let report = ErrorReport { code: ErrorCode::Blocked, detail: 1 };
+        assert_eq!(wire(Message::Error(report)), 13);
+    }
+
+    #[test]
     fn every_short_buffer_is_refused() {
         let command = Message::Command(WheelSpeeds::new(1.0, -2.0));
         let mut out = [0u8; MAX_FRAME_LEN];
