@@ -26,9 +26,9 @@ fn any_bits() -> impl Strategy<Value = f32> {
     ]
 }
 
-/// Any finite f32.
+/// Any finite f32 (mapped, not filtered: a million cases would reject too many).
 fn finite() -> impl Strategy<Value = f32> {
-    any_bits().prop_filter("finite", |x| x.is_finite())
+    any_bits().prop_map(|x| if x.is_finite() { x } else { f32::MAX })
 }
 
 pub(crate) fn sensors() -> impl Strategy<Value = SensorFrame> {
