@@ -2,8 +2,8 @@
 //! Either sees only the robot's sensor frame and answers with a core `Command`.
 
 use guidebot_core::{
-    Behavior, Command, Config, ConfigError, Events, Navigator, NavigatorError, Pose2, Route,
-    SensorFrame, Unicycle, Vec2, wrap_angle,
+    Behavior, Command, Config, ConfigError, Events, FixOutcome, Navigator, NavigatorError, Pose2,
+    PositionFix, Route, SensorFrame, Unicycle, Vec2, wrap_angle,
 };
 
 use crate::extras::Dash;
@@ -46,6 +46,14 @@ impl Controller {
         match self {
             Controller::Navigator(nav) => nav.step(frame, dt),
             Controller::Dash(dash) => dash.step(frame, truth),
+        }
+    }
+
+    /// Hands the navigator a position fix; `dash` steers by the true pose and takes none.
+    pub(crate) fn observe_fix(&mut self, fix: &PositionFix) -> FixOutcome {
+        match self {
+            Controller::Navigator(nav) => nav.observe_fix(fix),
+            Controller::Dash(_) => FixOutcome::Invalid,
         }
     }
 

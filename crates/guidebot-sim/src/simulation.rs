@@ -20,6 +20,7 @@ use rapier2d::prelude::{
 use crate::body::{Body, BodyShape};
 use crate::controller::Controller;
 use crate::crowd::Crowd;
+use crate::fixes::{FixSources, FixTally};
 use crate::instruments::{Instruments, Readings};
 use crate::judge::Judge;
 use crate::linked::Linked;
@@ -66,6 +67,10 @@ struct Robot {
     controller: Controller,
     /// The serial line between its boards, when the scenario has one.
     link: Option<Linked>,
+    /// Its position fix sources, when the scenario has any.
+    fixes: Option<FixSources>,
+    /// What became of their fixes.
+    fix_tally: FixTally,
     command: WheelSpeeds,
 }
 
@@ -183,6 +188,8 @@ impl Simulation {
                 instruments,
                 controller: Controller::new(&s.config, s.dash, start, route)?,
                 link: s.link.map(|link| Linked::new(link, s.seed.wrapping_add(i as u64))),
+                fixes: FixSources::new(&s.fixes, s.seed.wrapping_add(i as u64)),
+                fix_tally: FixTally::default(),
                 command: WheelSpeeds::ZERO,
             });
         }
@@ -323,6 +330,10 @@ impl Simulation {
             let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
             let readings = robot.instruments.read(&self.rays, &self.moving, own, &pose, angles);
             let truth = Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle());
+            if let Some(fixes) = &mut robot.fixes {
+                let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
+                fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
+            }
             let command = match &mut robot.link {
                 None => robot.controller.decide(&readings.frame, truth, dt),
                 Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
@@ -395,6 +406,11 @@ impl Simulation {
     /// `[link]`).
     pub fn link_tally(&self) -> Option<LinkTally> {
         self.robots[0].link.as_ref().map(Linked::tally)
+    }
+
+    /// What became of the first robot's position fixes so far (`None` without `[fixes]`).
+    pub fn fix_tally(&self) -> Option<FixTally> {
+        self.robots[0].fixes.as_ref().map(|_| self.robots[0].fix_tally)
     }
 
     /// Contacts between the first robot and anything else so far.

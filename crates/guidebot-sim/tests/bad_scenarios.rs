@@ -295,3 +295,30 @@ fn a_bad_link_value_is_named() {
         expect(&e, 4, field, what);
     }
 }
+
+#[test]
+fn a_bad_fix_source_is_named() {
+    for (table, line, field, what) in [
+        ("[[fixes.markers]]", "at = [1.0, nan]", "fixes.markers[0].at", "must be finite"),
+        ("[[fixes.markers]]", "at = [1.0, 2.0]\nrange = 0.0", "fixes.markers[0].range", "positive"),
+        (
+            "[[fixes.markers]]",
+            "at = [1.0, 2.0]\nnoise = -0.01",
+            "fixes.markers[0].noise",
+            "positive",
+        ),
+        (
+            "[[fixes.markers]]",
+            "at = [1.0, 2.0]\nrate = 0.0",
+            "fixes.markers[0].rate",
+            "at most 1000 Hz",
+        ),
+        ("[[fixes.markers]]", "range = 0.5", "fixes.markers[0]", "missing field `at`"),
+        ("[fixes.positioning]", "noise = inf", "fixes.positioning.noise", "positive"),
+        ("[fixes.positioning]", "rate = 5000.0", "fixes.positioning.rate", "at most 1000 Hz"),
+        ("[fixes.positioning]", "hz = 2.0", "fixes.positioning.hz", "unknown field `hz`"),
+    ] {
+        let e = error_for("duration = 30.0", &format!("duration = 30.0\n{table}\n{line}"));
+        assert!(e.contains("bad.toml:") && e.contains(field) && e.contains(what), "{e}");
+    }
+}

@@ -2,7 +2,7 @@
 //! beacon, an indoor positioning system — fused into the odometry's estimate.
 //!
 //! The estimate's doubt is one standard deviation for both axes, grown with the distance
-//! driven (by odometry's drift and by what the heading's doubt moves the robot sideways) and
+//! driven as a random walk (odometry's drift with the heading held by compass and walls) and
 //! set back by each fix, as a one-state Kalman filter per axis: a fix moves the estimate
 //! by `P / (P + R)` of the way to it. A fix farther off than [`GATE`] standard deviations of
 //! the two together is rejected as implausible; each rejection widens the doubt a little, so
@@ -15,9 +15,13 @@ use crate::math;
 /// Doubt of the position at a known pose (the start, [`Navigator::set_pose`]), m.
 pub(super) const START_DOUBT: f32 = 0.01;
 
-/// Odometry's own drift, m of doubt per metre driven (wheel slip and scale, apart from the
-/// heading's part, which is added from its doubt).
-const DRIFT_PER_METRE: f32 = 0.02;
+/// Odometry's drift as a random walk: the variance it adds per metre driven, m²/m (3 cm
+/// after a metre, 10 cm after eleven). The heading's doubt is not added: it bounds the
+/// heading for the gates that judge a compass or a wall, and as a standard deviation it would
+/// make a 10 cm positioning system outweigh odometry that is good to 2 cm over a Table 2
+/// run. Odometry worse than this is caught by the gate: fixes that keep being rejected
+/// widen the doubt until they are believed.
+const DRIFT_VARIANCE_PER_METRE: f32 = 0.03 * 0.03;
 
 /// A fix farther from the estimate than this many standard deviations of the two together is
 /// rejected (the 99% bound of a two-dimensional normal is 3.03).
@@ -100,6 +104,19 @@ impl Navigator {
     ///
     /// The obstacle memory and the trail move with the estimate: they were seen from where
     /// the robot was believed to be, so they keep their place relative to it.
+    ///
+    /// ```
+    /// use guidebot_core::{Config, FixOutcome, Navigator, Pose2, PositionFix, Route, Vec2};
+    ///
+    /// let route = Route::from_points(&[Vec2::new(4.0, 0.0)]).expect("one point fits");
+    /// let mut nav = Navigator::new(Config::paper_robot(), Pose2::default(), route).expect("valid");
+    /// // A marker under the robot says it is 5 mm from where it believes, good to 5 mm.
+    /// let outcome = nav.observe_fix(&PositionFix::at(Vec2::new(0.005, 0.0), 0.005));
+    /// assert!(matches!(outcome, FixOutcome::Fused { .. }));
+    /// // A fix two metres off a pose known to a centimetre is not believed.
+    /// let stray = nav.observe_fix(&PositionFix::at(Vec2::new(2.0, 0.0), 0.005));
+    /// assert!(matches!(stray, FixOutcome::Rejected { .. }));
+    /// ```
     pub fn observe_fix(&mut self, fix: &PositionFix) -> FixOutcome {
         if !fix.is_valid() {
             return FixOutcome::Invalid;
@@ -154,9 +171,10 @@ impl Navigator {
         self.position_doubt
     }
 
-    /// Grows the position's doubt for `moved` m driven with the heading's doubt as it is.
+    /// Grows the position's doubt for `moved` m driven.
     pub(super) fn grow_position_doubt(&mut self, moved: f32) {
-        let grown = self.position_doubt + (DRIFT_PER_METRE + self.doubt.get()) * moved.abs();
+        let doubt = self.position_doubt;
+        let grown = math::sqrt(doubt * doubt + DRIFT_VARIANCE_PER_METRE * moved.abs());
         if grown.is_finite() {
             self.position_doubt = grown;
         }
@@ -195,7 +213,8 @@ mod tests {
         let mut nav = navigator();
         assert_eq!(nav.position_doubt(), START_DOUBT);
         nav.grow_position_doubt(2.0);
-        assert!((nav.position_doubt() - (START_DOUBT + 2.0 * DRIFT_PER_METRE)).abs() < 1e-6);
+        let expected = (START_DOUBT * START_DOUBT + 2.0 * DRIFT_VARIANCE_PER_METRE).sqrt();
+        assert!((nav.position_doubt() - expected).abs() < 1e-6);
         nav.grow_position_doubt(f32::NAN);
         assert!(nav.position_doubt().is_finite());
         nav.set_pose(Pose2::new(1.0, 2.0, 0.5)).expect("a valid pose");

@@ -28,6 +28,7 @@ pub use error::{Problem, ScenarioError, line_column, locate_nearest, printable};
 use crate::body::Body;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
 use crate::faults::Faults;
+use crate::fixes::Fixes;
 use crate::judge::Success;
 use crate::serial::SerialLink;
 use crate::world::{Hall, Obstacle, Person, Point};
@@ -79,6 +80,9 @@ pub struct Scenario {
     /// A serial line between each robot's wheel board and navigator board, if any; without
     /// one the navigator reads the sensors and drives the wheels directly.
     pub link: Option<SerialLink>,
+    /// Position fix sources (markers, an indoor positioning system) for every robot; none
+    /// by default.
+    pub fixes: Fixes,
     /// How a run is judged, on the robot's true position.
     pub success: Success,
     source: Source,
@@ -134,6 +138,8 @@ struct ScenarioFile {
     robots: Vec<ExtraRobot>,
     #[serde(default)]
     link: Option<SerialLink>,
+    #[serde(default)]
+    fixes: Fixes,
     #[serde(default)]
     success: Success,
 }
@@ -275,7 +281,7 @@ impl Scenario {
         let compass = self.faults.compass.as_ref().is_some_and(|c| c.noise != 0.0);
         let lidar = self.lidar.is_some_and(|l| l.noise != 0.0);
         let link = self.link.is_some_and(|l| l.is_random());
-        sensors || compass || lidar || link
+        sensors || compass || lidar || link || !self.fixes.is_empty()
     }
 
     /// The range sensors' names in frame order, as traces and logs use them: `ir0`, `ir1`, ...,
@@ -405,6 +411,7 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         dash: file.dash,
         robots: file.robots,
         link: file.link,
+        fixes: file.fixes,
         success: file.success,
         source: source.clone(),
     };

@@ -88,6 +88,7 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
         .for_each_problem(|e| c.0.push(Problem::new(format!("config.{}", e.path()), e.problem)));
     check_body(&mut c, s);
     check_faults(&mut c, s);
+    check_fixes(&mut c, s);
     check_extras(&mut c, s);
     check_success(&mut c, s);
     if c.0.is_empty() {
@@ -184,6 +185,27 @@ fn check_body(c: &mut Checks, s: &Scenario) {
             "robot.motor_model",
             "the identified model runs at its 10 ms sample time: set control_period = 0.01",
         );
+    }
+}
+
+fn check_fixes(c: &mut Checks, s: &Scenario) {
+    let rate = |c: &mut Checks, field: String, rate: f32| {
+        let ok = rate.is_finite() && rate > 0.0 && rate <= 1000.0;
+        c.require(ok, field, format!("must be a rate above 0 and at most 1000 Hz, not {rate}"));
+    };
+    for (i, m) in s.fixes.markers.iter().enumerate() {
+        let at = format!("fixes.markers[{i}]");
+        c.finite(format!("{at}.at"), &m.at);
+        c.positive(format!("{at}.range"), m.range);
+        c.positive(format!("{at}.noise"), m.noise);
+        if let Some(sd) = m.heading_noise {
+            c.positive(format!("{at}.heading_noise"), sd);
+        }
+        rate(c, format!("{at}.rate"), m.rate);
+    }
+    if let Some(p) = &s.fixes.positioning {
+        c.positive("fixes.positioning.noise", p.noise);
+        rate(c, "fixes.positioning.rate".into(), p.rate);
     }
 }
 
