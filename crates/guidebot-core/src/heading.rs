@@ -1,16 +1,19 @@
 //! Heading fusion: odometry's smooth but drifting heading corrected by an absolute one
 //! (compass, or a wall seen by the side ultrasonic pair) through a complementary filter; the
 //! drift's cause (one wheel larger than the other) learnt from the corrections ([`wheel`]);
-//! walls of known direction ([`walls`]); and the compass's offset and the gate that keeps a
+//! walls of known direction ([`walls`]); the straight-move hold on a wall beside the robot and
+//! the walls surveyed at rest ([`hold`]); and the compass's offset and the gate that keeps a
 //! compass near steel out of the fusion ([`compass`]).
 
 use crate::geometry::{angle_between, wrap_angle};
 
 mod compass;
+mod hold;
 mod walls;
 mod wheel;
 
 pub(crate) use compass::{CompassGate, CompassOffset};
+pub(crate) use hold::{COOLDOWN, DRIFT_BASE, HeadingHold, WallSurvey, wall_lines};
 pub(crate) use walls::{KnownWalls, direction_between};
 use wheel::DRIFT_UNLEARNT;
 pub(crate) use wheel::WheelScaleLearner;

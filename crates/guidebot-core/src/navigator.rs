@@ -27,7 +27,8 @@ use crate::geometry::{
     wrap_angle,
 };
 use crate::heading::{
-    CompassGate, CompassOffset, HeadingDoubt, HeadingFusion, KnownWalls, WheelScaleLearner,
+    CompassGate, CompassOffset, HeadingDoubt, HeadingFusion, HeadingHold, KnownWalls, WallSurvey,
+    WheelScaleLearner, wall_lines,
 };
 use crate::kinematics::{Unicycle, WheelSpeeds};
 use crate::memory::ObstacleMemory;
@@ -36,10 +37,7 @@ use crate::perception::{Boundary, Surroundings};
 use crate::pid::PidOutput;
 use crate::planner;
 use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
-use crate::tracker::{
-    ARC_HORIZON, ARC_MARGIN, COMMIT_ABOVE, HeadingHold, MotionLimits, Tracker, TrackerOutput,
-    WallSurvey, wall_lines,
-};
+use crate::tracker::{ARC_HORIZON, ARC_MARGIN, COMMIT_ABOVE, MotionLimits, Tracker, TrackerOutput};
 use crate::wall_map::{WallLine, WallMap};
 use crate::watchdog::Watchdog;
 

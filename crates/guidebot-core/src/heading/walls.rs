@@ -131,7 +131,7 @@ impl KnownWalls {
             };
             if !next.turns_with_odometry() {
                 *sighting = None;
-                *cooldown = crate::tracker::COOLDOWN;
+                *cooldown = super::COOLDOWN;
                 continue;
             }
             *sighting = Some(next);
@@ -206,7 +206,7 @@ impl Sighting {
     fn turns_with_odometry(&self) -> bool {
         // As much drift as odometry may show before the wheels' scale is learnt: the walls
         // that matter most are those seen on a crooked drive.
-        let allowed = crate::tracker::DRIFT_BASE + DRIFT_UNLEARNT * self.driven;
+        let allowed = super::DRIFT_BASE + DRIFT_UNLEARNT * self.driven;
         self.ticks <= SIGHTING_TICKS || (self.then - self.first).abs() <= allowed
     }
 }
