@@ -134,15 +134,6 @@ impl Scan {
     }
 }
 
-impl GroupRanges {
-    /// Whether any group's range is under that group's threshold in `thresholds`.
-    pub fn any_below(&self, thresholds: &GroupRanges) -> bool {
-        self.front < thresholds.front
-            || self.corner < thresholds.corner
-            || self.side < thresholds.side
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -84,6 +84,12 @@ impl Watchdog {
         Verdict { stuck, give_up: stuck && self.escapes >= max_escapes }
     }
 
+    /// Moves the places it keeps by `by` (the estimate was moved by a position fix).
+    pub(crate) fn shift(&mut self, by: Vec2) {
+        self.anchor += by;
+        self.escape_origin += by;
+    }
+
     /// An escape begins at `position`, `dist` m from the goal: the stall clock starts over.
     pub(crate) fn escape_started(&mut self, position: Vec2, dist: f32) {
         if self.escapes == 0 {

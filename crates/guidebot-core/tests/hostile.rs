@@ -138,7 +138,7 @@ proptest! {
         let mut frame = SensorFrame::empty();
         frame.ranges.copy_from_slice(&ranges);
         for (k, (position, std_dev, heading)) in fixes.into_iter().enumerate() {
-            let fix = PositionFix { heading: None, ..PositionFix::at(position, std_dev) };
+            let fix = PositionFix::at(position, std_dev);
             let fix = heading.map_or(fix, |(h, sd)| fix.with_heading(h, sd));
             let _ = nav.observe_fix(&fix);
             let pose = nav.pose();

@@ -123,9 +123,12 @@ impl Linked {
     /// What the line did to the frames so far.
     pub(crate) fn tally(&self) -> LinkTally {
         LinkTally {
-            bad_frames: self.wheel_board.decoder.bad_frames()
-                + self.navigator_board.decoder.bad_frames(),
-            skipped_frames: self.up.skipped() + self.down.skipped(),
+            bad_frames: self
+                .wheel_board
+                .decoder
+                .bad_frames()
+                .wrapping_add(self.navigator_board.decoder.bad_frames()),
+            skipped_frames: self.up.skipped().wrapping_add(self.down.skipped()),
         }
     }
 }

@@ -93,7 +93,7 @@ impl Wire {
     /// whether it was sent.
     pub(crate) fn send(&mut self, now: f64, frame: &[u8]) -> bool {
         if self.free_at > now {
-            self.skipped += 1;
+            self.skipped = self.skipped.wrapping_add(1);
             return false;
         }
         let cut = self.link.cut_time.map_or(f64::INFINITY, f64::from);

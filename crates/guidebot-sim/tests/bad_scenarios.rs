@@ -311,11 +311,11 @@ fn a_bad_fix_source_is_named() {
             "[[fixes.markers]]",
             "at = [1.0, 2.0]\nrate = 0.0",
             "fixes.markers[0].rate",
-            "at most 1000 Hz",
+            "at most one a control tick (100 Hz)",
         ),
         ("[[fixes.markers]]", "range = 0.5", "fixes.markers[0]", "missing field `at`"),
         ("[fixes.positioning]", "noise = inf", "fixes.positioning.noise", "positive"),
-        ("[fixes.positioning]", "rate = 5000.0", "fixes.positioning.rate", "at most 1000 Hz"),
+        ("[fixes.positioning]", "rate = 101.0", "fixes.positioning.rate", "control tick"),
         ("[fixes.positioning]", "hz = 2.0", "fixes.positioning.hz", "unknown field `hz`"),
     ] {
         let e = error_for("duration = 30.0", &format!("duration = 30.0\n{table}\n{line}"));

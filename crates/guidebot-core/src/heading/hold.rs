@@ -230,7 +230,7 @@ impl WallSurvey {
         // A corridor's two walls are parallel: read together, their direction is surer than
         // either's.
         if let [Some(left), Some(right)] = &mut lines
-            && crate::heading::direction_between(left.angle, right.angle).abs() < SURVEY_PARALLEL
+            && super::direction_between(left.angle, right.angle).abs() < SURVEY_PARALLEL
         {
             let [(cl, sl, _, _), (cr, sr, _, _)] = self.sums;
             let both = math::atan2(sl + sr, cl + cr) / 2.0;

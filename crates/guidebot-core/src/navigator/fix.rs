@@ -32,6 +32,10 @@ const GATE: f32 = 3.0;
 const REJECT_GROWTH: f32 = 1.25;
 const REJECT_ADD: f32 = 0.01;
 
+/// The most the position's doubt grows to, m: doubt beyond the size of any building only
+/// risks overflowing the variance, and fixes are believed well before.
+const MAX_DOUBT: f32 = 100.0;
+
 /// The least variance a fix is taken to have, m² or rad² (a tenth of a millimetre): a
 /// standard deviation whose square is zero in `f32` would make the estimate certain.
 const MIN_VARIANCE: f32 = 1e-8;
@@ -102,8 +106,10 @@ impl Navigator {
     /// estimate moves towards it by how sure the fix is against how sure the estimate is.
     /// A fix implausibly far off is rejected; an invalid one changes nothing.
     ///
-    /// The obstacle memory and the trail move with the estimate: they were seen from where
-    /// the robot was believed to be, so they keep their place relative to it.
+    /// The obstacle memory, the trail and the places the navigator keeps (where a boundary
+    /// was met, where the watchdog last saw progress) move with the estimate: they were seen
+    /// from where the robot was believed to be, so they keep their place relative to it. A
+    /// heading fix turns the estimate only, not them: its turns are small.
     ///
     /// ```
     /// use guidebot_core::{Config, FixOutcome, Navigator, Pose2, PositionFix, Route, Vec2};
@@ -128,9 +134,11 @@ impl Navigator {
         let distance = length(innovation);
         let plausible = distance.is_finite() && distance * distance <= GATE * GATE * (p + r);
         if !plausible {
-            let widened = self.position_doubt * REJECT_GROWTH + REJECT_ADD;
-            if widened.is_finite() {
-                self.position_doubt = widened;
+            // A fix too far off to measure (a saturated "no fix" value) says nothing of how
+            // lost the robot is.
+            if distance.is_finite() {
+                self.position_doubt =
+                    (self.position_doubt * REJECT_GROWTH + REJECT_ADD).min(MAX_DOUBT);
             }
             return FixOutcome::Rejected { distance };
         }
@@ -148,17 +156,30 @@ impl Navigator {
         if let Some(way) = &mut self.way {
             way.towards += shift;
         }
+        if let Some(wall) = self.supervisor.mode_mut().wall_mut() {
+            wall.hit += shift;
+        }
+        if let Some((wall, left_at)) = &mut self.left_wall {
+            wall.hit += shift;
+            *left_at += shift;
+        }
+        // Or the jump would count as progress, or as a stall's escape getting away.
+        self.watchdog.shift(shift);
         self.memory.shift(shift);
         FixOutcome::Fused { shift, turn }
     }
 
     /// The turn a heading fix makes of the estimate `heading`, rad (zero if it is rejected),
-    /// with the heading's doubt set back.
+    /// with the heading's doubt set back. That doubt is a bound that grows with the distance
+    /// driven (for the gates that judge a compass or a wall), taken here for a standard
+    /// deviation: a fix is weighed against a heading no worse than it says.
     fn fix_heading(&mut self, heading: f32, fix: HeadingFix) -> f32 {
         let doubt = self.doubt.get();
         let (p, r) = (doubt * doubt, (fix.std_dev * fix.std_dev).max(MIN_VARIANCE));
         let innovation = angle_between(heading, fix.heading);
         if innovation * innovation > GATE * GATE * (p + r) {
+            // As for the position: heading fixes that keep disagreeing win in the end.
+            self.doubt.set((doubt * REJECT_GROWTH + REJECT_ADD).min(core::f32::consts::PI));
             return 0.0;
         }
         let gain = p / (p + r);
@@ -251,14 +272,46 @@ mod tests {
         assert!((turn - 0.05).abs() < 1e-6 && (nav.pose().heading - 0.05).abs() < 1e-6);
         assert!((nav.doubt.get() - 0.1 / 2f32.sqrt()).abs() < 1e-6);
         // Across the ±π seam the short way round is taken; an implausible heading is left out
-        // while the position is still fused.
+        // (widening the heading's doubt) while the position is still fused.
         nav.set_pose(Pose2::new(0.0, 0.0, 3.1)).expect("valid");
         nav.doubt.set(0.1);
         let fix = PositionFix::at(Vec2::zeros(), 0.01).with_heading(-3.1, 0.1);
         let FixOutcome::Fused { turn, .. } = nav.observe_fix(&fix) else { panic!() };
         assert!(turn > 0.0 && turn < 0.1, "{turn}");
         let wild = PositionFix::at(Vec2::zeros(), 0.01).with_heading(1.5, 0.01);
+        let doubt = nav.doubt.get();
         assert!(matches!(nav.observe_fix(&wild), FixOutcome::Fused { turn: 0.0, .. }));
+        assert!(nav.doubt.get() > doubt);
+    }
+
+    #[test]
+    fn saturated_fixes_leave_the_doubt_bounded_and_the_estimate_a_number() {
+        let mut nav = navigator();
+        let saturated = PositionFix::at(Vec2::new(f32::MAX, f32::MAX), 0.05);
+        let far = PositionFix::at(Vec2::new(1.0e6, 0.0), 0.05);
+        for _ in 0..300 {
+            assert!(matches!(nav.observe_fix(&saturated), FixOutcome::Rejected { .. }));
+            let _ = nav.observe_fix(&far);
+        }
+        assert!(nav.position_doubt() <= MAX_DOUBT);
+        let sane = PositionFix::at(Vec2::new(0.3, 0.1), 0.05);
+        assert!(matches!(nav.observe_fix(&sane), FixOutcome::Fused { .. }));
+        let pose = nav.pose();
+        assert!(pose.x.is_finite() && pose.y.is_finite() && nav.position_doubt().is_finite());
+        let huge = PositionFix::at(Vec2::new(0.3, 0.1), f32::MAX).with_heading(0.1, f32::MAX);
+        assert!(matches!(nav.observe_fix(&huge), FixOutcome::Fused { .. }));
+        assert!(nav.pose().x.is_finite() && nav.pose().heading.is_finite());
+    }
+
+    #[test]
+    fn places_kept_move_with_the_estimate() {
+        let mut nav = navigator();
+        nav.position_doubt = 1.0;
+        let before = nav.watchdog;
+        let _ = nav.observe_fix(&PositionFix::at(Vec2::new(0.5, 0.0), 0.001));
+        let mut expected = before;
+        expected.shift(nav.pose().position());
+        assert_eq!(nav.watchdog, expected, "the stall clock's anchor moves with the fix");
     }
 
     #[test]

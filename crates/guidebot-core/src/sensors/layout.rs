@@ -40,6 +40,13 @@ impl GroupRanges {
             SensorGroup::Side => self.side,
         }
     }
+
+    /// Whether any group's range is under that group's threshold in `thresholds`.
+    pub fn any_below(&self, thresholds: &GroupRanges) -> bool {
+        self.front < thresholds.front
+            || self.corner < thresholds.corner
+            || self.side < thresholds.side
+    }
 }
 
 /// An infrared triangulation sensor's output curve, Sharp GP2Y0A-style.

@@ -271,8 +271,9 @@ impl Scenario {
         &self.source.overrides
     }
 
-    /// Whether the seed changes a run: some sensor, compass or lidar noise, a dropout, or
-    /// bytes corrupted or lost on the link is on. Without, every seed gives the same run.
+    /// Whether the seed changes a run: some sensor, compass or lidar noise, a dropout, bytes
+    /// corrupted or lost on the link, or a position fix source (its noise) is on. Without,
+    /// every seed gives the same run.
     pub fn is_random(&self) -> bool {
         let sensors = self
             .faults

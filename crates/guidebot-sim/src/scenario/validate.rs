@@ -189,9 +189,13 @@ fn check_body(c: &mut Checks, s: &Scenario) {
 }
 
 fn check_fixes(c: &mut Checks, s: &Scenario) {
+    // A source gives at most one fix a control tick.
+    let most = 1.0 / s.control_period;
     let rate = |c: &mut Checks, field: String, rate: f32| {
-        let ok = rate.is_finite() && rate > 0.0 && rate <= 1000.0;
-        c.require(ok, field, format!("must be a rate above 0 and at most 1000 Hz, not {rate}"));
+        let ok = rate.is_finite() && rate > 0.0 && rate <= most;
+        let message =
+            format!("must be above 0 and at most one a control tick ({most} Hz), not {rate}");
+        c.require(ok, field, message);
     };
     for (i, m) in s.fixes.markers.iter().enumerate() {
         let at = format!("fixes.markers[{i}]");
