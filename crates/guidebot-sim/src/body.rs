@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// How the motors respond to a wheel-speed set-point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MotorModel {
     /// A first-order lag with the body's `motor_time_constant`.
@@ -12,6 +12,127 @@ pub enum MotorModel {
     FirstOrder,
     /// The paper's identified model `G(z)` (eq. 4), run at its 10 ms sample time.
     Identified,
+    /// A discrete transfer function from set-point to wheel speed, as `guidebot sysid
+    /// --write-motor-model` writes one.
+    TransferFunction(TransferFunction),
+}
+
+/// Most coefficients of a [`TransferFunction`]'s numerator or denominator.
+pub const MAX_TF_COEFFICIENTS: usize = 11;
+
+/// A discrete transfer function `G(z) = (b0 z^m + ... + bm) / (a0 z^n + ... + an)`, its
+/// coefficients in descending powers of `z`, run once a sample time; `n - m` is its delay in
+/// samples. Fixed capacity, so a [`Body`] stays `Copy`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "TransferFunctionFile", into = "TransferFunctionFile")]
+pub struct TransferFunction {
+    numerator: [f64; MAX_TF_COEFFICIENTS],
+    denominator: [f64; MAX_TF_COEFFICIENTS],
+    numerator_len: usize,
+    denominator_len: usize,
+    /// The sample time, s.
+    pub sample_time: f32,
+}
+
+/// A [`TransferFunction`] as the scenario file has it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransferFunctionFile {
+    numerator: Vec<f64>,
+    denominator: Vec<f64>,
+    sample_time: f32,
+}
+
+impl TryFrom<TransferFunctionFile> for TransferFunction {
+    type Error = String;
+
+    fn try_from(file: TransferFunctionFile) -> Result<Self, String> {
+        Self::new(&file.numerator, &file.denominator, file.sample_time)
+    }
+}
+
+impl From<TransferFunction> for TransferFunctionFile {
+    fn from(tf: TransferFunction) -> Self {
+        Self {
+            numerator: tf.numerator().to_vec(),
+            denominator: tf.denominator().to_vec(),
+            sample_time: tf.sample_time,
+        }
+    }
+}
+
+impl TransferFunction {
+    /// A transfer function of these coefficients (descending powers of `z`): proper (the
+    /// numerator no longer than the denominator), finite, with a non-zero leading denominator
+    /// coefficient and at most [`MAX_TF_COEFFICIENTS`] each.
+    pub fn new(numerator: &[f64], denominator: &[f64], sample_time: f32) -> Result<Self, String> {
+        let most = MAX_TF_COEFFICIENTS;
+        if numerator.is_empty() || numerator.len() > most {
+            return Err(format!(
+                "numerator: needs 1 to {most} coefficients, not {}",
+                numerator.len()
+            ));
+        }
+        if denominator.is_empty() || denominator.len() > most {
+            return Err(format!(
+                "denominator: needs 1 to {most} coefficients, not {}",
+                denominator.len()
+            ));
+        }
+        if numerator.len() > denominator.len() {
+            return Err("numerator: more coefficients than the denominator (the motor would \
+                        answer before it is told)"
+                .into());
+        }
+        if numerator.iter().chain(denominator).any(|c| !c.is_finite()) {
+            return Err("coefficients must be finite numbers".into());
+        }
+        if denominator[0] == 0.0 {
+            return Err("denominator: the leading coefficient must not be zero".into());
+        }
+        let mut tf = Self {
+            numerator: [0.0; MAX_TF_COEFFICIENTS],
+            denominator: [0.0; MAX_TF_COEFFICIENTS],
+            numerator_len: numerator.len(),
+            denominator_len: denominator.len(),
+            sample_time,
+        };
+        tf.numerator[..numerator.len()].copy_from_slice(numerator);
+        tf.denominator[..denominator.len()].copy_from_slice(denominator);
+        Ok(tf)
+    }
+
+    /// The numerator's coefficients, descending powers of `z`.
+    pub fn numerator(&self) -> &[f64] {
+        &self.numerator[..self.numerator_len]
+    }
+
+    /// The denominator's coefficients, descending powers of `z`.
+    pub fn denominator(&self) -> &[f64] {
+        &self.denominator[..self.denominator_len]
+    }
+
+    /// Samples between a set-point and the first speed it changes: `n - m`.
+    pub fn delay(&self) -> usize {
+        self.denominator_len - self.numerator_len
+    }
+
+    /// Whether its impulse response dies away (every pole inside the unit circle), judged
+    /// by running it: after 20 000 samples it must have fallen under a millionth of its peak.
+    pub fn is_stable(&self) -> bool {
+        let mut state = crate::motor::TfState::default();
+        let mut peak = 0.0f64;
+        let mut last = 0.0f64;
+        for k in 0..20_000 {
+            let y = state.step(self, if k == 0 { 1.0 } else { 0.0 });
+            if !y.is_finite() {
+                return false;
+            }
+            peak = peak.max(y.abs());
+            last = y.abs();
+        }
+        last <= 1e-6 * peak.max(f64::MIN_POSITIVE)
+    }
 }
 
 /// The outline of the robot's footprint.

@@ -27,6 +27,7 @@ pub mod barn;
 pub mod body;
 mod controller;
 mod crowd;
+pub mod excitation;
 pub mod extras;
 pub mod faults;
 pub mod fixes;
@@ -46,7 +47,8 @@ pub mod suite;
 pub mod trace;
 pub mod world;
 
-pub use body::{Body, BodyShape, MotorModel};
+pub use body::{Body, BodyShape, MotorModel, TransferFunction};
+pub use excitation::{Excitation, ExcitationKind, ExcitedWheels};
 pub use extras::{Dash, ExtraRobot, Lidar, StartPose};
 pub use faults::Faults;
 pub use fixes::{FixTally, Fixes, Marker, Positioning};

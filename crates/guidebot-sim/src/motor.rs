@@ -4,11 +4,12 @@
 //! model's business, so a step in set-point spins the wheel up faster than the robot can
 //! accelerate and the encoder (which counts wheel turns) over-counts, as on the paper's robot.
 
-use crate::body::MotorModel;
+use crate::body::{MAX_TF_COEFFICIENTS, MotorModel, TransferFunction};
 
-/// Denominator of the paper's eq. 4, `z² + a1 z + a0`, 10 ms samples.
-const G_A1: f64 = -1.843;
-const G_A0: f64 = 0.8431;
+/// Denominator of the paper's eq. 4, `z² + a1 z + a0`, 10 ms samples: `a1`.
+pub const G_A1: f64 = -1.843;
+/// Eq. 4's `a0`.
+pub const G_A0: f64 = 0.8431;
 /// The sample time eq. 4 was identified at, s.
 pub const IDENTIFIED_PERIOD: f32 = 0.01;
 
@@ -19,15 +20,44 @@ pub const IDENTIFIED_PERIOD: f32 = 0.01;
 /// literally it would make a held speed decay with a 14 s time constant, so the model runs
 /// it as the exact integrator it stands for, with unit speed gain. What remains of `G(z)` is
 /// its lag and its one-sample delay.
-fn identified_pole() -> f32 {
+pub fn identified_pole() -> f32 {
     let disc = (G_A1 * G_A1 - 4.0 * G_A0).sqrt();
     ((-G_A1 - disc) / 2.0) as f32
 }
 
+// A transfer function's coefficients and history are inline (a few hundred bytes) rather than
+// boxed: the motors step every tick, and the control loop is tested to allocate nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Response {
     FirstOrder { time_constant: f32, target: f32 },
     Identified { pole: f32, previous_input: f32 },
+    TransferFunction { tf: TransferFunction, state: TfState },
+}
+
+/// The past inputs and outputs of a [`TransferFunction`] being run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct TfState {
+    /// `u[k], u[k-1], ...`.
+    inputs: [f64; MAX_TF_COEFFICIENTS],
+    /// `y[k-1], y[k-2], ...`.
+    outputs: [f64; MAX_TF_COEFFICIENTS],
+}
+
+impl TfState {
+    /// Takes `u[k]` and returns `y[k]`:
+    /// `a0 y[k] = Σ b(j) u[k-d-j] - Σ a(i) y[k-i]`, `d = n - m` the delay.
+    pub(crate) fn step(&mut self, tf: &TransferFunction, input: f64) -> f64 {
+        self.inputs.copy_within(0..MAX_TF_COEFFICIENTS - 1, 1);
+        self.inputs[0] = input;
+        let (b, a, delay) = (tf.numerator(), tf.denominator(), tf.delay());
+        let forced: f64 = b.iter().enumerate().map(|(j, b)| b * self.inputs[delay + j]).sum();
+        let free: f64 = a[1..].iter().zip(&self.outputs).map(|(a, y)| a * y).sum();
+        let y = (forced - free) / a[0];
+        self.outputs.copy_within(0..MAX_TF_COEFFICIENTS - 1, 1);
+        self.outputs[0] = y;
+        y
+    }
 }
 
 /// One wheel's motor and the wheel angle it has turned.
@@ -55,6 +85,9 @@ impl Motor {
             MotorModel::Identified => {
                 Response::Identified { pole: identified_pole(), previous_input: 0.0 }
             }
+            MotorModel::TransferFunction(tf) => {
+                Response::TransferFunction { tf, state: TfState::default() }
+            }
         };
         Self { response, gain, max_speed, stall_speed, speed: 0.0, angle: 0.0 }
     }
@@ -75,6 +108,10 @@ impl Motor {
                 self.speed = *pole * self.speed + (1.0 - *pole) * *previous_input;
                 *previous_input = input;
             }
+            Response::TransferFunction { tf, state } => {
+                // The speed over the coming tick, as the identified model's.
+                self.speed = state.step(tf, f64::from(input)) as f32;
+            }
         }
     }
 
@@ -88,7 +125,7 @@ impl Motor {
                 // Exact integral of the exponential approach over the interval.
                 target + (start - target) * time_constant * (1.0 - decay) / h.max(1e-9)
             }
-            Response::Identified { .. } => self.speed,
+            Response::Identified { .. } | Response::TransferFunction { .. } => self.speed,
         };
         self.angle += f64::from(mean) * f64::from(h);
         mean
@@ -137,6 +174,28 @@ mod tests {
             last = m.advance(0.01);
         }
         assert!((last - 5.0).abs() < 1e-3, "unit speed gain: {last}");
+    }
+
+    #[test]
+    fn the_identified_model_as_a_transfer_function_runs_the_same() {
+        let p = f64::from(identified_pole());
+        let tf = TransferFunction::new(&[1.0 - p], &[1.0, -p], 0.01).expect("valid");
+        assert!(tf.is_stable());
+        let mut a = Motor::new(MotorModel::Identified, 0.059, 9.0, 0.7, 1.0);
+        let mut b = Motor::new(MotorModel::TransferFunction(tf), 0.059, 9.0, 0.7, 1.0);
+        for k in 0..300 {
+            let setpoint = if (k / 17) % 2 == 0 { 4.0 } else { -2.5 };
+            a.command(setpoint);
+            b.command(setpoint);
+            assert!((a.advance(0.01) - b.advance(0.01)).abs() < 1e-5, "tick {k}");
+        }
+    }
+
+    #[test]
+    fn an_integrator_is_not_a_stable_motor() {
+        let tf = TransferFunction::new(&[0.1], &[1.0, -1.0], 0.01).expect("valid");
+        assert!(!tf.is_stable());
+        assert!(TransferFunction::new(&[1.0, 2.0], &[1.0], 0.01).is_err());
     }
 
     #[test]

@@ -20,6 +20,7 @@ use rapier2d::prelude::{
 use crate::body::{Body, BodyShape};
 use crate::controller::Controller;
 use crate::crowd::Crowd;
+use crate::excitation::ExcitationSignal;
 use crate::fixes::{FixSources, FixTally};
 use crate::instruments::{Instruments, Readings};
 use crate::judge::Judge;
@@ -112,6 +113,8 @@ pub struct Simulation {
     trace: Trace,
     tally: Tally,
     judge: Judge,
+    /// What drives the first robot's wheels instead of its controller, if anything.
+    excitation: Option<ExcitationSignal>,
 }
 
 /// Running totals behind [`Metrics`].
@@ -240,6 +243,10 @@ impl Simulation {
                 waypoints_passed: 0,
             },
             judge,
+            excitation: s
+                .excitation
+                .clone()
+                .map(|e| ExcitationSignal::new(e, s.seed, s.control_period)),
             scenario: s,
         })
     }
@@ -334,10 +341,13 @@ impl Simulation {
                 let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
                 fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
             }
-            let command = match &mut robot.link {
+            let mut command = match &mut robot.link {
                 None => robot.controller.decide(&readings.frame, truth, dt),
                 Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
             };
+            if let Some(signal) = self.excitation.as_mut().filter(|_| i == 0) {
+                command.wheels = signal.setpoints(self.tick);
+            }
             robot.command = command.wheels;
             if i == 0 {
                 if self.record {
@@ -364,6 +374,11 @@ impl Simulation {
         }
         if self.blockage.is_none() {
             self.blockage = controller.navigator().and_then(Navigator::blockage);
+        }
+        if self.excitation.is_some() {
+            // An identification run is its signal for the whole duration.
+            self.done = self.tick >= self.max_ticks;
+            return Some(command);
         }
         let judged = self.judge.ends_run_at();
         if self.end_tick.is_none() {

@@ -322,3 +322,31 @@ fn a_bad_fix_source_is_named() {
         assert!(e.contains("bad.toml:") && e.contains(field) && e.contains(what), "{e}");
     }
 }
+
+#[test]
+fn bad_excitation_values_name_their_fields() {
+    let with = |table: &str| error_for("[world.hall]", &format!("{table}\n\n[world.hall]"));
+    let e = with("[excitation]\nkind = \"prbs\"\nbit_period = 0.001");
+    assert!(
+        e.contains("excitation.bit_period") && e.contains("at least the control period"),
+        "{e}"
+    );
+    let e = with("[excitation]\nkind = \"steps\"");
+    assert!(e.contains("excitation.levels") && e.contains("at least one level"), "{e}");
+    let e = with("[excitation]\nkind = \"prbs\"\namplitude = -1.0");
+    assert!(e.contains("excitation.amplitude"), "{e}");
+    let e = with("[excitation]\nkind = \"sine\"");
+    assert!(e.contains("excitation.kind") || e.contains("sine"), "{e}");
+    let e = with(
+        "[robot]\nmotor_model = { transfer-function = { numerator = [0.1], denominator = [1.0, -1.0], sample_time = 0.01 } }",
+    );
+    assert!(e.contains("robot.motor_model") && e.contains("not stable"), "{e}");
+    let e = with(
+        "[robot]\nmotor_model = { transfer-function = { numerator = [0.1], denominator = [1.0, -0.5], sample_time = 0.02 } }",
+    );
+    assert!(e.contains("sample_time") && e.contains("control_period"), "{e}");
+    let e = with(
+        "[robot]\nmotor_model = { transfer-function = { numerator = [0.1, 0.2, 0.3], denominator = [1.0, -0.5], sample_time = 0.01 } }",
+    );
+    assert!(e.contains("robot.motor_model") && e.contains("more coefficients"), "{e}");
+}

@@ -1,5 +1,6 @@
 //! Every built-in scenario, without faults, reaches its goals in order with no collision and a
-//! true final error of at most 0.10 m.
+//! true final error of at most 0.10 m; the excitation one (`sysid-prbs`) drives its signal for
+//! its whole duration instead.
 
 use guidebot_sim::{Scenario, Simulation};
 
@@ -28,7 +29,7 @@ macro_rules! builtin_tests {
 
         #[test]
         fn every_builtin_has_a_test() {
-            let tested = [$($name),*];
+            let tested = [$($name,)* "sysid-prbs"];
             for name in Scenario::names() {
                 assert!(tested.contains(&name), "no test for built-in {name}");
             }
@@ -46,4 +47,16 @@ builtin_tests! {
     table2_test6 => "table2-test6",
     table2_test7 => "table2-test7",
     table2_test8 => "table2-test8",
+}
+
+#[test]
+fn sysid_prbs_turns_in_place_on_its_signal_for_its_duration() {
+    let scenario = Scenario::builtin("sysid-prbs").unwrap_or_else(|e| panic!("{e}"));
+    let outcome = Simulation::new(&scenario).unwrap_or_else(|e| panic!("{e}")).run();
+    let (trace, m) = (outcome.trace, outcome.metrics);
+    assert_eq!(trace.len(), 6000, "the whole 60 s");
+    assert!(trace.setpoints.iter().all(|w| w.left.abs() == 4.0 && w.right == -w.left));
+    let far = trace.true_pose.iter().map(|p| p.x.hypot(p.y)).fold(0.0f32, f32::max);
+    assert!(far < 0.1, "it turns in place, {far} m at most from the start");
+    assert_eq!(m.collisions, 0);
 }

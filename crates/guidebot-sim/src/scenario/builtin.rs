@@ -12,4 +12,5 @@ pub(crate) const BUILTINS: &[(&str, &str)] = &[
     ("table2-test6", include_str!("../../scenarios/table2-test6.toml")),
     ("table2-test7", include_str!("../../scenarios/table2-test7.toml")),
     ("table2-test8", include_str!("../../scenarios/table2-test8.toml")),
+    ("sysid-prbs", include_str!("../../scenarios/sysid-prbs.toml")),
 ];

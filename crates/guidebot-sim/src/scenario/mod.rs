@@ -26,6 +26,7 @@ pub use document::Override;
 pub use error::{Problem, ScenarioError, line_column, locate_nearest, printable};
 
 use crate::body::Body;
+use crate::excitation::Excitation;
 use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
 use crate::faults::Faults;
 use crate::fixes::Fixes;
@@ -85,6 +86,9 @@ pub struct Scenario {
     pub fixes: Fixes,
     /// How a run is judged, on the robot's true position.
     pub success: Success,
+    /// A set-point signal that drives the first robot's wheels instead of its navigator, for
+    /// system identification (`docs/sysid.md`); none by default.
+    pub excitation: Option<Excitation>,
     source: Source,
 }
 
@@ -142,6 +146,8 @@ struct ScenarioFile {
     fixes: Fixes,
     #[serde(default)]
     success: Success,
+    #[serde(default)]
+    excitation: Option<Excitation>,
 }
 
 fn default_duration() -> f32 {
@@ -281,7 +287,8 @@ impl Scenario {
         let compass = self.faults.compass.as_ref().is_some_and(|c| c.noise != 0.0);
         let lidar = self.lidar.is_some_and(|l| l.noise != 0.0);
         let link = self.link.is_some_and(|l| l.is_random());
-        sensors || compass || lidar || link || !self.fixes.is_empty()
+        let excitation = self.excitation.as_ref().is_some_and(Excitation::is_random);
+        sensors || compass || lidar || link || excitation || !self.fixes.is_empty()
     }
 
     /// The range sensors' names in frame order, as traces and logs use them: `ir0`, `ir1`, ...,
@@ -413,6 +420,7 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         link: file.link,
         fixes: file.fixes,
         success: file.success,
+        excitation: file.excitation,
         source: source.clone(),
     };
     let problems = validate::check(&scenario);

@@ -89,6 +89,7 @@ pub(crate) fn check(s: &Scenario) -> Vec<Problem> {
     check_body(&mut c, s);
     check_faults(&mut c, s);
     check_fixes(&mut c, s);
+    check_excitation(&mut c, s);
     check_extras(&mut c, s);
     check_success(&mut c, s);
     if c.0.is_empty() {
@@ -179,12 +180,61 @@ fn check_body(c: &mut Checks, s: &Scenario) {
         "robot.ultrasonic_rays",
         "must be between 1 and 32",
     );
+    if let MotorModel::TransferFunction(tf) = b.motor_model {
+        c.require(
+            (tf.sample_time - s.control_period).abs() < 1e-6,
+            "robot.motor_model.transfer-function.sample_time",
+            format!(
+                "the transfer function runs once a control tick: its sample time {} s must be \
+                 the scenario's control_period, {} s",
+                tf.sample_time, s.control_period
+            ),
+        );
+        c.require(
+            tf.is_stable(),
+            "robot.motor_model.transfer-function.denominator",
+            "the motor model is not stable (a pole on or outside the unit circle): a speed \
+             model must settle",
+        );
+    }
     if b.motor_model == MotorModel::Identified {
         c.require(
             (s.control_period - IDENTIFIED_PERIOD).abs() < 1e-6,
             "robot.motor_model",
             "the identified model runs at its 10 ms sample time: set control_period = 0.01",
         );
+    }
+}
+
+fn check_excitation(c: &mut Checks, s: &Scenario) {
+    use crate::excitation::ExcitationKind;
+    let Some(e) = &s.excitation else { return };
+    c.non_negative("excitation.amplitude", e.amplitude);
+    c.finite("excitation.offset", &[e.offset]);
+    match e.kind {
+        ExcitationKind::Prbs | ExcitationKind::Multilevel => {
+            c.require(
+                e.bit_period.is_finite() && e.bit_period >= s.control_period,
+                "excitation.bit_period",
+                format!(
+                    "must be at least the control period ({} s), not {}",
+                    s.control_period, e.bit_period
+                ),
+            );
+        }
+        ExcitationKind::Steps => {
+            c.require(!e.levels.is_empty(), "excitation.levels", "steps need at least one level");
+            c.require(e.levels.len() <= 1000, "excitation.levels", "at most 1000 levels");
+            c.finite("excitation.levels", &e.levels);
+            c.require(
+                e.step_duration.is_finite() && e.step_duration >= s.control_period,
+                "excitation.step_duration",
+                format!(
+                    "must be at least the control period ({} s), not {}",
+                    s.control_period, e.step_duration
+                ),
+            );
+        }
     }
 }
 
