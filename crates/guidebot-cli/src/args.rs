@@ -44,6 +44,9 @@ pub enum Command {
     Generate(GenerateArgs),
     /// Run many worlds (files, folders, generated families, BARN) and print a table per family.
     Suite(SuiteArgs),
+    /// Identify a wheel motor's model from a run's MCAP log or a real robot's CSV record and
+    /// print a table of fits like the paper's Table 1.
+    Sysid(SysidArgs),
     /// Serve the kiosk: a touch page and API that send the simulated guide robot to a venue's
     /// destinations, with a live map (until Ctrl-C).
     Serve(ServeArgs),
@@ -105,6 +108,10 @@ pub struct ScenarioArgs {
     /// scenario's own `seed`.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(..=i64::MAX as u64))]
     pub seed: Option<u64>,
+    /// Run the motor model of FILE (a `[robot]` table with `motor_model`, as `guidebot sysid
+    /// --write-motor-model` writes) instead of the scenario's.
+    #[arg(long, value_name = "FILE.toml")]
+    pub motor_model: Option<std::path::PathBuf>,
 }
 
 /// `guidebot run`.
@@ -287,6 +294,62 @@ fn density(text: &str) -> Result<f32, String> {
     } else {
         Err(format!("must be between 0 and 0.3, not {d}"))
     }
+}
+
+/// `guidebot sysid`.
+#[derive(Debug, Args)]
+#[command(after_help = "\
+INPUT is an MCAP log of `guidebot run --out` (a scenario with [excitation]: the chosen wheel's \
+set-points and true speeds) or a CSV file with a header row (--time, --input and --output name \
+its columns; with --ticks-per-rev the output is cumulative encoder counts, differenced into \
+speeds). The first 1 - SPLIT of the samples estimate, the rest validate. Fit is the paper's: \
+100 (1 - |y - y_sim| / |y - mean(y)|), y_sim the model's simulation. A model's delay counts the \
+sample a measured speed lags its set-point by (a log's speed is the one over the tick before): \
+--write-motor-model removes that one sample. docs/sysid.md has the method and an example.")]
+pub struct SysidArgs {
+    /// The record: a `.mcap` log or a `.csv` file.
+    #[arg(value_name = "INPUT")]
+    pub input: PathBuf,
+    /// Which wheel of a log to identify.
+    #[arg(long, value_name = "left|right", default_value = "left", value_parser = ["left", "right"])]
+    pub wheel: String,
+    /// The CSV's time column, s (the sample time is its mean step unless --ts is given).
+    #[arg(long, value_name = "COLUMN", default_value = "t")]
+    pub time: String,
+    /// The CSV's set-point column, rad/s.
+    #[arg(long, value_name = "COLUMN", default_value = "u")]
+    pub input_column: String,
+    /// The CSV's output column: wheel speed, rad/s, or encoder counts with --ticks-per-rev.
+    #[arg(long = "output", value_name = "COLUMN", default_value = "y")]
+    pub output_column: String,
+    /// The output column holds cumulative encoder counts, this many a wheel revolution.
+    #[arg(long, value_name = "N")]
+    pub ticks_per_rev: Option<f64>,
+    /// The sample time, s, instead of the one the data gives.
+    #[arg(long, value_name = "S")]
+    pub ts: Option<f64>,
+    /// Poles of the model.
+    #[arg(long, default_value_t = 1)]
+    pub poles: usize,
+    /// Zeros of the model.
+    #[arg(long, default_value_t = 0)]
+    pub zeros: usize,
+    /// Input delay, samples.
+    #[arg(long, default_value_t = 2)]
+    pub delay: usize,
+    /// More model orders to compare, as POLES,ZEROS,DELAY (repeatable).
+    #[arg(long = "orders", value_name = "P,Z,D")]
+    pub more_orders: Vec<String>,
+    /// Share of the record kept back for validation, 0 to 0.9.
+    #[arg(long, value_name = "SPLIT", default_value_t = 0.3)]
+    pub validation_split: f64,
+    /// Plot measured and simulated output to FILE: SVG or PNG, chosen by the extension.
+    #[arg(long, value_name = "FILE.svg|png")]
+    pub plot: Option<FigurePath>,
+    /// Write the first orders' output-error model as the simulator's motor model (a
+    /// `[robot]` table; `guidebot run --motor-model FILE` runs it).
+    #[arg(long, value_name = "FILE.toml")]
+    pub write_motor_model: Option<PathBuf>,
 }
 
 /// `guidebot plot`.

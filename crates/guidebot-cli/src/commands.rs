@@ -34,6 +34,7 @@ pub fn execute(plan: Plan, out: &mut dyn Write, interrupt: &Interrupt) -> Result
         Plan::Sweep(command) => sweep(command, out, interrupt),
         Plan::Plot(args) => plot(&args, out),
         Plan::Serve(plan) => serve(plan, out, interrupt),
+        Plan::Sysid(args) => crate::sysid::run(&args, out),
     }
 }
 

@@ -76,6 +76,14 @@ pub enum CliError {
         /// Why.
         source: io::Error,
     },
+    /// A record `guidebot sysid` cannot identify from (a missing column, too little data).
+    #[error("{}: {message}", shown(path))]
+    Sysid {
+        /// The record's file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// Arguments that clap accepts one by one but not together.
     #[error("{0}")]
     Argument(String),
@@ -107,6 +115,7 @@ impl CliError {
             | Self::Generate(_)
             | Self::Suite(_)
             | Self::Serve { .. }
+            | Self::Sysid { .. }
             | Self::Argument(_) => exit_codes::BAD_INPUT,
             Self::Output { .. } => exit_codes::OUTPUT_FAILED,
             Self::Interrupted => exit_codes::INTERRUPTED,

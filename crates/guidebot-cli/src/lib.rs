@@ -30,6 +30,7 @@ pub mod run;
 pub mod suite;
 pub mod summary;
 pub mod sweep;
+pub mod sysid;
 pub mod vary;
 
 use std::io::Write;

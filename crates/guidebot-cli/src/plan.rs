@@ -37,6 +37,8 @@ pub enum Plan {
     Suite(SuiteCommand),
     /// Serve the kiosk.
     Serve(ServePlan),
+    /// `guidebot sysid`: the arguments are its plan (the record is read when it runs).
+    Sysid(crate::args::SysidArgs),
 }
 
 /// The kiosk to serve.
@@ -135,6 +137,17 @@ impl Plan {
             }
             Command::Generate(args) => resolve_generate(args),
             Command::Suite(args) => resolve_suite(args).map(Plan::Suite),
+            Command::Sysid(args) => {
+                let outputs: Vec<(&str, &PathBuf)> = [
+                    ("--plot", args.plot.as_ref().map(|p| &p.path)),
+                    ("--write-motor-model", args.write_motor_model.as_ref()),
+                ]
+                .into_iter()
+                .filter_map(|(n, p)| Some((n, p?)))
+                .collect();
+                distinct(&[("the input", &args.input)], &outputs)?;
+                Ok(Plan::Sysid(args))
+            }
             Command::Serve(args) => Ok(Plan::Serve(ServePlan {
                 venue: guidebot_kiosk::Venue::load(&args.venue)?,
                 addr: std::net::SocketAddr::new(args.bind, args.port),
@@ -217,7 +230,9 @@ pub fn load_scenario(name: &str, args: &ScenarioArgs) -> Result<Scenario, CliErr
         _ => Scenario::load(name)?,
     };
     let seed = args.seed.map(|seed| Override::new("seed", toml::Value::Integer(seed as i64)));
-    let overrides: Vec<Override> = args.overrides.iter().cloned().chain(seed).collect();
+    let motor = args.motor_model.as_deref().map(crate::sysid::motor_model_override).transpose()?;
+    let overrides: Vec<Override> =
+        args.overrides.iter().cloned().chain(seed).chain(motor).collect();
     if overrides.is_empty() { Ok(scenario) } else { Ok(scenario.with_overrides(overrides)?) }
 }
 

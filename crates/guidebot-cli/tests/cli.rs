@@ -1157,3 +1157,45 @@ fn serve_serves_the_museum_until_ctrl_c() {
     let status = child.wait_at_most(Duration::from_secs(60));
     assert_eq!(status.code(), Some(i32::from(exit_codes::OK)));
 }
+
+#[test]
+fn sysid_identifies_a_log_writes_a_motor_model_and_rejects_bad_records() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = guidebot(
+        &["run", "sysid-prbs", "--set", "duration=5", "--out", "run.mcap", "-q"],
+        dir.path(),
+    );
+    assert_eq!(code(&run), exit_codes::OK, "{}", stderr(&run));
+    let sysid = guidebot(
+        &["sysid", "run.mcap", "--write-motor-model", "motor.toml", "--plot", "fit.svg"],
+        dir.path(),
+    );
+    assert_eq!(code(&sysid), exit_codes::OK, "{}", stderr(&sysid));
+    assert!(
+        stdout(&sysid).contains("fit valid. %") && stdout(&sysid).contains("a1"),
+        "{}",
+        stdout(&sysid)
+    );
+    assert!(dir.path().join("fit.svg").is_file());
+    let again = guidebot(
+        &["run", "sysid-prbs", "--set", "duration=2", "--motor-model", "motor.toml", "-q"],
+        dir.path(),
+    );
+    assert_eq!(code(&again), exit_codes::OK, "{}", stderr(&again));
+    std::fs::write(dir.path().join("robot.csv"), "t,u,ticks\n0,1,0\n0.01,1,5\n").expect("written");
+    let missing = guidebot(&["sysid", "robot.csv", "--output", "speed"], dir.path());
+    assert_eq!(code(&missing), exit_codes::BAD_INPUT);
+    assert!(
+        stderr(&missing).contains("robot.csv") && stderr(&missing).contains("`speed`"),
+        "{}",
+        stderr(&missing)
+    );
+    let short = guidebot(
+        &["sysid", "robot.csv", "--output", "ticks", "--ticks-per-rev", "8400"],
+        dir.path(),
+    );
+    assert_eq!(code(&short), exit_codes::BAD_INPUT);
+    assert!(stderr(&short).contains("too little data"), "{}", stderr(&short));
+    let unreadable = guidebot(&["sysid", "nothing.csv"], dir.path());
+    assert_eq!(code(&unreadable), exit_codes::BAD_INPUT);
+}

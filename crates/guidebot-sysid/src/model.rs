@@ -1,6 +1,8 @@
 //! A discrete linear model `y = q^-nk B(q) / F(q) u` and what can be read from it.
 
-use nalgebra::{Complex, DMatrix};
+/// A complex number (a pole or zero).
+pub use nalgebra::Complex;
+use nalgebra::DMatrix;
 
 use crate::SysidError;
 

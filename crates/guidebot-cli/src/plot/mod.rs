@@ -21,7 +21,7 @@ use guidebot_sim::{Metrics, Scenario};
 
 use self::decimate::{Decimated, MAX_POINTS};
 pub use self::read_log::{figure_of_log, read_log};
-pub use self::render::render;
+pub use self::render::{encode_png, register_embedded_font as register_font, render};
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
 use crate::mcap_log::{heading_of, world_entities};

@@ -45,11 +45,7 @@ type DrawResult = Result<(), Box<dyn Error>>;
 
 /// The figure as an image file's bytes.
 pub fn render(figure: &Figure, format: ImageFormat) -> Result<Vec<u8>, String> {
-    static FONT_REGISTERED: Once = Once::new();
-    FONT_REGISTERED.call_once(|| {
-        // The font is compiled in and valid; were it not, drawing text reports the error.
-        let _ = register_font(FONT, FontStyle::Normal, FONT_DATA);
-    });
+    register_embedded_font();
     match format {
         ImageFormat::Svg => {
             let mut svg = String::new();
@@ -73,7 +69,17 @@ pub fn render(figure: &Figure, format: ImageFormat) -> Result<Vec<u8>, String> {
     }
 }
 
-fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+/// Registers the embedded font as `sans-serif` (once), for every figure's text.
+pub fn register_embedded_font() {
+    static FONT_REGISTERED: Once = Once::new();
+    FONT_REGISTERED.call_once(|| {
+        // The font is compiled in and valid; were it not, drawing text reports the error.
+        let _ = register_font(FONT, FontStyle::Normal, FONT_DATA);
+    });
+}
+
+/// PNG bytes of an RGB bitmap.
+pub fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
     let mut bytes = Vec::new();
     let mut encoder = png::Encoder::new(&mut bytes, width, height);
     encoder.set_color(png::ColorType::Rgb);
