@@ -14,7 +14,8 @@ from guidebot import COLUMNS, Trace
 
 
 def test_every_builtin_reaches_its_goal_without_collisions() -> None:
-    names = guidebot.Scenario.names()
+    # `sysid-prbs` drives the wheels with an excitation for identification, not to a goal.
+    names = [n for n in guidebot.Scenario.names() if n != "sysid-prbs"]
     metrics = guidebot.run_many(names, jobs=2)
     assert len(metrics) == len(names)
     for name, m in zip(names, metrics):

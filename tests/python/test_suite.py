@@ -57,7 +57,7 @@ def test_a_suites_row_is_the_run_of_its_world() -> None:
 
 def test_run_suite_overrides_every_scenario(repo: Path) -> None:
     rows = guidebot.run_suite([repo / "scenarios", "crowd:1"], overrides={"duration": 1.0}, jobs=2)
-    assert len(rows) == 10
+    assert len(rows) == 11  # the folder's ten scenario files, then one crowd world
     assert rows[0]["family"] == "paper-sim" and rows[-1]["family"] == "crowd"
     assert all(r["time"] <= 1.0 + 1e-6 and r["failure"] == "timeout" for r in rows)
     same = guidebot.run_suite(["crowd:1"], overrides=["duration=1"])

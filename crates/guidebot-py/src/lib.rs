@@ -13,6 +13,7 @@ mod navigator;
 mod scenario;
 mod simulation;
 mod suite;
+mod sysid;
 mod types;
 
 use pyo3::prelude::*;
@@ -36,6 +37,8 @@ mod _guidebot {
     use crate::simulation::{_time_rust_run, Metrics, Simulation, run_many};
     #[pymodule_export]
     use crate::suite::{generate, run_suite};
+    #[pymodule_export]
+    use crate::sysid::sysid;
     #[pymodule_export]
     use crate::types::{PidOutput, Pose, WheelSpeeds};
 

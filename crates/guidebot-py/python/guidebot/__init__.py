@@ -12,6 +12,7 @@ from Python::
 
     rows = guidebot.run_suite(["doorway:20", "barn:0-9"])   # a dict per run, judged on the truth
     worlds = guidebot.generate("u-trap", count=5, seed=7)     # five Scenarios
+    motor = guidebot.sysid(setpoints, speeds, ts=0.01, poles=2, zeros=1)  # fits %, a, b, ...
 
     nav = guidebot.Navigator(route=[(4.04, 6.55), (3.54, 9.56)])
     command = nav.step(guidebot.SensorFrame(ranges=..., compass=..., encoders=...), 0.01)
@@ -43,6 +44,7 @@ from guidebot._guidebot import (
     generate,
     run_many,
     run_suite,
+    sysid,
 )
 from guidebot._mcap import read_mcap
 from guidebot._trace import COLUMNS, Outcome, Trace
@@ -74,4 +76,5 @@ __all__ = [
     "read_mcap",
     "run_many",
     "run_suite",
+    "sysid",
 ]

@@ -33,6 +33,7 @@ __all__ = [
     "generate",
     "run_many",
     "run_suite",
+    "sysid",
 ]
 __version__: Final[str]
 MAX_RANGE_SENSORS: Final[int]
@@ -404,6 +405,27 @@ def run_suite(
 def generate(family: str, count: int = 10, seed: int = 0, density: float = 0.08) -> list[Scenario]:
     """`count` worlds of a family, seeds `seed` to `seed + count - 1`, as scenarios (made with
     the GIL released), the same as `guidebot generate` writes."""
+
+def sysid(
+    u: Sequence[float],
+    y: Sequence[float],
+    ts: float,
+    poles: int = 1,
+    zeros: int = 0,
+    delay: int = 1,
+    validation: float = 0.3,
+) -> dict[str, Any]:
+    """Identifies a wheel motor from set-points `u` and the wheel speeds `y` they gave, sampled
+    every `ts` s, as `guidebot sysid` does: an output-error model (refined from ARX) and a
+    Hammerstein-Wiener model of the given orders, fitted to the first `1 - validation` of the
+    record.
+
+    Returns the OE model's `a` (denominator 1 + a1 q^-1 + ...), `b` (numerator b0 + b1 q^-1 +
+    ...), `delay` (samples), `ts`, `std_dev` (of a1.. then b0..), `poles` and `zeros`
+    (complex), `dc_gain`, `fit_estimation` and `fit_validation` (the paper's fit %, of the
+    simulated output), and `hammerstein_wiener` with its `dead_zone`, `saturation` and fits.
+    Raises ValueError for a record too short or not exciting the orders, or bad arguments.
+    """
 
 def _scenario_from_source(text: str, origin: str, overrides: list[str]) -> Scenario: ...
 def _time_rust_run(scenario: _ScenarioLike, repeats: int) -> list[float]: ...
