@@ -671,11 +671,11 @@ mod tests {
         let worlds = parsed(scenarios).worlds(&Params::default()).expect("worlds");
         let names: Vec<String> = worlds.iter().map(World::name).collect();
         assert_eq!(names[0], "paper-sim");
-        assert_eq!(names.len(), 9, "{names:?}");
+        assert_eq!(names.len(), 10, "{names:?}");
         assert!(
-            worlds[1].rerun().ends_with("scenarios/table2-test1.toml"),
+            worlds[2].rerun().ends_with("scenarios/table2-test1.toml"),
             "{}",
-            worlds[1].rerun()
+            worlds[2].rerun()
         );
     }
 
