@@ -75,3 +75,18 @@ def test_every_behavior_has_a_colour() -> None:
     # is drawn in its own colour.
     assert set(gplot.BEHAVIOR_COLORS) == set(guidebot.BEHAVIORS)
     assert len(set(gplot.BEHAVIOR_COLORS.values())) == len(gplot.BEHAVIOR_COLORS)
+
+
+def test_sysid_fit_draws_measured_and_simulated_output() -> None:
+    u = [4.0 if (k // 20) % 3 else -4.0 for k in range(1000)]
+    y = [0.0] * len(u)
+    for k in range(2, len(u)):
+        y[k] = 0.84364 * y[k - 1] + 0.15636 * u[k - 2]
+    result = guidebot.sysid(u, y, ts=0.01, poles=1, zeros=0, delay=2)
+    ax = gplot.sysid_fit(y, result)
+    measured, simulated = ax.get_lines()[:2]
+    assert measured.get_label() == "measured" and simulated.get_label().startswith("simulated (fit")
+    assert np.allclose(simulated.get_ydata(), result["simulated"])
+    assert np.allclose(measured.get_xdata()[-1], (len(u) - 1) * 0.01)
+    assert len(result["simulated"]) == len(u)
+    assert ax.get_xlabel() == "time [s]"

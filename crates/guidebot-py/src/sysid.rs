@@ -10,9 +10,9 @@ use crate::error::guard;
 
 /// Fits an output-error model (refined from ARX) of `poles` poles, `zeros` zeros and `delay`
 /// samples to `u` → `y` sampled every `ts` s, and a Hammerstein-Wiener model of the same
-/// orders; returns the coefficients with their standard deviations, poles, zeros, the DC gain
-/// and each model's fit % (the paper's) on the estimation data and on the last `validation`
-/// share of the record.
+/// orders; returns the coefficients with their standard deviations, poles, zeros, the DC gain,
+/// each model's fit % (the paper's) on the estimation data and on the last `validation` share
+/// of the record, and the OE model's output simulated over the whole record.
 #[pyfunction]
 #[pyo3(signature = (u, y, ts, poles = 1, zeros = 0, delay = 1, validation = 0.3))]
 #[allow(clippy::too_many_arguments)]
@@ -49,6 +49,8 @@ pub(crate) fn sysid<'py>(
     let d = model_dict(py, &oe)?;
     d.set_item("fit_estimation", fit(&linear, &estimation))?;
     d.set_item("fit_validation", fit(&linear, &checking))?;
+    d.set_item("simulated", linear(&record))?;
+    d.set_item("estimation_samples", estimation.len())?;
     let h = PyDict::new(py);
     h.set_item("dead_zone", hw.input.dead_zone)?;
     h.set_item("saturation", hw.input.saturation)?;

@@ -423,7 +423,9 @@ def sysid(
     Returns the OE model's `a` (denominator 1 + a1 q^-1 + ...), `b` (numerator b0 + b1 q^-1 +
     ...), `delay` (samples), `ts`, `std_dev` (of a1.. then b0..), `poles` and `zeros`
     (complex), `dc_gain`, `fit_estimation` and `fit_validation` (the paper's fit %, of the
-    simulated output), and `hammerstein_wiener` with its `dead_zone`, `saturation` and fits.
+    simulated output), `simulated` (the OE model's output over the whole record, its first
+    samples the measured ones it starts from), `estimation_samples` (where validation begins),
+    and `hammerstein_wiener` with its `dead_zone`, `saturation` and fits.
     Raises ValueError for a record too short or not exciting the orders, or bad arguments.
     """
 

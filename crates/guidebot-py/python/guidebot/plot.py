@@ -4,6 +4,8 @@
   figs. 21-22).
 - `path(trace, scenario)`: the path driven over the world, coloured by behavior (figs. 23-30).
 - `world(scenario)`: the hall, obstacles, people's routes, start, waypoints and goal.
+- `sysid_fit(y, result)`: a wheel's measured speed against the identified model's simulated
+  one (`guidebot.sysid`), the validation part marked.
 
 Each function draws on the axes or figure it is given (or new ones) and returns them; nothing
 is shown or saved.
@@ -30,7 +32,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["BEHAVIOR_COLORS", "path", "pose_vs_time", "world"]
+__all__ = ["BEHAVIOR_COLORS", "path", "pose_vs_time", "sysid_fit", "world"]
 
 #: The colour each behavior is drawn in.
 BEHAVIOR_COLORS: dict[str, str] = {
@@ -156,4 +158,25 @@ def path(
     ax.legend(loc="best", fontsize="small")
     if trace.scenario:
         ax.set_title(trace.scenario)
+    return ax
+
+
+def sysid_fit(y: Any, result: dict[str, Any], *, ax: Optional[Axes] = None) -> Axes:
+    """The measured output `y` (rad/s) against the output `guidebot.sysid` simulated from its
+    identified model, over time (s), with a line where the validation part begins and each
+    part's fit % in the legend. Returns the axes."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 4))
+    measured = np.asarray(y, dtype=float)
+    simulated = np.asarray(result["simulated"], dtype=float)
+    t = np.arange(len(measured)) * result["ts"]
+    split = result["estimation_samples"] * result["ts"]
+    ax.plot(t, measured, label="measured", color="tab:blue")
+    fits = f"fit {result['fit_estimation']:.1f}% / {result['fit_validation']:.1f}% validation"
+    ax.plot(t, simulated, label=f"simulated ({fits})", color="tab:orange", linestyle="--")
+    ax.axvline(split, color="black", linewidth=0.8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("wheel speed [rad/s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best")
     return ax
