@@ -139,6 +139,9 @@ fn table(rows: &[Row], record: &Record, estimation: usize, validation: usize) ->
     text
 }
 
+/// Samples of the step response the summary reads its times from.
+const STEP_SAMPLES: usize = 5000;
+
 fn describe(e: &Estimate) -> String {
     let m = &e.model;
     let mut text = String::from("\nOE model of the first orders, y = q^-nk B(q) / F(q) u:\n");
@@ -154,11 +157,19 @@ fn describe(e: &Estimate) -> String {
         roots.iter().map(|z| format!("{:.5}{:+.5}i", z.re, z.im)).collect::<Vec<_>>().join(", ")
     };
     text.push_str(&format!("  poles: {}\n  zeros: {}\n", show(m.poles()), show(m.zeros())));
-    let step = m.step_response(500);
-    let settle = step.last().copied().unwrap_or(f64::NAN);
+    // The unit step response: when it first reaches 63% and 95% of its final value.
+    let gain = m.dc_gain();
+    let step = m.step_response(STEP_SAMPLES);
+    let reach = |share: f64| {
+        step.iter().position(|y| (y / gain).is_finite() && y / gain >= share).map_or_else(
+            || "not within the response".to_owned(),
+            |k| format!("{:.3} s", k as f64 * m.ts),
+        )
+    };
     text.push_str(&format!(
-        "  steady-state gain {:.5}; step response after 5 s of samples {settle:.5}\n",
-        m.dc_gain()
+        "  steady-state gain {gain:.5}; step response at 63% after {}, at 95% after {}\n",
+        reach(0.63),
+        reach(0.95)
     ));
     text
 }
