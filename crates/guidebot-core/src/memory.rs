@@ -306,14 +306,21 @@ mod tests {
         assert!(!memory.points().any(|p| near.contains(&p)), "old near points go");
     }
 
-    #[test]
-    fn remembers_what_was_seen_and_forgets_it_in_time() {
-        let sensors = geometry();
+    /// A memory that saw one point from the origin at time 0 (sensor 5 at 0.8 m), and the
+    /// frame it saw it in.
+    fn seen_once(sensors: &SensorGeometry) -> (ObstacleMemory, SensorFrame) {
         let mut memory = ObstacleMemory::new();
         let mut frame = SensorFrame::empty();
         frame.ranges[5] = 0.8;
+        memory.update(sensors, &Scan::new(sensors, &frame), &Pose2::default(), 0, 1000);
+        (memory, frame)
+    }
+
+    #[test]
+    fn remembers_what_was_seen_and_forgets_it_in_time() {
+        let sensors = geometry();
+        let (mut memory, frame) = seen_once(&sensors);
         let pose = Pose2::default();
-        memory.update(&sensors, &Scan::new(&sensors, &frame), &pose, 0, 1000);
         assert_eq!(memory.len(), 1);
         // Seen again from the same place: refreshed, not duplicated.
         memory.update(&sensors, &Scan::new(&sensors, &frame), &pose, 10, 1000);
@@ -331,11 +338,7 @@ mod tests {
     #[test]
     fn a_shift_moves_every_point_and_its_cell() {
         let sensors = geometry();
-        let mut memory = ObstacleMemory::new();
-        let mut frame = SensorFrame::empty();
-        frame.ranges[5] = 0.8;
-        let pose = Pose2::default();
-        memory.update(&sensors, &Scan::new(&sensors, &frame), &pose, 0, 1000);
+        let (mut memory, frame) = seen_once(&sensors);
         let before = memory.points().next().expect("one point seen");
         let by = Vec2::new(0.31, -0.2);
         memory.shift(by);

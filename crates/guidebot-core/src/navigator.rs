@@ -117,8 +117,8 @@ pub struct Navigator {
     unfixed: f32,
     /// The surveyed walls' shift of the position, smoothed, m.
     across: Vec2,
-    /// How sure the position is: a standard deviation on each axis, m (see `fix`).
-    position_doubt: f32,
+    /// How sure the position is: the variance on each axis, m² (see `fix`).
+    position_variance: f32,
     doubt: HeadingDoubt,
     /// The walls seen while standing still for the compass calibration.
     survey: WallSurvey,
@@ -230,7 +230,7 @@ impl Navigator {
             wall_map: WallMap::default(),
             unfixed: 0.0,
             across: Vec2::zeros(),
-            position_doubt: fix::START_DOUBT,
+            position_variance: fix::START_VARIANCE,
             doubt: HeadingDoubt::default(),
             survey: WallSurvey::default(),
             memory: ObstacleMemory::new(),
@@ -338,7 +338,7 @@ impl Navigator {
         // So are the surveyed walls' lines; the position is known again.
         self.across = Vec2::zeros();
         self.unfixed = 0.0;
-        self.position_doubt = fix::START_DOUBT;
+        self.position_variance = fix::START_VARIANCE;
         self.memory.clear();
         self.last_position = pose.position();
         self.last_heading = pose.heading;

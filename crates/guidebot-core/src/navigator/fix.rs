@@ -12,8 +12,8 @@
 use super::*;
 use crate::math;
 
-/// Doubt of the position at a known pose (the start, [`Navigator::set_pose`]), m.
-pub(super) const START_DOUBT: f32 = 0.01;
+/// Variance of the position at a known pose (the start, [`Navigator::set_pose`]), m² (1 cm).
+pub(super) const START_VARIANCE: f32 = 0.01 * 0.01;
 
 /// Odometry's drift as a random walk: the variance it adds per metre driven, m²/m (3 cm
 /// after a metre, 10 cm after eleven). The heading's doubt is not added: it bounds the
@@ -128,7 +128,7 @@ impl Navigator {
             return FixOutcome::Invalid;
         }
         let pose = self.odometry.pose();
-        let p = self.position_doubt * self.position_doubt;
+        let p = self.position_variance;
         let r = (fix.std_dev * fix.std_dev).max(MIN_VARIANCE);
         let innovation = fix.position - pose.position();
         let distance = length(innovation);
@@ -137,14 +137,14 @@ impl Navigator {
             // A fix too far off to measure (a saturated "no fix" value) says nothing of how
             // lost the robot is.
             if distance.is_finite() {
-                self.position_doubt =
-                    (self.position_doubt * REJECT_GROWTH + REJECT_ADD).min(MAX_DOUBT);
+                let widened = (math::sqrt(p) * REJECT_GROWTH + REJECT_ADD).min(MAX_DOUBT);
+                self.position_variance = widened * widened;
             }
             return FixOutcome::Rejected { distance };
         }
         let gain = p / (p + r);
         let shift = innovation * gain;
-        self.position_doubt = math::sqrt((1.0 - gain) * p);
+        self.position_variance = (1.0 - gain) * p;
         let turn = fix.heading.map_or(0.0, |h| self.fix_heading(pose.heading, h));
         let at = pose.position() + shift;
         self.odometry.set_pose(Pose2::new(at.x, at.y, wrap_angle(pose.heading + turn)));
@@ -189,15 +189,15 @@ impl Navigator {
 
     /// How sure the position estimate is: one standard deviation on each axis, m.
     pub fn position_doubt(&self) -> f32 {
-        self.position_doubt
+        math::sqrt(self.position_variance)
     }
 
-    /// Grows the position's doubt for `moved` m driven.
+    /// Grows the position's doubt for `moved` m driven (its variance, so the control loop
+    /// adds and takes no root).
     pub(super) fn grow_position_doubt(&mut self, moved: f32) {
-        let doubt = self.position_doubt;
-        let grown = math::sqrt(doubt * doubt + DRIFT_VARIANCE_PER_METRE * moved.abs());
+        let grown = self.position_variance + DRIFT_VARIANCE_PER_METRE * moved.abs();
         if grown.is_finite() {
-            self.position_doubt = grown;
+            self.position_variance = grown.min(MAX_DOUBT * MAX_DOUBT);
         }
     }
 }
@@ -214,7 +214,7 @@ mod tests {
     #[test]
     fn a_fix_moves_the_estimate_by_how_sure_each_is() {
         let mut nav = navigator();
-        nav.position_doubt = 0.1;
+        nav.position_variance = 0.1 * 0.1;
         let outcome = nav.observe_fix(&PositionFix::at(Vec2::new(0.1, 0.0), 0.1));
         let FixOutcome::Fused { shift, turn } = outcome else { panic!("{outcome:?}") };
         // Equally sure: half way, and the doubt of the two together.
@@ -232,14 +232,14 @@ mod tests {
     #[test]
     fn driving_grows_the_doubt_and_a_known_pose_sets_it_back() {
         let mut nav = navigator();
-        assert_eq!(nav.position_doubt(), START_DOUBT);
+        assert!((nav.position_doubt() - 0.01).abs() < 1e-6);
         nav.grow_position_doubt(2.0);
-        let expected = (START_DOUBT * START_DOUBT + 2.0 * DRIFT_VARIANCE_PER_METRE).sqrt();
+        let expected = (START_VARIANCE + 2.0 * DRIFT_VARIANCE_PER_METRE).sqrt();
         assert!((nav.position_doubt() - expected).abs() < 1e-6);
         nav.grow_position_doubt(f32::NAN);
         assert!(nav.position_doubt().is_finite());
         nav.set_pose(Pose2::new(1.0, 2.0, 0.5)).expect("a valid pose");
-        assert_eq!(nav.position_doubt(), START_DOUBT);
+        assert!((nav.position_doubt() - 0.01).abs() < 1e-6);
     }
 
     #[test]
@@ -306,7 +306,7 @@ mod tests {
     #[test]
     fn places_kept_move_with_the_estimate() {
         let mut nav = navigator();
-        nav.position_doubt = 1.0;
+        nav.position_variance = 1.0;
         let before = nav.watchdog;
         let _ = nav.observe_fix(&PositionFix::at(Vec2::new(0.5, 0.0), 0.001));
         let mut expected = before;
@@ -317,7 +317,7 @@ mod tests {
     #[test]
     fn an_invalid_fix_changes_nothing() {
         let mut nav = navigator();
-        nav.position_doubt = 0.5;
+        nav.position_variance = 0.5 * 0.5;
         let good = PositionFix::at(Vec2::new(0.2, 0.1), 0.05);
         let bad = [
             PositionFix::at(Vec2::new(f32::NAN, 0.0), 0.05),
