@@ -53,8 +53,30 @@ const DITHER_STALLS: f32 = 3.0;
 /// local minimum the look-ahead cannot see, a pocket whose gaps are narrower than they look).
 const WALL_AFTER_ESCAPES: u32 = 3;
 
+/// Where the robot is heading and how far it has to go this tick.
+#[derive(Debug, Clone, Copy)]
+struct Target {
+    /// The waypoint being driven to, odometry frame.
+    goal: Vec2,
+    /// Distance to it, m.
+    dist: f32,
+    /// Go-to-goal (eq. 5), robot frame.
+    gtg: Vec2,
+    /// `gtg` as a unit vector (zero at the goal).
+    goal_dir: Vec2,
+    /// How far the lane towards the goal is free, m.
+    free_goal: f32,
+    /// Whether the waypoint is the route's last.
+    final_goal: bool,
+}
+
 impl Navigator {
     /// Decide: this tick's events and the automaton's transition.
+    ///
+    /// In order: the route (a waypoint passed), the range events (eqs. 13, with hysteresis),
+    /// the look-ahead's way round what is in the lane and whether it leads anywhere, the
+    /// bookkeeping of a followed boundary (eqs. 14-15, Bug's loop test), the side a boundary
+    /// would be entered on, the stall watchdog and escape, and the transition.
     pub(super) fn decide(
         &mut self,
         estimate: &Estimate,
@@ -63,10 +85,61 @@ impl Navigator {
     ) -> Decision {
         let pose = &estimate.pose;
         let mut events = Events::empty();
+        let target = self.advance_route(pose, around, &mut events);
+        let mode = *self.supervisor.mode();
+        let clear = self.range_events(&mode, around, &target, &mut events);
+
+        // The free-space histogram, only where something is near enough to matter.
+        let following = matches!(mode, Mode::FollowWall(_));
+        let lane = self.config.lane_width / 2.0;
+        let space = (!clear || following || events.contains(Events::AT_OBSTACLE))
+            .then(|| FreeSpace::new(around.points(), lane));
+        let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
+        self.track_goal_progress(heading_to_goal, target.dist, dt);
+        let near = events.contains(Events::AT_OBSTACLE);
+        let gap = self.look_ahead(pose, around, &target, clear, near);
+        let minimum = self.local_minimum(heading_to_goal, clear, target.dist);
+        let dead_end = self.watchdog.escapes() >= WALL_AFTER_ESCAPES;
+        events.set(Events::BLOCKED, !clear && (gap.is_none() || minimum || dead_end));
+
+        let mut boundary = match (mode, &space) {
+            (Mode::FollowWall(wall), Some(space)) => {
+                Some(self.follow_boundary(wall, space, estimate, around, &target, &mut events))
+            }
+            _ => None,
+        };
+        let entry = self.wall_entry(&mode, pose, around, &target, &mut events, &mut boundary);
+
+        let here = pose.position();
+        let limits = motion_limits(around, &self.config);
+        let escape =
+            self.stall_and_escape(&mode, estimate, around, &limits, &target, dt, &mut events);
+        let blockage = Blockage { reason: BlockReason::Boxed, position: here, target: self.target };
+        let entries = Entries { wall: entry, escape, blockage };
+        let transition = self.transition(&mut events, &entries, here, target.dist);
+        Decision {
+            events,
+            transition,
+            gtg: target.gtg,
+            gap,
+            dist: target.dist,
+            final_goal: target.final_goal,
+            limits,
+            boundary,
+        }
+    }
+
+    /// The waypoint to drive to, passing on to the next one within `pass_radius` of this one.
+    fn advance_route(
+        &mut self,
+        pose: &Pose2,
+        around: &Surroundings,
+        events: &mut Events,
+    ) -> Target {
         let (mut goal, mut dist) = self.target_and_distance(pose);
         if self.target + 1 < self.route.len() && dist <= self.config.pass_radius {
             self.target += 1;
-            events |= Events::WAYPOINT;
+            events.insert(Events::WAYPOINT);
             let passed = goal;
             (goal, dist) = self.target_and_distance(pose);
             self.retarget(pose, dist);
@@ -76,18 +149,27 @@ impl Navigator {
             };
             self.arrival = side_of(goal - passed, leg);
         }
-        let final_goal = self.target + 1 == self.route.len();
         let gtg = go_to_goal(pose, goal);
         let goal_dir = normalize_or_zero(gtg);
-        let c = &self.config;
-        let lane = c.lane_width / 2.0;
         let free_goal = if goal_dir == Vec2::zeros() {
             f32::INFINITY
         } else {
-            around.free_along(goal_dir, lane)
+            around.free_along(goal_dir, self.config.lane_width / 2.0)
         };
+        let final_goal = self.target + 1 == self.route.len();
+        Target { goal, dist, gtg, goal_dir, free_goal, final_goal }
+    }
 
-        let mode = *self.supervisor.mode();
+    /// At-goal and the range events (eq. 13), each threshold widened by the hysteresis while
+    /// its mode is on; and whether the lane to the goal is clear (returned, and CLEAR_SHOT).
+    fn range_events(
+        &self,
+        mode: &Mode,
+        around: &Surroundings,
+        target: &Target,
+        events: &mut Events,
+    ) -> bool {
+        let c = &self.config;
         let nearest = &around.nearest;
         let h = c.hysteresis;
         let widen = |r: GroupRanges, on: bool| {
@@ -100,199 +182,258 @@ impl Navigator {
         let near_obstacle = !matches!(mode, Mode::GoToGoal);
         let unsafe_now = matches!(mode, Mode::Unsafe(_) | Mode::DoubleUnsafe(_));
         let double_now = matches!(mode, Mode::DoubleUnsafe(_));
-        events.set(Events::AT_GOAL, final_goal && dist <= c.goal_radius);
+        events.set(Events::AT_GOAL, target.final_goal && target.dist <= c.goal_radius);
         events.set(Events::AT_OBSTACLE, nearest.any_below(&widen(c.at_obstacle, near_obstacle)));
         events.set(Events::UNSAFE, nearest.any_below(&widen(c.unsafe_range, unsafe_now)));
         events.set(
             Events::DOUBLE_UNSAFE,
             nearest.any_below(&widen(c.double_unsafe_range, double_now)),
         );
-        let clear = free_goal >= c.clear_distance.min(dist);
+        let clear = target.free_goal >= c.clear_distance.min(target.dist);
         events.set(Events::CLEAR_SHOT, clear);
+        clear
+    }
 
-        // The free-space histogram, only where something is near enough to matter.
-        let following = matches!(mode, Mode::FollowWall(_));
-        let space = (!clear || following || events.contains(Events::AT_OBSTACLE))
-            .then(|| FreeSpace::new(around.points(), lane));
-        // The way round what is in the lane: the look-ahead's, refreshed every few ticks
-        // and kept in the odometry frame in between.
-        let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
+    /// Keeps the time spent heading for the goal without getting `stall_distance` nearer.
+    fn track_goal_progress(&mut self, heading_to_goal: bool, dist: f32, dt: f32) {
         if !heading_to_goal {
             self.way_best = f32::INFINITY;
             self.goal_progress = (f32::INFINITY, 0.0);
-        } else if dist < self.goal_progress.0 - c.stall_distance
+        } else if dist < self.goal_progress.0 - self.config.stall_distance
             || !self.goal_progress.0.is_finite()
         {
             self.goal_progress = (dist, 0.0);
         } else {
             self.goal_progress.1 += dt;
         }
+    }
+
+    /// The free direction to steer by (robot frame, unit): the goal's while the lane is clear
+    /// and nothing is near, else the look-ahead's way round what is in the lane — refreshed
+    /// every few ticks and kept in the odometry frame in between. `None`: no way is seen.
+    fn look_ahead(
+        &mut self,
+        pose: &Pose2,
+        around: &Surroundings,
+        target: &Target,
+        clear: bool,
+        near: bool,
+    ) -> Option<Vec2> {
         // Near obstacles the look-ahead steers even when the lane is clear for now: it sees a
         // way round what is beyond the lane's end, and steering by the lane until that blocks
         // and then by a way that may go round the other side weaves.
-        let near = events.contains(Events::AT_OBSTACLE);
-        let gap = if clear && !near {
+        if clear && !near {
             self.way = None;
-            Some(goal_dir)
-        } else {
-            let turning = self.last_heading_error.abs() > TURNING_TO_WAY;
-            let stale = self.way.is_none_or(|w| {
-                let age = self.ticks.wrapping_sub(w.planned);
-                age >= PLAN_AT_LEAST || (age >= PLAN_EVERY && !turning)
+            return Some(target.goal_dir);
+        }
+        let turning = self.last_heading_error.abs() > TURNING_TO_WAY;
+        let stale = self.way.is_none_or(|w| {
+            let age = self.ticks.wrapping_sub(w.planned);
+            age >= PLAN_AT_LEAST || (age >= PLAN_EVERY && !turning)
+        });
+        if stale {
+            let clearance = self.config.footprint.half_width + WAY_MARGIN;
+            // Keep to the side of the goal line the last way went round.
+            let side = self
+                .way
+                .and_then(|w| side_of(target.goal_dir, pose.to_local(w.towards)))
+                .or(self.arrival);
+            let found =
+                planner::find_way(around.points(), target.gtg, clearance, WAY_LOOKAHEAD, side);
+            self.way = found.map(|way| PlannedWay {
+                towards: pose.to_world(way.towards),
+                length: way.length,
+                planned: self.ticks,
             });
-            if stale {
-                let clearance = c.footprint.half_width + WAY_MARGIN;
-                // Keep to the side of the goal line the last way went round.
-                let side = self
-                    .way
-                    .and_then(|w| side_of(goal_dir, pose.to_local(w.towards)))
-                    .or(self.arrival);
-                self.way = planner::find_way(around.points(), gtg, clearance, WAY_LOOKAHEAD, side)
-                    .map(|way| PlannedWay {
-                        towards: pose.to_world(way.towards),
-                        length: way.length,
-                        planned: self.ticks,
-                    });
-            }
-            self.way
-                .map(|way| normalize_or_zero(pose.to_local(way.towards)))
-                .or(clear.then_some(goal_dir))
-        };
-        // TangentBug's switch to boundary following: the way round has grown longer than
-        // the shortest seen since the robot began heading for the goal — what the look-ahead
-        // could not see was a dead end.
+        }
+        self.way
+            .map(|way| normalize_or_zero(pose.to_local(way.towards)))
+            .or(clear.then_some(target.goal_dir))
+    }
+
+    /// Whether heading for the goal has run into a local minimum: TangentBug's switch to
+    /// boundary following (the way round has grown longer than the shortest seen since the
+    /// robot began heading for the goal — what the look-ahead could not see was a dead end),
+    /// or a long while heading for the goal without getting nearer (the robot goes to and fro
+    /// along something between, as the way flips from one end of it to the other, what it saw
+    /// of the far end forgotten by the time it comes back).
+    fn local_minimum(&mut self, heading_to_goal: bool, clear: bool, dist: f32) -> bool {
         let way_length = self.way.map_or(dist, |way| way.length);
         if heading_to_goal && !clear {
             self.way_best = self.way_best.min(way_length);
         }
-        // Or the robot has been heading for the goal a long while without getting nearer:
-        // it goes to and fro along something between, as the look-ahead's way flips from one
-        // end of it to the other (what it saw of the far end forgotten by the time it comes
-        // back).
-        let dithering = self.goal_progress.1 > DITHER_STALLS * c.stall_time;
-        let minimum =
-            heading_to_goal && !clear && (way_length > self.way_best + WAY_SLACK || dithering);
-        let dead_end = self.watchdog.escapes() >= WALL_AFTER_ESCAPES;
-        let blocked = !clear && (gap.is_none() || minimum || dead_end);
-        events.set(Events::BLOCKED, blocked);
+        let dithering = self.goal_progress.1 > DITHER_STALLS * self.config.stall_time;
+        heading_to_goal && !clear && (way_length > self.way_best + WAY_SLACK || dithering)
+    }
 
-        let mut seen_boundary = None;
-        if let (Mode::FollowWall(wall), Some(space)) = (mode, &space) {
-            let boundary = around.boundary(wall.side, &c.footprint);
-            seen_boundary = Some((wall.side, boundary));
-            let seen = boundary.filter(|b| b.distance() < WALL_SEEN_RANGE);
-            events.set(Events::WALL_UNSEEN, seen.is_none());
-            let here = pose.position();
-            let mut wall = wall;
-            wall.travelled += estimate.moved;
-            let from_hit = (here - wall.hit).norm_squared();
-            let loop_radius = c.loop_radius;
-            if from_hit > 4.0 * loop_radius * loop_radius {
-                wall.away = true;
-            }
-            if let Some(b) = seen {
-                let foot = pose.to_world(b.foot);
-                wall.followed_dist = wall.followed_dist.min(length(goal - foot));
-            }
-            let sensors = &self.sensors;
-            let leave = best_leave(space, sensors, gtg, dist, free_goal, seen.map(|b| b.foot), c);
-            if let Some(reach) = leave {
-                wall.best_reach = wall.best_reach.min(reach);
-            }
-            wall.turning += estimate.turned;
-            if wall.turning.abs() > FULL_TURN {
-                // Round once: a full turn's worth of turning along the boundary since the
-                // anchor (where it was met, at first).
-                if wall.away && from_hit < loop_radius * loop_radius {
-                    if wall.relaxed {
-                        events.insert(Events::LOOPED);
-                    } else {
-                        // Bug1: having gone round without a leave, leave at the best point
-                        // seen on the way round — wherever d_followed came from (another
-                        // obstacle of a cluster, say), the next time round that point will do.
-                        wall.followed_dist = wall.best_reach + c.progress_margin + LOOP_SLACK;
-                        wall.relaxed = true;
-                    }
-                }
-                // Not back where it began: the boundary is another one (the follower went on
-                // from one obstacle to the next). Count the turns from here.
-                wall.hit = here;
-                wall.turning = 0.0;
-                wall.away = false;
-                wall.best_reach = f32::INFINITY;
-            }
-            // A first way round that leads far from the goal is given up for the other way,
-            // as the Bug variants that bound their search do.
-            if !wall.turned && dist > wall.start_dist + DETOUR {
-                events.insert(Events::LOOPED);
-            }
-            // TangentBug's progress (eq. 14): a free way leads to a point ε nearer the goal
-            // than any point of the boundary followed so far.
-            let progress =
-                leave.is_some_and(|reach| reach < wall.followed_dist - c.progress_margin);
-            events.set(Events::PROGRESS, progress);
-            events.set(Events::CLEAR_SHOT, leave.is_some());
-            if let Some(w) = self.supervisor.mode_mut().wall_mut() {
-                *w = wall;
-            }
-        }
-
+    /// The Bug algorithms' bookkeeping while following a boundary: what was seen of it, the
+    /// best leave, progress (eq. 14) and the loop test; returns the boundary looked at.
+    fn follow_boundary(
+        &mut self,
+        mut wall: WallState,
+        space: &FreeSpace,
+        estimate: &Estimate,
+        around: &Surroundings,
+        target: &Target,
+        events: &mut Events,
+    ) -> (Side, Option<Boundary>) {
+        let c = &self.config;
+        let pose = &estimate.pose;
+        let boundary = around.boundary(wall.side, &c.footprint);
+        let seen = boundary.filter(|b| b.distance() < WALL_SEEN_RANGE);
+        events.set(Events::WALL_UNSEEN, seen.is_none());
         let here = pose.position();
-        let mut entry = WallState::new(Side::Left, here, dist);
+        wall.travelled += estimate.moved;
+        let from_hit = (here - wall.hit).norm_squared();
+        let loop_radius = c.loop_radius;
+        if from_hit > 4.0 * loop_radius * loop_radius {
+            wall.away = true;
+        }
+        if let Some(b) = seen {
+            let foot = pose.to_world(b.foot);
+            wall.followed_dist = wall.followed_dist.min(length(target.goal - foot));
+        }
+        let foot = seen.map(|b| b.foot);
+        let leave =
+            best_leave(space, &self.sensors, target.gtg, target.dist, target.free_goal, foot, c);
+        if let Some(reach) = leave {
+            wall.best_reach = wall.best_reach.min(reach);
+        }
+        wall.turning += estimate.turned;
+        if wall.turning.abs() > FULL_TURN {
+            // Round once: a full turn's worth of turning along the boundary since the
+            // anchor (where it was met, at first).
+            if wall.away && from_hit < loop_radius * loop_radius {
+                if wall.relaxed {
+                    events.insert(Events::LOOPED);
+                } else {
+                    // Bug1: having gone round without a leave, leave at the best point
+                    // seen on the way round — wherever d_followed came from (another
+                    // obstacle of a cluster, say), the next time round that point will do.
+                    wall.followed_dist = wall.best_reach + c.progress_margin + LOOP_SLACK;
+                    wall.relaxed = true;
+                }
+            }
+            // Not back where it began: the boundary is another one (the follower went on
+            // from one obstacle to the next). Count the turns from here.
+            wall.hit = here;
+            wall.turning = 0.0;
+            wall.away = false;
+            wall.best_reach = f32::INFINITY;
+        }
+        // A first way round that leads far from the goal is given up for the other way,
+        // as the Bug variants that bound their search do.
+        if !wall.turned && target.dist > wall.start_dist + DETOUR {
+            events.insert(Events::LOOPED);
+        }
+        // TangentBug's progress (eq. 14): a free way leads to a point ε nearer the goal
+        // than any point of the boundary followed so far.
+        let progress = leave.is_some_and(|reach| reach < wall.followed_dist - c.progress_margin);
+        events.set(Events::PROGRESS, progress);
+        events.set(Events::CLEAR_SHOT, leave.is_some());
+        if let Some(w) = self.supervisor.mode_mut().wall_mut() {
+            *w = wall;
+        }
+        (wall.side, boundary)
+    }
+
+    /// The boundary to follow if one is entered this tick: on the side its sliding event
+    /// names (eq. 15), chosen afresh, or resumed where a leave came to nothing.
+    fn wall_entry(
+        &self,
+        mode: &Mode,
+        pose: &Pose2,
+        around: &Surroundings,
+        target: &Target,
+        events: &mut Events,
+        boundary: &mut Option<(Side, Option<Boundary>)>,
+    ) -> WallState {
+        let here = pose.position();
+        let mut entry = WallState::new(Side::Left, here, target.dist);
         let may_enter_wall = mode.wall().is_none()
             && events.contains(Events::AT_OBSTACLE)
             && events.contains(Events::BLOCKED);
-        if may_enter_wall {
-            let resumed = self
-                .left_wall
-                .filter(|(_, at)| (here - at).norm_squared() < RESUME_DISTANCE * RESUME_DISTANCE);
-            let side = match resumed {
-                Some((wall, _)) => {
-                    // A leave that came to nothing: go on round the same way, with what was
-                    // learnt of the boundary so far.
-                    entry = WallState {
-                        followed_dist: wall.followed_dist.min(entry.followed_dist),
-                        unseen_ticks: 0,
-                        ..wall
-                    };
-                    Some(wall.side)
-                }
-                None => {
-                    let chosen = choose_side(around, c, goal_dir);
-                    // d_followed starts at the goal distance of the nearest point of the
-                    // boundary about to be followed (not of whatever blocked the lane: that
-                    // may be another obstacle beyond it).
-                    if let Some((side, b)) = chosen {
-                        entry.followed_dist = length(goal - pose.to_world(b.foot)).min(dist);
-                        seen_boundary = Some((side, Some(b)));
-                    }
-                    chosen.map(|(side, _)| side)
-                }
-            };
-            if let Some(side) = side {
-                events.insert(Events::sliding(side));
-            }
+        if !may_enter_wall {
+            return entry;
         }
+        let resumed = self
+            .left_wall
+            .filter(|(_, at)| (here - at).norm_squared() < RESUME_DISTANCE * RESUME_DISTANCE);
+        let side = match resumed {
+            Some((wall, _)) => {
+                // A leave that came to nothing: go on round the same way, with what was
+                // learnt of the boundary so far.
+                entry = WallState {
+                    followed_dist: wall.followed_dist.min(entry.followed_dist),
+                    unseen_ticks: 0,
+                    ..wall
+                };
+                Some(wall.side)
+            }
+            None => {
+                let chosen = choose_side(around, &self.config, target.goal_dir);
+                // d_followed starts at the goal distance of the nearest point of the
+                // boundary about to be followed (not of whatever blocked the lane: that
+                // may be another obstacle beyond it).
+                if let Some((side, b)) = chosen {
+                    entry.followed_dist =
+                        length(target.goal - pose.to_world(b.foot)).min(target.dist);
+                    *boundary = Some((side, Some(b)));
+                }
+                chosen.map(|(side, _)| side)
+            }
+        };
+        if let Some(side) = side {
+            events.insert(Events::sliding(side));
+        }
+        entry
+    }
 
-        let verdict =
-            self.watchdog.observe(here, dist, dt, c.stall_time, c.stall_distance, c.max_escapes);
+    /// The stall watchdog's verdict (STUCK, GIVE_UP), a running escape advanced (ESCAPED
+    /// when done), and the escape to start if the robot is stuck.
+    #[allow(clippy::too_many_arguments)]
+    fn stall_and_escape(
+        &mut self,
+        mode: &Mode,
+        estimate: &Estimate,
+        around: &Surroundings,
+        limits: &MotionLimits,
+        target: &Target,
+        dt: f32,
+        events: &mut Events,
+    ) -> EscapeState {
+        let pose = &estimate.pose;
+        let c = &self.config;
+        let verdict = self.watchdog.observe(
+            pose.position(),
+            target.dist,
+            dt,
+            c.stall_time,
+            c.stall_distance,
+            c.max_escapes,
+        );
         if verdict.give_up {
             events.insert(Events::GIVE_UP);
         } else if verdict.stuck && !matches!(mode, Mode::Escape(_)) {
             events.insert(Events::STUCK);
         }
-        let limits = motion_limits(around, c);
-        if let Mode::Escape(escape) = mode {
-            let (next, done) =
-                self.advance_escape(escape, pose, around, &limits, goal_dir, estimate.moved, dt);
-
+        if let Mode::Escape(escape) = *mode {
+            let (next, done) = self.advance_escape(
+                escape,
+                pose,
+                around,
+                limits,
+                target.goal_dir,
+                estimate.moved,
+                dt,
+            );
             if let Mode::Escape(e) = self.supervisor.mode_mut() {
                 *e = next;
             }
             events.set(Events::ESCAPED, done);
         }
-        let escape = if events.contains(Events::STUCK) {
-            plan_escape(around, &limits, &self.config, pose, goal_dir)
+        if events.contains(Events::STUCK) {
+            plan_escape(around, limits, &self.config, pose, target.goal_dir)
         } else {
             EscapeState {
                 stage: EscapeStage::Turn,
@@ -301,11 +442,20 @@ impl Navigator {
                 elapsed: 0.0,
                 wall: None,
             }
-        };
-        let blockage = Blockage { reason: BlockReason::Boxed, position: here, target: self.target };
-        let entries = Entries { wall: entry, escape, blockage };
+        }
+    }
+
+    /// The automaton's transition, with what a change of mode starts: an escape's count, a
+    /// left boundary remembered for resuming it.
+    fn transition(
+        &mut self,
+        events: &mut Events,
+        entries: &Entries,
+        here: Vec2,
+        dist: f32,
+    ) -> Option<Transition> {
         let before = *self.supervisor.mode();
-        let transition = self.supervisor.update(&mut events, &entries);
+        let transition = self.supervisor.update(events, entries);
         let after = *self.supervisor.mode();
         if matches!(after, Mode::Escape(_)) && !matches!(before, Mode::Escape(_)) {
             self.watchdog.escape_started(here, dist);
@@ -313,6 +463,6 @@ impl Navigator {
         if let (Mode::FollowWall(wall), Mode::GoToGoal | Mode::Blended) = (before, after) {
             self.left_wall = Some((wall, here));
         }
-        Decision { events, transition, gtg, gap, dist, final_goal, limits, boundary: seen_boundary }
+        transition
     }
 }
