@@ -116,6 +116,14 @@ pub struct ScenarioArgs {
 
 /// `guidebot run`.
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Live view: with --live the run serves its topics (the same topics, schemas and messages as the \
+--out log) over the Foxglove WebSocket protocol and runs at --speed times real time. The address \
+to connect to is printed on standard error; in Foxglove: Open connection > Foxglove WebSocket > \
+ws://localhost:8765. A viewer that connects during the run is sent the world and the sensors' \
+frames when it subscribes; --wait holds the run back until the first viewer subscribes. The \
+server stops when the run ends, or on Ctrl-C (exit 130). An address that cannot be listened on \
+(a port in use) is an error, exit 2.")]
 pub struct RunArgs {
     /// A built-in scenario (`guidebot list`) or a scenario file.
     #[arg(value_name = "SCENARIO", default_value = DEFAULT_SCENARIO)]
@@ -126,6 +134,23 @@ pub struct RunArgs {
     /// Write the run's MCAP log to FILE (open it in Foxglove); it appears only when complete.
     #[arg(long, value_name = "FILE.mcap")]
     pub out: Option<PathBuf>,
+    /// Serve the run live to Foxglove over its WebSocket protocol, at real time (see below);
+    /// with --out the log is written too.
+    #[arg(long)]
+    pub live: bool,
+    /// With --live: the port to listen on (0: any free one, printed).
+    #[arg(long, default_value_t = crate::live::DEFAULT_PORT, requires = "live")]
+    pub port: u16,
+    /// With --live: the address to listen on; the default serves this machine only (0.0.0.0:
+    /// every network).
+    #[arg(long, value_name = "ADDRESS", default_value = "127.0.0.1", requires = "live")]
+    pub host: IpAddr,
+    /// With --live: how many times real time the run goes (2: twice as fast), 0.1 to 100.
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = speed, requires = "live")]
+    pub speed: f64,
+    /// With --live: start the run only once a viewer has subscribed to a topic.
+    #[arg(long, requires = "live")]
+    pub wait: bool,
     /// Print the summary as one JSON object instead of text.
     #[arg(long)]
     pub json: bool,

@@ -24,6 +24,8 @@ const BATCHES_IN_FLIGHT: usize = 8;
 /// Runs a listener on its own thread; its errors come back from the next call after them.
 pub struct Background {
     wants_ticks: bool,
+    /// Ticks per hand-over.
+    batch_ticks: usize,
     /// Closed to tell the listener's thread the run is over.
     batches: Option<SyncSender<Message>>,
     /// Batches the listener is done with, to be filled again: a run allocates only the first few.
@@ -50,8 +52,17 @@ struct Batch {
 }
 
 impl Background {
-    /// Starts `listener` on a thread of its own.
+    /// Starts `listener` on a thread of its own, handing it ticks in batches.
     pub fn spawn<L: RunListener + Send + 'static>(listener: L) -> io::Result<Self> {
+        Self::spawn_batching(listener, BATCH_TICKS)
+    }
+
+    /// Starts `listener` on a thread of its own, handing it `batch_ticks` ticks at a time (at
+    /// least one): one for a live view, which must show each tick when it happens.
+    pub fn spawn_batching<L: RunListener + Send + 'static>(
+        listener: L,
+        batch_ticks: usize,
+    ) -> io::Result<Self> {
         let wants_ticks = listener.wants_ticks();
         let (batches, to_listen) = mpsc::sync_channel(BATCHES_IN_FLIGHT);
         // Room for every batch there can be (those in flight, the one being replayed and the
@@ -62,6 +73,7 @@ impl Background {
             .spawn(move || listen(listener, &to_listen, &give_back))?;
         Ok(Self {
             wants_ticks,
+            batch_ticks: batch_ticks.max(1),
             batches: Some(batches),
             spent,
             filling: Batch::default(),
@@ -100,7 +112,7 @@ impl RunListener for Background {
 
     fn tick(&mut self, tick: &Tick<'_>) -> Result<(), CliError> {
         self.filling.push(tick);
-        if self.filling.ticks.len() == BATCH_TICKS { self.send_filling() } else { Ok(()) }
+        if self.filling.ticks.len() >= self.batch_ticks { self.send_filling() } else { Ok(()) }
     }
 
     fn finished(&mut self, metrics: &Metrics) -> Result<(), CliError> {

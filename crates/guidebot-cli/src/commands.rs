@@ -13,7 +13,8 @@ use crate::background::Background;
 use crate::error::CliError;
 use crate::exit_codes;
 use crate::interrupt::Interrupt;
-use crate::mcap_log::McapLog;
+use crate::live::Pacer;
+use crate::mcap_log::Publisher;
 use crate::plan::{GenerateCommand, Plan, RunPlan, ServePlan, SuiteCommand, SweepCommand};
 use crate::plot::{FigureRecorder, read_log, write_figure};
 use crate::progress::Progress;
@@ -45,28 +46,52 @@ fn stdout_error(e: std::io::Error) -> CliError {
 fn run(plan: RunPlan, out: &mut dyn Write, interrupt: &Interrupt) -> Result<u8, CliError> {
     let scenario = &plan.scenario;
     eprint!("{}", warnings(scenario.origin(), scenario.warnings(), "warning: "));
-    // Outputs are created before the run: a path that cannot be written fails at once.
-    // The log is encoded and compressed on a thread of its own, while the run goes on.
-    let mut log = plan
-        .log
-        .as_deref()
-        .map(|path| {
-            let log = McapLog::create(path, scenario)?;
-            Background::spawn(log).map_err(|e| CliError::output(path, e))
-        })
-        .transpose()?;
+    // Outputs are created before the run: a path that cannot be written, or an address that
+    // cannot be listened on, fails at once. The log and the live view are one publisher,
+    // encoding (and compressing) on a thread of its own while the run goes on.
+    let mut waiter = None;
+    let mut publisher = None;
+    if plan.log.is_some() || plan.live.is_some() {
+        let topics = Publisher::create(scenario, plan.log.as_deref(), plan.live.as_ref())?;
+        if let (Some(live), Some(options)) = (topics.live(), &plan.live) {
+            let url = live.url();
+            let wait = if options.wait { "; the run starts when a viewer subscribes" } else { "" };
+            eprintln!(
+                "live view at {url} (Foxglove: Open connection > Foxglove WebSocket > {url}), \
+                 {}x real time{wait}; Ctrl-C stops it",
+                options.speed
+            );
+            waiter = options.wait.then(|| live.waiter());
+        }
+        // A live view is sent each tick as it happens, not in batches.
+        let spawned = if plan.live.is_some() {
+            Background::spawn_batching(topics, 1)
+        } else {
+            Background::spawn(topics)
+        };
+        let label = plan.log.clone().unwrap_or_else(|| "the live view".into());
+        publisher = Some(spawned.map_err(|e| CliError::output(label, e))?);
+    }
     let mut figure =
         plan.plot.clone().map(|path| FigureRecorder::new(scenario, path)).transpose()?;
     let plot_path = plan.plot.as_ref().map(|p| p.path.clone());
     let mut summary = Summary::new(out, plan.format, scenario, plan.log.clone(), plot_path);
+    // The pacer goes first: it holds each tick back until it is due, then the others have it.
+    let mut pacer = plan.live.map(|live| Pacer::new(live.speed, interrupt));
     let mut listeners: Vec<&mut dyn RunListener> = Vec::new();
-    if let Some(log) = log.as_mut() {
-        listeners.push(log);
+    if let Some(pacer) = pacer.as_mut() {
+        listeners.push(pacer);
+    }
+    if let Some(publisher) = publisher.as_mut() {
+        listeners.push(publisher);
     }
     if let Some(figure) = figure.as_mut() {
         listeners.push(figure);
     }
     listeners.push(&mut summary);
+    if let Some(waiter) = waiter {
+        waiter.wait(interrupt)?;
+    }
     let progress = Progress::simulated(scenario.duration, plan.progress);
     let metrics = run::run_showing(scenario, &mut listeners, interrupt, &progress)?;
     Ok(if plan.require_success && !metrics.success {

@@ -76,6 +76,14 @@ pub enum CliError {
         /// Why.
         source: io::Error,
     },
+    /// The live view's server could not listen (`guidebot run --live`).
+    #[error("guidebot run --live at {addr}: {message}")]
+    Live {
+        /// The address it was to listen on.
+        addr: std::net::SocketAddr,
+        /// Why.
+        message: String,
+    },
     /// A record `guidebot sysid` cannot identify from (a missing column, too little data).
     #[error("{}: {message}", shown(path))]
     Sysid {
@@ -115,6 +123,7 @@ impl CliError {
             | Self::Generate(_)
             | Self::Suite(_)
             | Self::Serve { .. }
+            | Self::Live { .. }
             | Self::Sysid { .. }
             | Self::Argument(_) => exit_codes::BAD_INPUT,
             Self::Output { .. } => exit_codes::OUTPUT_FAILED,

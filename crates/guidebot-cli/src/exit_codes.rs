@@ -8,7 +8,7 @@ pub const OK: u8 = 0;
 pub const GOAL_NOT_REACHED: u8 = 1;
 /// Bad input: a usage error, an unknown scenario or venue, a scenario or venue file with
 /// problems, a file that cannot be read, a log that is not a guidebot MCAP log, or an address
-/// `serve` cannot listen on.
+/// `serve` or `run --live` cannot listen on.
 pub const BAD_INPUT: u8 = 2;
 /// An output file (log, plot, CSV) could not be written; nothing was left at its path.
 pub const OUTPUT_FAILED: u8 = 3;
@@ -21,7 +21,8 @@ Exit codes:
     0    ok (a run that is not a success still exits 0 without --require-success)
     1    --require-success: a run was not a success; --min-success: a suite's family fell short
     2    bad input: usage, unknown scenario or venue, scenario or venue problems,
-         unreadable file or log, an address `serve` cannot listen on
+         unreadable file or log, an address `serve` or `run --live` cannot
+         listen on (a bad address, a port in use)
     3    an output file could not be written (nothing is left at its path)
   130    interrupted (Ctrl-C); no partial output is left
 

@@ -6,7 +6,8 @@
 //! - [`plan`]: resolved into a plan (scenarios loaded, overrides applied, ranges checked), so
 //!   every mistake in the input is reported before any run;
 //! - [`commands`]: carried out. A run ([`run`]) or a sweep ([`sweep`]) reports events to
-//!   listeners that know nothing of each other: the MCAP log ([`mcap_log`]), the figure
+//!   listeners that know nothing of each other: the MCAP log and the live view ([`mcap_log`],
+//!   [`live`]), the figure
 //!   ([`plot`]), the summary ([`summary`]), the progress bar, the CSV and the statistics. A
 //!   listener can run on a thread of its own ([`background`]): the log does.
 //!
@@ -21,6 +22,7 @@ pub mod commands;
 pub mod error;
 pub mod exit_codes;
 pub mod interrupt;
+pub mod live;
 pub mod mcap_log;
 pub mod parallel;
 pub mod plan;

@@ -12,6 +12,7 @@ use crate::args::{
     Cli, Command, GenerateArgs, PlotArgs, RunArgs, ScenarioArgs, SuiteArgs, SweepArgs,
 };
 use crate::error::CliError;
+use crate::live::LiveOptions;
 use crate::plot::FigurePath;
 use crate::summary::Format;
 use crate::sweep::SweepPlan;
@@ -102,6 +103,8 @@ pub struct RunPlan {
     pub log: Option<PathBuf>,
     /// Where the figure goes, if anywhere.
     pub plot: Option<FigurePath>,
+    /// Where the live view is served and how fast the run goes, with `--live`.
+    pub live: Option<LiveOptions>,
     /// How the summary is printed.
     pub format: Format,
     /// Whether a run that is not a success fails the command.
@@ -251,6 +254,11 @@ fn resolve_run(args: RunArgs) -> Result<RunPlan, CliError> {
         scenario: load_scenario(&args.scenario, &args.scenario_args)?,
         log: args.out,
         plot: args.plot,
+        live: args.live.then(|| LiveOptions {
+            addr: std::net::SocketAddr::new(args.host, args.port),
+            speed: args.speed,
+            wait: args.wait,
+        }),
         format: if args.json { Format::Json } else { Format::Text },
         require_success: args.require_success,
         progress: !args.quiet,

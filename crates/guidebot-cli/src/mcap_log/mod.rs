@@ -1,8 +1,11 @@
-//! The MCAP log of a run, written through Foxglove's SDK so Foxglove opens it with its
-//! well-known schemas: the layout is specified in the crate's `LOG_FORMAT.md`.
+//! A run's Foxglove topics, built through Foxglove's SDK with its well-known schemas, and sent
+//! to the SDK's sinks: the MCAP log (`--out`), the live view's WebSocket server (`--live`,
+//! [`crate::live`]), or both. Every message is encoded once and goes to every sink through the
+//! same channels, so the live view shows what the log holds. The layout is specified in the
+//! crate's `LOG_FORMAT.md`.
 //!
-//! Every time in the file is simulation time (`log_time`, `publish_time` and each message's
-//! own `timestamp`), so the same scenario and seed give a byte-identical file.
+//! Every time is simulation time (`log_time`, `publish_time` and each message's own
+//! `timestamp`), so the same scenario and seed give a byte-identical file.
 
 mod convert;
 mod nav_state;
@@ -20,7 +23,7 @@ use foxglove::messages::log::Level;
 use foxglove::messages::{FrameTransform, LaserScan, Log, PoseInFrame, SceneUpdate, Timestamp};
 use foxglove::{
     Context, Encode, FoxgloveError, McapCompression, McapWriteOptions, McapWriterHandle,
-    PartialMetadata, RawChannel, Schema,
+    PartialMetadata, RawChannel, Schema, SinkId,
 };
 use guidebot_core::Events;
 use guidebot_sim::{Lidar, Metrics, Scenario};
@@ -31,6 +34,7 @@ use self::proto::{EncodeError, Wire};
 use self::scene::{BASE_LINK, WORLD};
 use crate::atomic_file::AtomicFile;
 use crate::error::CliError;
+use crate::live::{LiveOptions, LiveServer};
 use crate::run::{RunListener, Tick};
 
 /// Topic of the robot's frames.
@@ -56,12 +60,16 @@ pub const LOG: &str = "/log";
 /// Name of the MCAP metadata record describing the run.
 pub const METADATA_NAME: &str = "guidebot";
 
-/// Writes a run's MCAP log as a listener of the run; the file appears when the run finishes.
-pub struct McapLog {
+/// Publishes a run's topics to its sinks as a listener of the run: the MCAP log appears when
+/// the run finishes, and the live view serves each tick as it comes.
+pub struct Publisher {
+    /// What errors name: the log's path, else the live view's address.
     path: PathBuf,
     /// Closed and committed in [`finished`](RunListener::finished); dropped unwritten otherwise.
     writer: Option<McapWriterHandle<BufWriter<AtomicFile>>>,
-    /// Holds the channels' subscriptions to the writer: dropping it would silence them.
+    /// The live view's server, stopped in [`finished`](RunListener::finished) or when dropped.
+    live: Option<LiveServer>,
+    /// Holds the channels' subscriptions to the sinks: dropping it would silence them.
     _context: Arc<Context>,
     tf: Topic<FrameTransform>,
     scene: Topic<SceneUpdate>,
@@ -90,37 +98,45 @@ pub struct McapLog {
     start_line: String,
 }
 
-impl McapLog {
-    /// Starts the log of a run of `scenario` at `path` (nothing appears there until the run
-    /// has finished).
-    pub fn create(path: &Path, scenario: &Scenario) -> Result<Self, CliError> {
-        let file = AtomicFile::create(path).map_err(|e| CliError::output(path, e))?;
-        // MCAP seeks back to fill in its offsets: a pipe or terminal cannot take that, and a
-        // device such as /dev/null answers every seek with 0.
-        if file.is_direct() {
-            let why = "an MCAP log needs a regular file (it seeks back to fill in its index), \
-                       not a device, pipe or terminal";
-            return Err(CliError::output(path, why));
-        }
+impl Publisher {
+    /// Starts publishing a run of `scenario` to an MCAP log at `log` (nothing appears there
+    /// until the run has finished), to a live view served as `live` says, or to both.
+    pub fn create(
+        scenario: &Scenario,
+        log: Option<&Path>,
+        live: Option<&LiveOptions>,
+    ) -> Result<Self, CliError> {
         // A context of our own: the global default would mix runs (tests run several at once).
         let context = Context::new();
-        // zstd's fastest level, on the log's thread (see `crate::background`): for this
-        // repetitive data it compresses as well as the default level, for less time. zstd's
-        // worker threads saved nothing (each 1 MiB chunk is one zstd job, waited for when the
-        // chunk closes), and neither did other chunk sizes.
-        let options = McapWriteOptions::new()
-            .compression(Some(McapCompression::Zstd))
-            .compression_level(1)
-            .compression_threads(0)
-            .chunk_size(Some(McapWriteOptions::DEFAULT_CHUNK_SIZE));
-        let writer = context
-            .mcap_writer_with_options(options)
-            .create(BufWriter::with_capacity(1 << 16, file))
-            .map_err(|e| CliError::output(path, e))?;
-        writer
-            .write_metadata(METADATA_NAME, run_metadata(scenario))
-            .map_err(|e| CliError::output(path, e))?;
+        let writer = log.map(|path| mcap_writer(&context, path, scenario)).transpose()?;
+        let path = match (log, live) {
+            (Some(path), _) => path.to_path_buf(),
+            (None, Some(live)) => PathBuf::from(format!("the live view at {}", live.addr)),
+            (None, None) => PathBuf::from("nowhere"),
+        };
+        let mut publisher = Self::on(context, &path, scenario)?;
+        publisher.writer = writer;
+        // Started once every channel is built: a viewer connecting at once is told of them all.
+        if let Some(live) = live {
+            let name = format!("guidebot: {}", scenario.name);
+            publisher.live = Some(LiveServer::start(&publisher._context, live, &name)?);
+        }
+        Ok(publisher)
+    }
 
+    /// Starts an MCAP log of a run of `scenario` at `path`, with no live view.
+    pub fn log(path: &Path, scenario: &Scenario) -> Result<Self, CliError> {
+        Self::create(scenario, Some(path), None)
+    }
+
+    /// The live view's server, if the run has one.
+    pub fn live(&self) -> Option<&LiveServer> {
+        self.live.as_ref()
+    }
+
+    /// The run's channels on `context`, before any sink but the log's is there; `path` is
+    /// what errors name.
+    fn on(context: Arc<Context>, path: &Path, scenario: &Scenario) -> Result<Self, CliError> {
         let sensor_names = scenario.sensor_names();
         let sensor_frames = scenario
             .config
@@ -162,7 +178,8 @@ impl McapLog {
         };
         Ok(Self {
             path: path.to_path_buf(),
-            writer: Some(writer),
+            writer: None,
+            live: None,
             tf: Topic::new(&context, TF).map_err(output)?,
             scene: Topic::new(&context, SCENE).map_err(output)?,
             people: Topic::new(&context, SCENE_PEOPLE).map_err(output)?,
@@ -216,8 +233,35 @@ impl McapLog {
         self.log.log(&mut self.encoded, &line, ns).map_err(|e| CliError::output(&self.path, e))
     }
 
+    /// Sends the messages only the first tick has (the world, the sensors' frames) again, to
+    /// each live viewer that subscribed to them since that tick: a viewer that connects
+    /// during the run would otherwise draw no walls. The log is no such sink: it has them.
+    fn send_first_tick_again(&mut self, tick: &Tick<'_>) -> Result<(), EncodeError> {
+        let Some(live) = &self.live else { return Ok(()) };
+        // Those subscribed before the first tick is sent are sent it with everyone.
+        let subscriptions = live.new_subscriptions();
+        if tick.index == 0 {
+            return Ok(());
+        }
+        let ns = tick.nanos;
+        let at = timestamp(ns);
+        let buffer = &mut self.encoded;
+        for (sink, topic) in subscriptions {
+            if topic == SCENE {
+                self.scene.log_to(buffer, self.world.world(at), ns, Some(sink))?;
+            } else if topic == TF {
+                for frame in &mut self.sensor_frames {
+                    frame.timestamp = Some(at);
+                    self.tf.log_to(buffer, frame, ns, Some(sink))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Sends a tick's messages: those of every tick, and those of its first.
     fn send_tick(&mut self, tick: &Tick<'_>) -> Result<(), EncodeError> {
+        self.send_first_tick_again(tick)?;
         let ns = tick.nanos;
         let at = timestamp(ns);
         let buffer = &mut self.encoded;
@@ -255,6 +299,39 @@ impl McapLog {
         }
         self.ranges.log(buffer, self.rays.update(at, tick.ranges), ns)
     }
+}
+
+/// The MCAP log's writer at `path`, a sink of `context`, with the run's metadata written.
+fn mcap_writer(
+    context: &Arc<Context>,
+    path: &Path,
+    scenario: &Scenario,
+) -> Result<McapWriterHandle<BufWriter<AtomicFile>>, CliError> {
+    let file = AtomicFile::create(path).map_err(|e| CliError::output(path, e))?;
+    // MCAP seeks back to fill in its offsets: a pipe or terminal cannot take that, and a
+    // device such as /dev/null answers every seek with 0.
+    if file.is_direct() {
+        let why = "an MCAP log needs a regular file (it seeks back to fill in its index), \
+                   not a device, pipe or terminal";
+        return Err(CliError::output(path, why));
+    }
+    // zstd's fastest level, on the log's thread (see `crate::background`): for this
+    // repetitive data it compresses as well as the default level, for less time. zstd's
+    // worker threads saved nothing (each 1 MiB chunk is one zstd job, waited for when the
+    // chunk closes), and neither did other chunk sizes.
+    let options = McapWriteOptions::new()
+        .compression(Some(McapCompression::Zstd))
+        .compression_level(1)
+        .compression_threads(0)
+        .chunk_size(Some(McapWriteOptions::DEFAULT_CHUNK_SIZE));
+    let writer = context
+        .mcap_writer_with_options(options)
+        .create(BufWriter::with_capacity(1 << 16, file))
+        .map_err(|e| CliError::output(path, e))?;
+    writer
+        .write_metadata(METADATA_NAME, run_metadata(scenario))
+        .map_err(|e| CliError::output(path, e))?;
+    Ok(writer)
 }
 
 /// A lidar reading for the log: a ray that hit nothing reads `range_max` in the simulator (as
@@ -299,16 +376,27 @@ impl<T: Encode + Wire> Topic<T> {
         Ok(Self { channel, message: PhantomData })
     }
 
-    /// Sends `message` at `ns`, encoded in `buffer`.
+    /// Sends `message` at `ns` to every sink, encoded in `buffer`.
     fn log(&self, buffer: &mut Vec<u8>, message: &T, ns: u64) -> Result<(), EncodeError> {
+        self.log_to(buffer, message, ns, None)
+    }
+
+    /// Sends `message` at `ns` to `sink` only (`None`: every sink), encoded in `buffer`.
+    fn log_to(
+        &self,
+        buffer: &mut Vec<u8>,
+        message: &T,
+        ns: u64,
+        sink: Option<SinkId>,
+    ) -> Result<(), EncodeError> {
         buffer.clear();
         message.fields(buffer)?;
-        self.channel.log_with_meta(buffer, PartialMetadata::with_log_time(ns));
+        self.channel.log_with_meta_to_sink(buffer, PartialMetadata::with_log_time(ns), sink);
         Ok(())
     }
 }
 
-impl RunListener for McapLog {
+impl RunListener for Publisher {
     fn wants_ticks(&self) -> bool {
         true
     }
@@ -360,11 +448,16 @@ impl RunListener for McapLog {
             at,
             self.last_ns,
         )?;
-        let Some(writer) = self.writer.take() else { return Ok(()) };
-        let output = |e: &dyn std::fmt::Display| CliError::output(&self.path, e);
-        let buffered = writer.close().map_err(|e| output(&e))?;
-        let file = buffered.into_inner().map_err(|e| output(e.error()))?;
-        file.commit().map_err(|e| output(&e))
+        if let Some(writer) = self.writer.take() {
+            let output = |e: &dyn std::fmt::Display| CliError::output(&self.path, e);
+            let buffered = writer.close().map_err(|e| output(&e))?;
+            let file = buffered.into_inner().map_err(|e| output(e.error()))?;
+            file.commit().map_err(|e| output(&e))?;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.stop();
+        }
+        Ok(())
     }
 }
 
