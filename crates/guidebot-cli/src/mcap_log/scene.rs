@@ -83,7 +83,11 @@ impl Scene {
             GOAL,
         ));
         let mut first = robot(scenario);
-        first.lines.push(reach);
+        // A robot without range sensors (a lidar only) has no reach: an empty line list is no
+        // drawing, and some viewers warn of it.
+        if !reach.points.is_empty() {
+            first.lines.push(reach);
+        }
         fixed.push(first);
         let people = scenario
             .people
@@ -366,6 +370,8 @@ mod tests {
         assert!(world.entities.iter().all(|e| e.timestamp == Some(at)));
         let robot = &world.entities[7];
         assert!(robot.frame_locked && robot.frame_id == BASE_LINK);
+        // No sensors' reach (none given here): no empty line list.
+        assert!(robot.lines.is_empty(), "{:?}", robot.lines);
         assert!(scene.has_people());
         let people = scene.people(at, &[[8.0, 2.0]]);
         assert_eq!(people.entities.len(), 1);
