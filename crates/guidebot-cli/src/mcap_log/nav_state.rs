@@ -1,11 +1,14 @@
 //! `/nav/state`: everything the navigator decided and saw at a tick, as one JSON object
-//! (`LOG_FORMAT.md` documents every field), and the JSON schema Foxglove reads the fields from.
+//! (`LOG_FORMAT.md` documents every field), and the JSON schema Foxglove reads the fields from,
+//! both from one record: [`NavState`] is serialized, and the schema is derived from it.
 
-use std::io::{self, Write};
+use std::borrow::Cow;
 
 use guidebot_core::{Behavior, Events, Pose2, WheelSpeeds};
-use serde_json::ser::{CompactFormatter, Formatter};
-use serde_json::{Value, json};
+use schemars::generate::{Contract, SchemaSettings};
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
+use serde::ser::{Serialize, Serializer};
+use serde_json::Value;
 
 use crate::run::Tick;
 
@@ -13,188 +16,255 @@ use crate::run::Tick;
 pub(crate) const SCHEMA_NAME: &str = "guidebot.NavState";
 
 /// Writes a tick's state as JSON into `out` (cleared first).
-///
-/// Written by hand rather than through `serde::Serialize`: the fields and names are fixed, so
-/// the keys go out as they are (serde_json escapes every key, which cost a third of the
-/// encoding). Numbers go through serde_json's own formatter, so the text is what
-/// `serde_json::to_writer` gives (a test holds it to that).
-pub(crate) fn write(out: &mut Vec<u8>, tick: &Tick<'_>) -> io::Result<()> {
+pub(crate) fn write(out: &mut Vec<u8>, tick: &Tick<'_>) -> serde_json::Result<()> {
     out.clear();
-    let mut json = Json(out);
-    json.raw("{\"tick\":")?;
-    CompactFormatter.write_u64(json.0, tick.index as u64)?;
-    json.raw(",\"time\":")?;
-    CompactFormatter.write_f64(json.0, tick.nanos as f64 / 1e9)?;
-    json.raw(",\"behavior\":")?;
-    json.name(tick.behavior.name())?;
-    json.raw(",\"events\":[")?;
-    for (i, name) in tick.events.names().enumerate() {
-        if i > 0 {
-            json.raw(",")?;
-        }
-        json.name(name)?;
-    }
-    json.raw("]")?;
-    if let Some(t) = tick.transition {
-        json.raw(",\"transition\":{\"from\":")?;
-        json.name(t.from.name())?;
-        json.raw(",\"to\":")?;
-        json.name(t.to.name())?;
-        json.raw("}")?;
-    }
-    json.raw(",\"target\":")?;
-    CompactFormatter.write_u8(json.0, tick.target)?;
-    json.field(",\"dist_to_goal\":", tick.dist_to_goal)?;
-    json.field(",\"heading_error\":", tick.heading_error)?;
-    json.raw(",\"setpoints\":")?;
-    json.wheels(tick.setpoints)?;
-    json.raw(",\"wheel_speeds\":")?;
-    json.wheels(tick.wheel_speeds)?;
-    json.raw(",\"true_pose\":")?;
-    json.pose(tick.true_pose)?;
-    json.raw(",\"estimated_pose\":")?;
-    json.pose(tick.estimated_pose)?;
-    json.raw(",\"ranges\":")?;
-    json.ranges(tick.ranges)?;
-    json.raw(",\"true_ranges\":")?;
-    json.ranges(tick.true_ranges)?;
-    json.field(",\"compass\":", tick.compass)?;
-    json.raw(",\"encoders\":{\"left\":")?;
-    CompactFormatter.write_i32(json.0, tick.encoders.left)?;
-    json.raw(",\"right\":")?;
-    CompactFormatter.write_i32(json.0, tick.encoders.right)?;
-    json.raw("},\"people\":[")?;
-    for (i, person) in tick.people.iter().enumerate() {
-        if i > 0 {
-            json.raw(",")?;
-        }
-        json.object(&[("x", person[0]), ("y", person[1])])?;
-    }
-    json.raw("],\"collisions\":")?;
-    CompactFormatter.write_u32(json.0, tick.collisions)?;
-    json.raw("}")
+    serde_json::to_writer(out, &NavState::from(tick))
 }
 
-/// JSON text being written.
-struct Json<'a>(&'a mut Vec<u8>);
-
-impl Json<'_> {
-    /// Punctuation and keys, as they are.
-    fn raw(&mut self, text: &str) -> io::Result<()> {
-        self.0.write_all(text.as_bytes())
-    }
-
-    /// One of the core's names: lower-case words and dashes, nothing to escape.
-    fn name(&mut self, name: &str) -> io::Result<()> {
-        debug_assert!(name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-'), "{name}");
-        self.raw("\"")?;
-        self.raw(name)?;
-        self.raw("\"")
-    }
-
-    /// `key` (with its punctuation) and the number, or nothing when the number is not finite
-    /// (no reading, NaN, nothing within reach): JSON has no infinity, and a key that may hold
-    /// a number or `null` is a type union, which Foxglove's schema reader refuses.
-    fn field(&mut self, key: &str, x: f32) -> io::Result<()> {
-        if !x.is_finite() {
-            return Ok(());
-        }
-        self.raw(key)?;
-        CompactFormatter.write_f32(self.0, x)
-    }
-
-    /// An object of the finite ones of these numbers.
-    fn object(&mut self, fields: &[(&str, f32)]) -> io::Result<()> {
-        self.raw("{")?;
-        let mut first = true;
-        for (key, x) in fields {
-            if x.is_finite() {
-                self.raw(if first { "\"" } else { ",\"" })?;
-                self.raw(key)?;
-                self.raw("\":")?;
-                CompactFormatter.write_f32(self.0, *x)?;
-                first = false;
-            }
-        }
-        self.raw("}")
-    }
-
-    /// Readings in sensor order, each `{"range": r}`, or `{}` where there is none.
-    fn ranges(&mut self, xs: &[f32]) -> io::Result<()> {
-        self.raw("[")?;
-        for (i, x) in xs.iter().enumerate() {
-            if i > 0 {
-                self.raw(",")?;
-            }
-            self.object(&[("range", *x)])?;
-        }
-        self.raw("]")
-    }
-
-    fn wheels(&mut self, w: WheelSpeeds) -> io::Result<()> {
-        self.object(&[("left", w.left), ("right", w.right)])
-    }
-
-    fn pose(&mut self, p: Pose2) -> io::Result<()> {
-        self.object(&[("x", p.x), ("y", p.y), ("heading", p.heading)])
-    }
-}
-
-/// The JSON schema of the messages, with the behavior and event names the core has.
+/// The JSON schema of the messages (JSON Schema 2020-12), derived from [`NavState`], with the
+/// behavior and event names the core has.
 ///
-/// It keeps to what Foxglove's JSON-schema reader takes: every property has one type (no
-/// `["number", "null"]`), and array items are numbers, strings or objects (no arrays of
-/// arrays). A number that is not finite is left out, so those are not `required`.
+/// It keeps to what Foxglove's JSON-schema reader takes: every property has one type (a number
+/// that is not finite is left out rather than `null`, so no `["number", "null"]`), array items
+/// are numbers, strings or objects (no arrays of arrays), and subschemas are inline (no `$ref`).
 pub(crate) fn schema() -> Value {
-    let number = |what: &str| json!({"type": "number", "description": what});
-    let numbers = |what: &str, keys: &[&str]| {
-        let properties: serde_json::Map<String, Value> =
-            keys.iter().map(|k| ((*k).to_owned(), json!({"type": "number"}))).collect();
-        json!({"type": "object", "description": what, "properties": properties})
-    };
-    let wheels = |what: &str| numbers(what, &["left", "right"]);
-    let pose = |what: &str| numbers(what, &["x", "y", "heading"]);
-    let ranges = |what: &str| {
-        json!({"type": "array", "description": what,
-               "items": numbers("one sensor's; no `range` where there is none", &["range"])})
-    };
-    let behaviors: Vec<&str> = Behavior::ALL.iter().map(|b| b.name()).collect();
-    let events: Vec<&str> = Events::NAMES.iter().map(|(_, name)| *name).collect();
-    let behavior = json!({"type": "string", "enum": behaviors});
-    json!({
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": SCHEMA_NAME,
-        "description": "The guidebot navigator's state at one control tick. SI units (m, rad, s, rad/s); a number that is not finite is left out.",
-        "type": "object",
-        "properties": {
-            "tick": {"type": "integer", "description": "control tick from 0"},
-            "time": number("simulation time, s (the log time)"),
-            "behavior": behavior,
-            "events": {"type": "array", "items": {"type": "string", "enum": events}},
-            "transition": {
-                "type": "object",
-                "description": "the behavior change this tick; left out when there is none",
-                "properties": {"from": behavior, "to": behavior},
-                "required": ["from", "to"]
-            },
-            "target": {"type": "integer", "description": "index of the route point driven to"},
-            "dist_to_goal": number("navigator's distance to the target, m"),
-            "heading_error": number("navigator's heading error, rad"),
-            "setpoints": wheels("wheel set-points, rad/s"),
-            "wheel_speeds": wheels("wheel speeds the motors turned at, rad/s"),
-            "true_pose": pose("where the robot really was, world frame"),
-            "estimated_pose": pose("where the navigator believed it was"),
-            "ranges": ranges("readings in sensor order, m"),
-            "true_ranges": ranges("true ranges along the sensors' axes, m; no `range` where nothing is within reach"),
-            "compass": number("compass reading, rad; left out when there is none"),
-            "encoders": {"type": "object", "properties": {"left": {"type": "integer"}, "right": {"type": "integer"}}, "required": ["left", "right"]},
-            "people": {"type": "array", "items": numbers("a person's position, world frame, m", &["x", "y"])},
-            "collisions": {"type": "integer", "description": "contacts begun during the tick"}
-        },
-        "required": ["tick", "time", "behavior", "events", "target", "setpoints", "wheel_speeds",
-                     "true_pose", "estimated_pose", "ranges", "true_ranges", "encoders", "people",
-                     "collisions"]
-    })
+    let mut settings = SchemaSettings::draft2020_12();
+    settings.inline_subschemas = true;
+    settings.contract = Contract::Serialize;
+    settings.into_generator().into_root_schema_for::<NavState<'_>>().to_value()
+}
+
+/// The guidebot navigator's state at one control tick (SI units; no number that is not finite).
+#[derive(serde::Serialize, JsonSchema)]
+#[schemars(title = "guidebot.NavState")]
+struct NavState<'a> {
+    /// Control tick from 0.
+    tick: usize,
+    /// Simulation time, s (the log time).
+    time: f64,
+    /// The active behavior.
+    behavior: BehaviorName,
+    /// The events that fired.
+    events: EventNames,
+    /// The behavior change this tick; left out when there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "TransitionNames")]
+    transition: Option<TransitionNames>,
+    /// Index of the route point driven to.
+    target: u8,
+    /// The navigator's distance to the target, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    dist_to_goal: Option<f32>,
+    /// The navigator's heading error, rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    heading_error: Option<f32>,
+    /// Wheel set-points, rad/s.
+    setpoints: Wheels,
+    /// Wheel speeds the motors turned at, rad/s.
+    wheel_speeds: Wheels,
+    /// Where the robot really was, world frame.
+    true_pose: Pose,
+    /// Where the navigator believed it was.
+    estimated_pose: Pose,
+    /// Readings in sensor order, m; no `range` where there is none.
+    #[schemars(with = "Vec<Range>")]
+    ranges: Ranges<'a>,
+    /// True ranges along the sensors' axes, m; no `range` where nothing is within reach.
+    #[schemars(with = "Vec<Range>")]
+    true_ranges: Ranges<'a>,
+    /// Compass reading, rad; left out when there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    compass: Option<f32>,
+    /// Encoder counts.
+    encoders: Encoders,
+    /// Where the people were, world frame, m.
+    #[schemars(with = "Vec<Person>")]
+    people: People<'a>,
+    /// Contacts begun during the tick.
+    collisions: u32,
+}
+
+impl<'a> From<&Tick<'a>> for NavState<'a> {
+    fn from(tick: &Tick<'a>) -> Self {
+        Self {
+            tick: tick.index,
+            time: tick.nanos as f64 / 1e9,
+            behavior: BehaviorName(tick.behavior),
+            events: EventNames(tick.events),
+            transition: tick
+                .transition
+                .map(|t| TransitionNames { from: BehaviorName(t.from), to: BehaviorName(t.to) }),
+            target: tick.target,
+            dist_to_goal: finite(tick.dist_to_goal),
+            heading_error: finite(tick.heading_error),
+            setpoints: tick.setpoints.into(),
+            wheel_speeds: tick.wheel_speeds.into(),
+            true_pose: tick.true_pose.into(),
+            estimated_pose: tick.estimated_pose.into(),
+            ranges: Ranges(tick.ranges),
+            true_ranges: Ranges(tick.true_ranges),
+            compass: finite(tick.compass),
+            encoders: Encoders { left: tick.encoders.left, right: tick.encoders.right },
+            people: People(tick.people),
+            collisions: tick.collisions,
+        }
+    }
+}
+
+/// A number when it is finite; left out otherwise (JSON has no infinity).
+fn finite(x: f32) -> Option<f32> {
+    x.is_finite().then_some(x)
+}
+
+/// A behavior, by the core's name for it.
+struct BehaviorName(Behavior);
+
+impl Serialize for BehaviorName {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0.name())
+    }
+}
+
+impl JsonSchema for BehaviorName {
+    fn schema_name() -> Cow<'static, str> {
+        "Behavior".into()
+    }
+
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        let names: Vec<&str> = Behavior::ALL.iter().map(|b| b.name()).collect();
+        json_schema!({"type": "string", "enum": names})
+    }
+}
+
+/// The names of the events set.
+struct EventNames(Events);
+
+impl Serialize for EventNames {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.names())
+    }
+}
+
+impl JsonSchema for EventNames {
+    fn schema_name() -> Cow<'static, str> {
+        "Events".into()
+    }
+
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        let names: Vec<&str> = Events::NAMES.iter().map(|(_, name)| *name).collect();
+        json_schema!({"type": "array", "items": {"type": "string", "enum": names}})
+    }
+}
+
+/// A behavior change.
+#[derive(serde::Serialize, JsonSchema)]
+struct TransitionNames {
+    /// The behavior before.
+    from: BehaviorName,
+    /// The behavior after.
+    to: BehaviorName,
+}
+
+/// A pair of wheel speeds, rad/s.
+#[derive(serde::Serialize, JsonSchema)]
+struct Wheels {
+    /// Left wheel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    left: Option<f32>,
+    /// Right wheel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    right: Option<f32>,
+}
+
+impl From<WheelSpeeds> for Wheels {
+    fn from(w: WheelSpeeds) -> Self {
+        Self { left: finite(w.left), right: finite(w.right) }
+    }
+}
+
+/// A pose: position, m, and heading, rad.
+#[derive(serde::Serialize, JsonSchema)]
+struct Pose {
+    /// Position along x, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    x: Option<f32>,
+    /// Position along y, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    y: Option<f32>,
+    /// Heading, rad, counter-clockwise from x.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    heading: Option<f32>,
+}
+
+impl From<Pose2> for Pose {
+    fn from(p: Pose2) -> Self {
+        Self { x: finite(p.x), y: finite(p.y), heading: finite(p.heading) }
+    }
+}
+
+/// One sensor's reading.
+#[derive(serde::Serialize, JsonSchema)]
+struct Range {
+    /// The range, m; left out where there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    range: Option<f32>,
+}
+
+/// Readings in sensor order, written as [`Range`]s without a list of them being made.
+struct Ranges<'a>(&'a [f32]);
+
+impl Serialize for Ranges<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|x| Range { range: finite(*x) }))
+    }
+}
+
+/// Encoder counts.
+#[derive(serde::Serialize, JsonSchema)]
+struct Encoders {
+    /// Left wheel's count.
+    left: i32,
+    /// Right wheel's count.
+    right: i32,
+}
+
+/// A person's position, world frame, m.
+#[derive(serde::Serialize, JsonSchema)]
+struct Person {
+    /// Along x, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    x: Option<f32>,
+    /// Along y, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f32")]
+    y: Option<f32>,
+}
+
+/// People's positions, written as [`Person`]s without a list of them being made.
+struct People<'a>(&'a [[f32; 2]]);
+
+impl Serialize for People<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|p| Person { x: finite(p[0]), y: finite(p[1]) }))
+    }
 }
 
 #[cfg(test)]
@@ -205,148 +275,7 @@ mod tests {
     use crate::run::{self, RunListener};
     use guidebot_core::{EncoderCounts, Transition};
     use guidebot_sim::Scenario;
-
-    /// The fields through derived `Serialize` impls, as they would be written by serde: the
-    /// hand-written text must not differ from this by a byte.
-    mod derived {
-        use guidebot_core::{Events, Pose2, WheelSpeeds};
-        use serde::Serialize;
-        use serde::ser::Serializer;
-
-        use crate::run::Tick;
-
-        /// A number when it is finite; left out otherwise.
-        fn finite(x: f32) -> Option<f32> {
-            x.is_finite().then_some(x)
-        }
-
-        /// The names of the events set.
-        struct EventNames(Events);
-
-        impl Serialize for EventNames {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                s.collect_seq(self.0.names())
-            }
-        }
-
-        #[derive(Serialize)]
-        struct Wheels {
-            #[serde(skip_serializing_if = "Option::is_none")]
-            left: Option<f32>,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            right: Option<f32>,
-        }
-
-        impl From<WheelSpeeds> for Wheels {
-            fn from(w: WheelSpeeds) -> Self {
-                Self { left: finite(w.left), right: finite(w.right) }
-            }
-        }
-
-        #[derive(Serialize)]
-        struct Pose {
-            #[serde(skip_serializing_if = "Option::is_none")]
-            x: Option<f32>,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            y: Option<f32>,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            heading: Option<f32>,
-        }
-
-        impl From<Pose2> for Pose {
-            fn from(p: Pose2) -> Self {
-                Self { x: finite(p.x), y: finite(p.y), heading: finite(p.heading) }
-            }
-        }
-
-        #[derive(Serialize)]
-        struct Range {
-            #[serde(skip_serializing_if = "Option::is_none")]
-            range: Option<f32>,
-        }
-
-        fn ranges(xs: &[f32]) -> Vec<Range> {
-            xs.iter().map(|x| Range { range: finite(*x) }).collect()
-        }
-
-        #[derive(Serialize)]
-        struct Person {
-            #[serde(skip_serializing_if = "Option::is_none")]
-            x: Option<f32>,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            y: Option<f32>,
-        }
-
-        #[derive(Serialize)]
-        struct TransitionNames {
-            from: &'static str,
-            to: &'static str,
-        }
-
-        #[derive(Serialize)]
-        struct Encoders {
-            left: i32,
-            right: i32,
-        }
-
-        #[derive(Serialize)]
-        struct NavState {
-            tick: usize,
-            time: f64,
-            behavior: &'static str,
-            events: EventNames,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            transition: Option<TransitionNames>,
-            target: u8,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            dist_to_goal: Option<f32>,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            heading_error: Option<f32>,
-            setpoints: Wheels,
-            wheel_speeds: Wheels,
-            true_pose: Pose,
-            estimated_pose: Pose,
-            ranges: Vec<Range>,
-            true_ranges: Vec<Range>,
-            #[serde(skip_serializing_if = "Option::is_none")]
-            compass: Option<f32>,
-            encoders: Encoders,
-            people: Vec<Person>,
-            collisions: u32,
-        }
-
-        /// Writes a tick's state as JSON into `out` (cleared first), through `Serialize`.
-        pub(super) fn write(out: &mut Vec<u8>, tick: &Tick<'_>) -> serde_json::Result<()> {
-            out.clear();
-            let state = NavState {
-                tick: tick.index,
-                time: tick.nanos as f64 / 1e9,
-                behavior: tick.behavior.name(),
-                events: EventNames(tick.events),
-                transition: tick
-                    .transition
-                    .map(|t| TransitionNames { from: t.from.name(), to: t.to.name() }),
-                target: tick.target,
-                dist_to_goal: finite(tick.dist_to_goal),
-                heading_error: finite(tick.heading_error),
-                setpoints: tick.setpoints.into(),
-                wheel_speeds: tick.wheel_speeds.into(),
-                true_pose: tick.true_pose.into(),
-                estimated_pose: tick.estimated_pose.into(),
-                ranges: ranges(tick.ranges),
-                true_ranges: ranges(tick.true_ranges),
-                compass: finite(tick.compass),
-                encoders: Encoders { left: tick.encoders.left, right: tick.encoders.right },
-                people: tick
-                    .people
-                    .iter()
-                    .map(|p| Person { x: finite(p[0]), y: finite(p[1]) })
-                    .collect(),
-                collisions: tick.collisions,
-            };
-            serde_json::to_writer(out, &state)
-        }
-    }
+    use serde_json::json;
 
     fn sample<'a>(ranges: &'a [f32], true_ranges: &'a [f32], people: &'a [[f32; 2]]) -> Tick<'a> {
         Tick {
@@ -371,13 +300,6 @@ mod tests {
             others: &[],
             collisions: 0,
         }
-    }
-
-    fn same_as_derived(tick: &Tick<'_>) {
-        let (mut by_hand, mut derived) = (Vec::new(), Vec::new());
-        write(&mut by_hand, tick).expect("written");
-        derived::write(&mut derived, tick).expect("serialized");
-        assert_eq!(String::from_utf8_lossy(&by_hand), String::from_utf8_lossy(&derived));
     }
 
     #[test]
@@ -407,29 +329,6 @@ mod tests {
         let required = schema["required"].as_array().expect("array");
         assert!(required.iter().all(|k| v.get(k.as_str().expect("a key")).is_some()));
         assert_eq!(keys.len(), properties.len() - 1, "all but the compass");
-    }
-
-    #[test]
-    fn the_text_is_what_serde_json_makes_of_the_same_fields() {
-        let odd = [-0.0, f32::MIN_POSITIVE / 2.0, f32::MAX, -1e-7, f32::NEG_INFINITY, 1e10];
-        let people = [[f32::NAN, -0.0], [1e-3, 12.5]];
-        let mut tick = sample(&odd, &odd[..2], &people);
-        same_as_derived(&tick);
-        tick.people = &[];
-        tick.transition = None;
-        tick.compass = -std::f32::consts::PI;
-        tick.encoders = EncoderCounts::new(i32::MIN, i32::MAX);
-        tick.collisions = u32::MAX;
-        tick.target = u8::MAX;
-        same_as_derived(&tick);
-        for behavior in Behavior::ALL {
-            tick.behavior = behavior;
-            tick.transition = Some(Transition { from: behavior, to: Behavior::GoToGoal });
-            tick.events = Events::all();
-            same_as_derived(&tick);
-            tick.events = Events::empty();
-            same_as_derived(&tick);
-        }
     }
 
     /// Whether Foxglove's JSON-schema reader takes `schema` (its rules: an object's every
@@ -509,7 +408,6 @@ mod tests {
         }
 
         fn tick(&mut self, tick: &Tick<'_>) -> Result<(), CliError> {
-            same_as_derived(tick);
             let mut out = Vec::new();
             write(&mut out, tick).expect("written");
             let value: Value = serde_json::from_slice(&out).expect("JSON");
