@@ -6,7 +6,8 @@ use guidebot_core::{
     PositionFix, Route, SensorFrame, Unicycle, Vec2, wrap_angle,
 };
 
-use crate::extras::Dash;
+use crate::extras::{Dash, Kinematic};
+use crate::kinematic::KinematicDrive;
 
 /// A robot's controller.
 #[derive(Debug, Clone)]
@@ -15,6 +16,8 @@ pub(crate) enum Controller {
     Navigator(Box<Navigator>),
     /// IR-SIM's dash behaviour.
     Dash(Box<DashDriver>),
+    /// IR-SIM's dash behaviour for a robot moved by a kinematic model.
+    Kinematic(Box<KinematicDrive>),
 }
 
 impl Controller {
@@ -22,11 +25,16 @@ impl Controller {
     pub(crate) fn new(
         config: &Config,
         dash: Option<Dash>,
+        kinematic: Option<Kinematic>,
         start: Pose2,
         route: Route,
     ) -> Result<Self, ConfigError> {
-        Ok(match dash {
-            None => {
+        Ok(match (dash, kinematic) {
+            // Validation gives every kinematic robot a `dash`.
+            (Some(params), Some(model)) => {
+                Controller::Kinematic(Box::new(KinematicDrive::new(model, params, start, &route)))
+            }
+            (None, _) => {
                 let navigator =
                     Navigator::new(config.clone(), start, route).map_err(|e| match e {
                         NavigatorError::Config(e) => e,
@@ -34,7 +42,7 @@ impl Controller {
                     })?;
                 Controller::Navigator(Box::new(navigator))
             }
-            Some(params) => {
+            (Some(params), None) => {
                 Controller::Dash(Box::new(DashDriver::new(config, params, start, &route)))
             }
         })
@@ -46,6 +54,7 @@ impl Controller {
         match self {
             Controller::Navigator(nav) => nav.step(frame, dt),
             Controller::Dash(dash) => dash.step(frame, truth),
+            Controller::Kinematic(drive) => drive.decide(truth, dt),
         }
     }
 
@@ -53,7 +62,7 @@ impl Controller {
     pub(crate) fn observe_fix(&mut self, fix: &PositionFix) -> FixOutcome {
         match self {
             Controller::Navigator(nav) => nav.observe_fix(fix),
-            Controller::Dash(_) => FixOutcome::Invalid,
+            Controller::Dash(_) | Controller::Kinematic(_) => FixOutcome::Invalid,
         }
     }
 
@@ -62,6 +71,7 @@ impl Controller {
         match self {
             Controller::Navigator(nav) => nav.is_finished(),
             Controller::Dash(dash) => dash.finished,
+            Controller::Kinematic(drive) => drive.finished,
         }
     }
 
@@ -69,7 +79,7 @@ impl Controller {
     pub(crate) fn switches(&self) -> u32 {
         match self {
             Controller::Navigator(nav) => nav.switches(),
-            Controller::Dash(_) => 0,
+            Controller::Dash(_) | Controller::Kinematic(_) => 0,
         }
     }
 
@@ -78,6 +88,7 @@ impl Controller {
         match self {
             Controller::Navigator(nav) => nav.pose(),
             Controller::Dash(dash) => dash.pose,
+            Controller::Kinematic(drive) => drive.pose,
         }
     }
 
@@ -85,7 +96,15 @@ impl Controller {
     pub(crate) fn navigator(&self) -> Option<&Navigator> {
         match self {
             Controller::Navigator(nav) => Some(nav),
-            Controller::Dash(_) => None,
+            Controller::Dash(_) | Controller::Kinematic(_) => None,
+        }
+    }
+
+    /// The kinematic drive, if the robot is moved by a kinematic model.
+    pub(crate) fn kinematic(&mut self) -> Option<&mut KinematicDrive> {
+        match self {
+            Controller::Kinematic(drive) => Some(drive),
+            _ => None,
         }
     }
 }

@@ -20,11 +20,26 @@ pub struct Lidar {
     pub angle_range: f32,
     /// Standard deviation of range noise, m.
     pub noise: f32,
+    /// Where the lidar sits on the robot: forward and left of its centre, m, and the angle its
+    /// middle ray makes with the heading, rad (IR-SIM's sensor `offset`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub offset: [f32; 3],
+}
+
+fn is_zero(offset: &[f32; 3]) -> bool {
+    *offset == [0.0; 3]
 }
 
 impl Default for Lidar {
     fn default() -> Self {
-        Self { beams: 16, range_min: 0.0, range_max: 1.5, angle_range: 5.890486, noise: 0.0 }
+        Self {
+            beams: 16,
+            range_min: 0.0,
+            range_max: 1.5,
+            angle_range: 5.890486,
+            noise: 0.0,
+            offset: [0.0; 3],
+        }
     }
 }
 
@@ -73,8 +88,42 @@ impl Default for Dash {
     }
 }
 
+/// IR-SIM's motion models for a robot that is not pushed by its wheels: its pose follows the
+/// model's equations each tick, as IR-SIM moves it (a kinematic body, stopped for good by its
+/// first contact, as IR-SIM's `stop` collision mode stops it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Model {
+    /// Moves in any direction without turning: commands are forward and lateral speeds.
+    Omni,
+    /// Moves in any direction and turns: forward and lateral speeds and a yaw rate.
+    OmniAngular,
+    /// A car: a speed and a steering angle, turning at `speed · tan(steer) / wheelbase`.
+    Acker,
+}
+
+/// A robot moved by one of IR-SIM's kinematic models with IR-SIM's `dash` behaviour for it; the
+/// goal threshold, angle tolerance and shuttling are the robot's [`Dash`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Kinematic {
+    /// The motion model.
+    pub model: Model,
+    /// The largest command of each component: forward m/s, lateral m/s (the steering angle,
+    /// rad, for `acker`) and yaw rate rad/s (`omni-angular` only); zeros stand still.
+    pub vel_max: [f32; 3],
+    /// The smallest command of each component, in the same units (IR-SIM's `vel_min`).
+    pub vel_min: [f32; 3],
+    /// Distance between the axles, m (`acker` only).
+    #[serde(default)]
+    pub wheelbase: f32,
+    /// The largest change of each component per second (IR-SIM's `acce`), if limited.
+    #[serde(default)]
+    pub acce: Option<[f32; 3]>,
+}
+
 /// Another robot in the world: the same body, configuration, sensors and controller as the
-/// first, with its own start and route.
+/// first, with its own start and route (and its own `dash` or motion model, if given).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExtraRobot {
@@ -86,6 +135,12 @@ pub struct ExtraRobot {
     pub waypoints: Vec<Point>,
     /// Final goal, m.
     pub goal: Point,
+    /// Its own `dash` parameters instead of the scenario's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dash: Option<Dash>,
+    /// Moved by an IR-SIM kinematic model instead of its wheels (whatever the first robot's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematic: Option<Kinematic>,
 }
 
 /// A start pose in a scenario file.

@@ -102,7 +102,7 @@ impl Instruments {
         let reach = sensors
             .iter()
             .map(|s| s.origin.length() + s.max_range * CAST_MARGIN)
-            .chain(lidar.map(|l| l.range_max))
+            .chain(lidar.map(|l| l.offset[0].hypot(l.offset[1]) + l.range_max))
             .fold(0.0, f32::max);
         Self {
             sensors,
@@ -113,7 +113,11 @@ impl Instruments {
             compass_zero,
             ticks_per_rev: f64::from(ticks_per_rev),
             quantum: i64::from(faults.encoders.map_or(1, |e| e.quantum.max(1))),
-            lidar: lidar.map(|l| (l, l.angles().map(|a| Vector::new(a.cos(), a.sin())).collect())),
+            // The rays in the robot's frame: the lidar's mounting angle is added to each.
+            lidar: lidar.map(|l| {
+                let rays = l.angles().map(|a| a + l.offset[2]);
+                (l, rays.map(|a| Vector::new(a.cos(), a.sin())).collect())
+            }),
             rng: ChaCha8Rng::seed_from_u64(seed),
             readings: Readings {
                 frame: SensorFrame::empty(),
@@ -158,8 +162,9 @@ impl Instruments {
         self.readings.frame = frame;
         self.readings.lidar.clear();
         if let Some((lidar, rays)) = &self.lidar {
+            let origin = pose.transform_point(Vector::new(lidar.offset[0], lidar.offset[1]));
             for dir in rays {
-                let hit = cast(&self.near, pose.translation, pose.rotation * *dir, lidar.range_max);
+                let hit = cast(&self.near, origin, pose.rotation * *dir, lidar.range_max);
                 let range = hit.map_or(lidar.range_max, |t| t.max(lidar.range_min));
                 let noise =
                     if lidar.noise > 0.0 { lidar.noise * gaussian(&mut self.rng) } else { 0.0 };

@@ -35,6 +35,7 @@ pub mod generate;
 pub mod input;
 mod instruments;
 pub mod judge;
+mod kinematic;
 mod linked;
 pub mod metrics;
 pub mod motor;
@@ -49,7 +50,7 @@ pub mod world;
 
 pub use body::{Body, BodyShape, MotorModel, TransferFunction};
 pub use excitation::{Excitation, ExcitationKind, ExcitedWheels};
-pub use extras::{Dash, ExtraRobot, Lidar, StartPose};
+pub use extras::{Dash, ExtraRobot, Kinematic, Lidar, Model, StartPose};
 pub use faults::Faults;
 pub use fixes::{FixTally, Fixes, Marker, Positioning};
 pub use judge::{Failure, Success};

@@ -13,8 +13,8 @@ use rapier2d::parry::bounding_volume::BoundingVolume;
 use rapier2d::parry::query;
 use rapier2d::parry::shape::SharedShape;
 use rapier2d::prelude::{
-    ColliderBuilder, ColliderHandle, MassProperties, PhysicsWorld, Pose, RigidBodyBuilder,
-    RigidBodyHandle, Vector,
+    ActiveCollisionTypes, ColliderBuilder, ColliderHandle, MassProperties, PhysicsWorld, Pose,
+    RigidBodyBuilder, RigidBodyHandle, Vector,
 };
 
 use crate::body::{Body, BodyShape};
@@ -166,14 +166,32 @@ impl Simulation {
         };
 
         let mut robots = Vec::new();
+        let drives = s.all_drives();
         for (i, (start, route)) in s.all_robots().into_iter().enumerate() {
             let pose = Pose::new(Vector::new(start.x, start.y), start.heading);
-            let (handle, collider) = world.insert(
-                RigidBodyBuilder::dynamic().pose(pose).can_sleep(false).additional_mass_properties(
-                    MassProperties::new(com, body.mass, body.inertia()),
-                ),
-                ColliderBuilder::new(chassis.footprint.clone()).density(0.0).friction(0.3),
-            );
+            let (dash, kinematic) = drives[i];
+            let collider =
+                ColliderBuilder::new(chassis.footprint.clone()).density(0.0).friction(0.3);
+            let (handle, collider) = if kinematic.is_some() {
+                // Its pose follows IR-SIM's equations; its contacts with fixed and other
+                // kinematic bodies are wanted too, to stop it (and count its collisions).
+                world.insert(
+                    RigidBodyBuilder::kinematic_position_based().pose(pose),
+                    collider.active_collision_types(ActiveCollisionTypes::all()),
+                )
+            } else {
+                world.insert(
+                    RigidBodyBuilder::dynamic()
+                        .pose(pose)
+                        .can_sleep(false)
+                        .additional_mass_properties(MassProperties::new(
+                            com,
+                            body.mass,
+                            body.inertia(),
+                        )),
+                    collider,
+                )
+            };
             let instruments = Instruments::new(
                 &s.config.sensors,
                 body.ultrasonic_rays,
@@ -189,7 +207,7 @@ impl Simulation {
                 collider,
                 motors: [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)],
                 instruments,
-                controller: Controller::new(&s.config, s.dash, start, route)?,
+                controller: Controller::new(&s.config, dash, kinematic, start, route)?,
                 link: s.link.map(|link| Linked::new(link, s.seed.wrapping_add(i as u64))),
                 fixes: FixSources::new(&s.fixes, s.seed.wrapping_add(i as u64)),
                 fix_tally: FixTally::default(),
@@ -493,14 +511,52 @@ impl Simulation {
         self.poses.clear();
         self.poses.extend(self.robots.iter().map(|r| *self.world.bodies[r.body].position()));
         self.crowd.walk(dt, elapsed, &self.poses, &self.chassis.footprint);
+        // Where each kinematic robot goes this tick, from where it is.
+        let mut paths: Vec<Option<(Pose2, Pose2)>> = Vec::with_capacity(self.robots.len());
+        for robot in &mut self.robots {
+            let path = robot.controller.kinematic().map(|drive| {
+                let p = self.world.bodies[robot.body].position();
+                let from = Pose2::new(p.translation.x, p.translation.y, p.rotation.angle());
+                (from, drive.advance(from, dt))
+            });
+            paths.push(path);
+        }
         for k in 1..=substeps {
-            for robot in &mut self.robots {
+            let fraction = k as f32 / substeps as f32;
+            for (robot, path) in self.robots.iter_mut().zip(&paths) {
                 let speeds = [robot.motors[0].advance(h), robot.motors[1].advance(h)];
-                push_wheels(&self.chassis, &mut self.world, robot.body, speeds, h);
+                match path {
+                    None => push_wheels(&self.chassis, &mut self.world, robot.body, speeds, h),
+                    Some((from, to)) => {
+                        let turn = guidebot_core::wrap_angle(to.heading - from.heading);
+                        let at = Pose::new(
+                            Vector::new(
+                                from.x + (to.x - from.x) * fraction,
+                                from.y + (to.y - from.y) * fraction,
+                            ),
+                            from.heading + turn * fraction,
+                        );
+                        self.world.bodies[robot.body].set_next_kinematic_position(at);
+                    }
+                }
             }
             self.crowd.place(&mut self.world, k as f32 / substeps as f32);
             self.world.step();
             self.count_contacts();
+        }
+        // A kinematic robot in contact stops for good, as IR-SIM's `stop` collision mode has it.
+        for robot in &mut self.robots {
+            let collider = robot.collider;
+            if let Some(drive) = robot.controller.kinematic() {
+                let touching = self
+                    .world
+                    .narrow_phase
+                    .contact_pairs_with(collider)
+                    .any(|pair| pair.has_any_active_contact());
+                if touching {
+                    drive.stop();
+                }
+            }
         }
         let position = self.world.bodies[self.robots[0].body].translation();
         let moved = (position - self.tally.last_position).length();

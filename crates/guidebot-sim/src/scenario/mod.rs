@@ -27,7 +27,7 @@ pub use error::{Problem, ScenarioError, line_column, locate_nearest, printable};
 
 use crate::body::Body;
 use crate::excitation::Excitation;
-use crate::extras::{Dash, ExtraRobot, Lidar, StartPose};
+use crate::extras::{Dash, ExtraRobot, Kinematic, Lidar, StartPose};
 use crate::faults::Faults;
 use crate::fixes::Fixes;
 use crate::judge::Success;
@@ -76,6 +76,9 @@ pub struct Scenario {
     pub lidar: Option<Lidar>,
     /// IR-SIM's dash controller instead of the navigator, if set.
     pub dash: Option<Dash>,
+    /// An IR-SIM kinematic model moving the first robot instead of its wheels, if set (with
+    /// `dash`, which it needs).
+    pub kinematic: Option<Kinematic>,
     /// More robots, after the first (whose trace and metrics a run reports).
     pub robots: Vec<ExtraRobot>,
     /// A serial line between each robot's wheel board and navigator board, if any; without
@@ -102,6 +105,9 @@ struct Source {
     translated: bool,
     /// What of the file was left out without changing what happens in it.
     warnings: Arc<[Problem]>,
+    /// The IR-SIM world the text was translated from, if any: a `seed` override translates it
+    /// again, since its random placements are drawn from the seed.
+    irsim: Option<Arc<str>>,
 }
 
 /// The file's layout, before presets are applied.
@@ -138,6 +144,8 @@ struct ScenarioFile {
     lidar: Option<Lidar>,
     #[serde(default)]
     dash: Option<Dash>,
+    #[serde(default)]
+    kinematic: Option<Kinematic>,
     #[serde(default)]
     robots: Vec<ExtraRobot>,
     #[serde(default)]
@@ -182,7 +190,8 @@ impl Scenario {
         let overrides = Vec::new();
         let origin = origin.into();
         let warnings = Arc::from([]);
-        resolve(Source { origin, text: text.into(), overrides, translated: false, warnings })
+        let text = text.into();
+        resolve(Source { origin, text, overrides, translated: false, warnings, irsim: None })
     }
 
     /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
@@ -193,9 +202,10 @@ impl Scenario {
         let origin = origin.into();
         #[cfg(feature = "irsim")]
         {
-            let (text, warnings) = irsim::to_toml(yaml, &origin)?;
+            let (text, warnings) = irsim::to_toml(yaml, &origin, 0)?;
             let (text, warnings) = (text.into(), warnings.into());
-            resolve(Source { origin, text, overrides: Vec::new(), translated: true, warnings })
+            let (overrides, irsim) = (Vec::new(), Some(yaml.into()));
+            resolve(Source { origin, text, overrides, translated: true, warnings, irsim })
         }
         #[cfg(not(feature = "irsim"))]
         {
@@ -327,6 +337,13 @@ impl Scenario {
         std::iter::once(first).chain(others).collect()
     }
 
+    /// Every robot's `dash` and kinematic model (if any), the first robot first: a robot of
+    /// `[[robots]]` takes its own `dash` if it has one, else the scenario's.
+    pub fn all_drives(&self) -> Vec<(Option<Dash>, Option<Kinematic>)> {
+        let others = self.robots.iter().map(|r| (r.dash.or(self.dash), r.kinematic));
+        std::iter::once((self.dash, self.kinematic)).chain(others).collect()
+    }
+
     /// Every fixed obstacle, the hall's walls first, with the field each came from.
     pub fn all_obstacles(&self) -> Vec<(String, Obstacle)> {
         let hall =
@@ -348,7 +365,18 @@ fn route_through(waypoints: &[Point], goal: Point) -> Route {
 }
 
 /// Reads, overrides, types and checks a source; every problem is located in the text.
-fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
+fn resolve(mut source: Source) -> Result<Scenario, ScenarioError> {
+    // An IR-SIM world's random placements are drawn from the seed: another seed, another
+    // placement, as IR-SIM's own seeding gives.
+    #[cfg(feature = "irsim")]
+    if let Some(yaml) = &source.irsim {
+        let seed = source.overrides.iter().rev().find(|o| o.key == "seed");
+        if let Some(seed) =
+            seed.and_then(|o| o.value.as_integer()).and_then(|s| u64::try_from(s).ok())
+        {
+            source.text = irsim::to_toml(yaml, &source.origin, seed)?.0.into();
+        }
+    }
     let fail = |problems: Vec<Problem>| Err(locate_all(&source, problems));
     let mut doc: Table = match toml::from_str(&source.text) {
         Ok(doc) => doc,
@@ -417,6 +445,7 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
         faults: file.faults,
         lidar: file.lidar,
         dash: file.dash,
+        kinematic: file.kinematic,
         robots: file.robots,
         link: file.link,
         fixes: file.fixes,

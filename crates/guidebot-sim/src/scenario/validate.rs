@@ -312,11 +312,33 @@ fn check_extras(c: &mut Checks, s: &Scenario) {
         c.within("lidar.angle_range", l.angle_range, 0.0, std::f32::consts::TAU);
         c.non_negative("lidar.noise", l.noise);
     }
-    if let Some(d) = &s.dash {
-        c.positive("dash.speed", d.speed);
-        c.positive("dash.turn_rate", d.turn_rate);
-        c.non_negative("dash.angle_tolerance", d.angle_tolerance);
-        c.positive("dash.goal_threshold", d.goal_threshold);
+    // A speed and turn rate of 0 stand the robot still (an IR-SIM robot without a behaviour).
+    let dashes = std::iter::once(("dash".to_owned(), s.dash))
+        .chain(s.robots.iter().enumerate().map(|(i, r)| (format!("robots[{i}].dash"), r.dash)));
+    for (at, d) in dashes {
+        if let Some(d) = d {
+            c.non_negative(format!("{at}.speed"), d.speed);
+            c.non_negative(format!("{at}.turn_rate"), d.turn_rate);
+            c.non_negative(format!("{at}.angle_tolerance"), d.angle_tolerance);
+            c.positive(format!("{at}.goal_threshold"), d.goal_threshold);
+        }
+    }
+    let models = std::iter::once(("kinematic".to_owned(), s.kinematic)).chain(
+        s.robots.iter().enumerate().map(|(i, r)| (format!("robots[{i}].kinematic"), r.kinematic)),
+    );
+    for ((at, k), (dash, _)) in models.zip(s.all_drives()) {
+        let Some(k) = k else { continue };
+        c.require(dash.is_some(), at.clone(), "a kinematic model is driven by `dash`: add one");
+        c.finite(format!("{at}.vel_max"), &k.vel_max);
+        c.finite(format!("{at}.vel_min"), &k.vel_min);
+        if k.model == crate::extras::Model::Acker {
+            c.positive(format!("{at}.wheelbase"), k.wheelbase);
+        }
+        if let Some(a) = k.acce {
+            for (i, x) in a.iter().enumerate() {
+                c.require(*x > 0.0, format!("{at}.acce[{i}]"), "must be positive (or no limit)");
+            }
+        }
     }
     if let Some(l) = &s.link {
         c.require(

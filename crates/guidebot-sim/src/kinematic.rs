@@ -1,0 +1,278 @@
+//! IR-SIM's kinematic robots: the `dash` behaviour for its omni, omni-angular and ackermann
+//! models, and each model's motion equation, so a robot of those kinds moves here as IR-SIM
+//! moves it (a kinematic body following the equations, not wheels pushing a body).
+
+use guidebot_core::{Behavior, Command, Events, Pose2, Route, Unicycle, Vec2, wrap_angle};
+
+use crate::extras::{Dash, Kinematic, Model};
+
+/// IR-SIM's `dash` command for `model` at `pose` towards `goal`, clipped to the limits: body
+/// frame [forward, lateral, yaw rate] (omni, omni-angular) or [speed, steering angle, 0]
+/// (acker). Zero within `threshold` of the goal (omni-angular then turns to `goal_heading`).
+pub(crate) fn dash(
+    k: &Kinematic,
+    pose: Pose2,
+    goal: Vec2,
+    goal_heading: f32,
+    threshold: f32,
+    tolerance: f32,
+    dt: f32,
+) -> [f32; 3] {
+    let to_goal = goal - pose.position();
+    let (distance, radian) = (to_goal.norm(), to_goal.y.atan2(to_goal.x));
+    let error = wrap_angle(radian - pose.heading);
+    let far = distance > threshold;
+    let raw = match k.model {
+        Model::Omni if far => [k.vel_max[0] * error.cos(), k.vel_max[1] * error.sin(), 0.0],
+        Model::Omni => [0.0; 3],
+        Model::OmniAngular => {
+            let (forward, lateral, target) = if far {
+                (k.vel_max[0] * error.cos(), k.vel_max[1] * error.sin(), radian)
+            } else {
+                (0.0, 0.0, goal_heading)
+            };
+            let turn = wrap_angle(target - pose.heading);
+            let yaw = if turn.abs() <= tolerance {
+                0.0
+            } else {
+                // With an angular acceleration limit the yaw rate ramps down so the robot can
+                // stop within the angle left (IR-SIM's exact discrete-time ramp).
+                let most = k.vel_max[2].abs();
+                let most = match k.acce.map(|a| a[2]).filter(|a| a.is_finite() && *a > 0.0) {
+                    Some(a) => {
+                        let left = turn.abs() - tolerance;
+                        // It turns ω·dt this step before braking: ω·dt + ω²/(2a) ≤ left.
+                        let a_dt = a * dt;
+                        most.min(-a_dt + (a_dt * a_dt + 2.0 * a * left).sqrt())
+                    }
+                    None => most,
+                };
+                most.copysign(turn)
+            };
+            [forward, lateral, yaw]
+        }
+        Model::Acker if far => {
+            let steer = if error.abs() < tolerance { 0.0 } else { error };
+            [k.vel_max[0], steer.clamp(-k.vel_max[1], k.vel_max[1]), 0.0]
+        }
+        Model::Acker => [0.0; 3],
+    };
+    let mut out = [0.0; 3];
+    for i in 0..3 {
+        out[i] = raw[i].clamp(k.vel_min[i].min(k.vel_max[i]), k.vel_max[i].max(k.vel_min[i]));
+    }
+    out
+}
+
+/// One step of `dt` s of IR-SIM's motion equation for `model` from `pose` with the ackermann
+/// steering angle `steer` (rad) under `command` (as [`dash`] gives it): the next pose and
+/// steering angle. Omni models move in the body frame rotated by the heading; ackermann turns
+/// by the steering angle it had at the step's start, then takes the commanded one.
+pub(crate) fn step(
+    k: &Kinematic,
+    pose: Pose2,
+    steer: f32,
+    command: [f32; 3],
+    dt: f32,
+) -> (Pose2, f32) {
+    let (c, s) = (pose.heading.cos(), pose.heading.sin());
+    match k.model {
+        Model::Omni | Model::OmniAngular => {
+            let [forward, lateral, yaw] = command;
+            let yaw = if k.model == Model::Omni { 0.0 } else { yaw };
+            let x = pose.x + (c * forward - s * lateral) * dt;
+            let y = pose.y + (s * forward + c * lateral) * dt;
+            (Pose2::new(x, y, wrap_angle(pose.heading + yaw * dt)), steer)
+        }
+        Model::Acker => {
+            let v = command[0];
+            let wheelbase = k.wheelbase.max(f32::MIN_POSITIVE);
+            let heading = wrap_angle(pose.heading + v * steer.tan() / wheelbase * dt);
+            (Pose2::new(pose.x + v * c * dt, pose.y + v * s * dt, heading), command[1])
+        }
+    }
+}
+
+/// A kinematic robot's controller: IR-SIM's `dash` over the route's points, with the command's
+/// rate limited by `acce`, and the pose it moves to each tick.
+#[derive(Debug, Clone)]
+pub(crate) struct KinematicDrive {
+    model: Kinematic,
+    params: Dash,
+    /// The start, then the route's points.
+    points: Vec<Vec2>,
+    target: usize,
+    forward: bool,
+    pub(crate) finished: bool,
+    /// Stopped for good by a contact.
+    stopped: bool,
+    /// The command of the last tick.
+    command: [f32; 3],
+    /// The ackermann steering angle, rad.
+    steer: f32,
+    pub(crate) pose: Pose2,
+}
+
+impl KinematicDrive {
+    pub(crate) fn new(model: Kinematic, params: Dash, start: Pose2, route: &Route) -> Self {
+        let points =
+            std::iter::once(start.position()).chain(route.points().iter().copied()).collect();
+        Self {
+            model,
+            params,
+            points,
+            target: 1,
+            forward: true,
+            finished: false,
+            stopped: false,
+            command: [0.0; 3],
+            steer: 0.0,
+            pose: start,
+        }
+    }
+
+    /// Decides the command for a tick of `dt` s from the true pose (as IR-SIM's behaviours
+    /// do), and reports it as a core command with no wheel set-points.
+    pub(crate) fn decide(&mut self, truth: Pose2, dt: f32) -> Command {
+        self.pose = truth;
+        let mut events = Events::empty();
+        if !self.finished
+            && (self.points[self.target] - truth.position()).norm() < self.params.goal_threshold
+        {
+            let last = self.points.len() - 1;
+            let at_end = if self.forward { self.target == last } else { self.target == 0 };
+            if at_end && !self.params.shuttle {
+                self.finished = true;
+                events |= Events::AT_GOAL;
+            } else {
+                if at_end {
+                    self.forward = !self.forward;
+                }
+                self.target = if self.forward { self.target + 1 } else { self.target - 1 };
+                events |= Events::WAYPOINT;
+            }
+        }
+        let goal = self.points[self.target];
+        let wanted = if self.finished || self.stopped {
+            [0.0; 3]
+        } else {
+            let p = &self.params;
+            dash(&self.model, truth, goal, truth.heading, p.goal_threshold, p.angle_tolerance, dt)
+        };
+        for (i, w) in wanted.into_iter().enumerate() {
+            self.command[i] = match self.model.acce {
+                // A stopped robot stands at once, as IR-SIM zeroes its velocity.
+                Some(a) if !self.stopped => {
+                    let most = a[i].abs() * dt;
+                    self.command[i] + (w - self.command[i]).clamp(-most, most)
+                }
+                _ => w,
+            };
+        }
+        let to_goal = goal - truth.position();
+        let error = wrap_angle(to_goal.y.atan2(to_goal.x) - truth.heading);
+        let requested = match self.model.model {
+            Model::Acker => {
+                let wheelbase = self.model.wheelbase.max(f32::MIN_POSITIVE);
+                Unicycle::new(self.command[0], self.command[0] * self.steer.tan() / wheelbase)
+            }
+            _ => Unicycle::new(self.command[0], self.command[2]),
+        };
+        Command {
+            wheels: Default::default(),
+            behavior: if self.finished { Behavior::AtGoal } else { Behavior::GoToGoal },
+            events,
+            transition: None,
+            pose: truth,
+            target: self.target,
+            dist_to_goal: to_goal.norm(),
+            desired_heading: wrap_angle(truth.heading + error),
+            heading_error: error,
+            requested,
+            measured: None,
+            heading_pid: Default::default(),
+            crooked_pid: Default::default(),
+        }
+    }
+
+    /// Where the robot is after `dt` s of the last command from `pose`, and takes the new
+    /// steering angle.
+    pub(crate) fn advance(&mut self, pose: Pose2, dt: f32) -> Pose2 {
+        let (next, steer) = step(&self.model, pose, self.steer, self.command, dt);
+        self.steer = steer;
+        next
+    }
+
+    /// Stops the robot for good (IR-SIM's `stop` collision mode).
+    pub(crate) fn stop(&mut self) {
+        self.stopped = true;
+        self.command = [0.0; 3];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(model: Model, vel_max: [f32; 3]) -> Kinematic {
+        Kinematic { model, vel_max, vel_min: vel_max.map(|v| -v), wheelbase: 3.0, acce: None }
+    }
+
+    #[test]
+    fn omni_dashes_in_the_body_frame_and_keeps_its_heading() {
+        let k = model(Model::Omni, [1.0, 1.0, 0.0]);
+        let pose = Pose2::new(0.0, 0.0, std::f32::consts::FRAC_PI_2);
+        let cmd = dash(&k, pose, Vec2::new(3.0, 0.0), 0.0, 0.1, 0.1, 0.1);
+        // The goal is to the right of a robot facing +y: all lateral, to the right.
+        assert!(cmd[0].abs() < 1e-6 && (cmd[1] + 1.0).abs() < 1e-6, "{cmd:?}");
+        let (next, _) = step(&k, pose, 0.0, cmd, 0.1);
+        assert!((next.x - 0.1).abs() < 1e-6 && next.y.abs() < 1e-6);
+        assert_eq!(next.heading, pose.heading);
+        assert_eq!(
+            dash(&k, pose, Vec2::new(0.05, 0.0), 0.0, 0.1, 0.1, 0.1),
+            [0.0; 3],
+            "at the goal"
+        );
+    }
+
+    #[test]
+    fn ackermann_turns_by_the_steering_angle_it_had() {
+        let k = model(Model::Acker, [4.0, 1.0, 0.0]);
+        let pose = Pose2::new(1.0, 1.0, 0.0);
+        let cmd = dash(&k, pose, Vec2::new(40.0, 40.0), 0.0, 0.3, 0.1, 0.1);
+        // 45 degrees to the goal, more than the 1 rad steering limit allows? No: 0.785 < 1.
+        assert_eq!(cmd[0], 4.0);
+        assert!((cmd[1] - std::f32::consts::FRAC_PI_4).abs() < 1e-5, "{cmd:?}");
+        let (next, steer) = step(&k, pose, 0.0, cmd, 0.1);
+        // The first step goes straight (the old angle was 0) and then takes the new one.
+        assert!((next.x - 1.4).abs() < 1e-6 && next.heading == 0.0 && steer == cmd[1]);
+        let (then, _) = step(&k, next, steer, cmd, 0.1);
+        let turned = 4.0 * steer.tan() / 3.0 * 0.1;
+        assert!((then.heading - turned).abs() < 1e-6, "{} vs {turned}", then.heading);
+        let sharp = dash(&k, pose, Vec2::new(-5.0, 1.0), 0.0, 0.3, 0.1, 0.1);
+        assert_eq!(sharp[1], 1.0, "clipped to the steering limit");
+    }
+
+    #[test]
+    fn omni_angular_turns_towards_the_goal_while_it_moves() {
+        let k = model(Model::OmniAngular, [1.0, 1.0, 2.0]);
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let cmd = dash(&k, pose, Vec2::new(0.0, 5.0), 0.0, 0.1, 0.1, 0.1);
+        assert!(cmd[0].abs() < 1e-6 && (cmd[1] - 1.0).abs() < 1e-6 && cmd[2] == 2.0, "{cmd:?}");
+        let (next, _) = step(&k, pose, 0.0, cmd, 0.1);
+        assert!((next.y - 0.1).abs() < 1e-6 && (next.heading - 0.2).abs() < 1e-6);
+    }
+
+    #[test]
+    fn acceleration_limits_ramp_the_command() {
+        let mut k = model(Model::Omni, [2.0, 2.0, 0.0]);
+        k.acce = Some([1.0, 1.0, 0.0]);
+        let dash = Dash { goal_threshold: 0.1, ..Dash::default() };
+        let route = Route::from_points(&[Vec2::new(10.0, 0.0)]).expect("a route");
+        let mut drive = KinematicDrive::new(k, dash, Pose2::new(0.0, 0.0, 0.0), &route);
+        drive.decide(Pose2::new(0.0, 0.0, 0.0), 0.1);
+        assert!((drive.command[0] - 0.1).abs() < 1e-6, "{:?}", drive.command);
+        drive.decide(Pose2::new(0.0, 0.0, 0.0), 0.1);
+        assert!((drive.command[0] - 0.2).abs() < 1e-6, "{:?}", drive.command);
+    }
+}

@@ -1,0 +1,569 @@
+//! One IR-SIM object (a robot or an obstacle) with its own values, read with IR-SIM's defaults,
+//! and what it becomes in a guidebot scenario: a robot's start, route and drive, an obstacle's
+//! fixed shapes, or a walking obstacle.
+
+use serde_yaml_ng::Value;
+
+use super::Refusal;
+use super::place::{Placer, PolygonRanges};
+use super::yaml::is_numbers;
+use crate::scenario::limits::MAX_POLYGON_POINTS;
+
+/// A line string's walls are this thick, m: IR-SIM's lines have no thickness.
+const LINE_THICKNESS: f32 = 0.01;
+
+/// An object's outline, in its own frame.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Shape {
+    /// A circle, its centre `center` from the object's position (in the object's frame).
+    Circle { radius: f32, center: [f32; 2] },
+    /// A rectangle centred on the object, its length along the heading.
+    Rectangle { length: f32, width: f32 },
+    /// A polygon's vertices.
+    Polygon { vertices: Vec<[f32; 2]> },
+    /// An open line through the vertices.
+    Linestring { vertices: Vec<[f32; 2]> },
+    /// A polygon star-shaped about `center` (IR-SIM's random polygon), in world coordinates.
+    Star { center: [f32; 2], vertices: Vec<[f32; 2]> },
+}
+
+impl Shape {
+    /// IR-SIM's name for the shape.
+    pub(super) fn name(&self) -> &'static str {
+        match self {
+            Shape::Circle { .. } => "circle",
+            Shape::Rectangle { .. } => "rectangle",
+            Shape::Polygon { .. } => "polygon",
+            Shape::Linestring { .. } => "linestring",
+            Shape::Star { .. } => "polygon",
+        }
+    }
+}
+
+/// IR-SIM's `dash` parameters for one object; speed and turn rate 0 stand it still.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct DashParams {
+    pub speed: f32,
+    turn_rate: f32,
+    angle_tolerance: f32,
+    goal_threshold: f32,
+    shuttle: bool,
+}
+
+/// A kinematic model's name (as the scenario spells it) and limits.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Model {
+    name: &'static str,
+    vel_max: [f32; 3],
+    vel_min: [f32; 3],
+    wheelbase: f32,
+    acce: Option<[f32; 3]>,
+}
+
+/// How a robot moves.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Drive {
+    /// Pushed by its wheels (IR-SIM's `diff`), steered by `dash`.
+    Wheels(DashParams),
+    /// Moved by a kinematic model, steered by `dash`.
+    Kinematic(DashParams, Model),
+}
+
+impl Drive {
+    /// Its `[dash]` table's lines, and its `[kinematic]` table's if it has a model.
+    pub(super) fn tables(&self) -> (String, Option<String>) {
+        let (Drive::Wheels(d) | Drive::Kinematic(d, _)) = self;
+        let dash = format!(
+            "speed = {}\nturn_rate = {}\nangle_tolerance = {}\ngoal_threshold = {}\nshuttle = {}",
+            d.speed, d.turn_rate, d.angle_tolerance, d.goal_threshold, d.shuttle
+        );
+        let model = match self {
+            Drive::Wheels(_) => None,
+            Drive::Kinematic(_, m) => {
+                let triple = |xs: [f32; 3]| format!("[{}, {}, {}]", xs[0], xs[1], xs[2]);
+                let mut text = format!(
+                    "model = \"{}\"\nvel_max = {}\nvel_min = {}\nwheelbase = {}",
+                    m.name,
+                    triple(m.vel_max),
+                    triple(m.vel_min),
+                    m.wheelbase
+                );
+                if let Some(a) = m.acce {
+                    text.push_str(&format!("\nacce = {}", triple(a)));
+                }
+                Some(text)
+            }
+        };
+        (dash, model)
+    }
+}
+
+/// An obstacle that moves by `dash`: its speed, goal threshold and kinematics.
+#[derive(Debug, Clone)]
+struct Moving {
+    kinematics: String,
+    vel_max: Vec<f32>,
+    goal_threshold: f32,
+    shuttle: bool,
+}
+
+/// One object, read.
+#[derive(Debug, Clone)]
+pub(super) struct Object {
+    /// Position and heading.
+    pub state: [f32; 3],
+    /// Its goals in order (IR-SIM's default `[1, 9]` if it gives none).
+    pub goals: Vec<[f32; 2]>,
+    pub shape: Shape,
+    /// How it moves, as a robot.
+    pub drive: Drive,
+    /// Its lidar's `[lidar]` table lines, if it has one.
+    pub lidar: Option<String>,
+    /// Nothing collides with it and no sensor sees it.
+    unobstructed: bool,
+    /// Its behaviour, as an obstacle.
+    moving: Option<Moving>,
+}
+
+fn number(v: &Value, key: &str, at: &str) -> Result<Option<f32>, Refusal> {
+    match v.get(key) {
+        None | Some(Value::Null) => Ok(None),
+        Some(x) => x
+            .as_f64()
+            .map(|x| Some(x as f32))
+            .ok_or_else(|| (format!("{at}.{key}"), "must be a number".into())),
+    }
+}
+
+fn numbers(v: &Value, key: &str, at: &str) -> Result<Option<Vec<f32>>, Refusal> {
+    match v.get(key) {
+        None | Some(Value::Null) => Ok(None),
+        Some(x) if is_numbers(x) => Ok(Some(
+            x.as_sequence()
+                .into_iter()
+                .flatten()
+                .filter_map(Value::as_f64)
+                .map(|x| x as f32)
+                .collect(),
+        )),
+        Some(_) => Err((format!("{at}.{key}"), "must be a list of numbers".into())),
+    }
+}
+
+fn flag(v: &Value, key: &str, at: &str) -> Result<bool, Refusal> {
+    match v.get(key) {
+        None | Some(Value::Null) => Ok(false),
+        Some(x) => {
+            x.as_bool().ok_or_else(|| (format!("{at}.{key}"), "must be true or false".into()))
+        }
+    }
+}
+
+fn points(v: &Value, at: &str) -> Result<Vec<[f32; 2]>, Refusal> {
+    let bad = || (format!("{at}.vertices"), "must be a list of [x, y] points".to_owned());
+    let items = v.get("vertices").and_then(Value::as_sequence).ok_or_else(bad)?;
+    if items.len() > MAX_POLYGON_POINTS {
+        let why = format!("at most {MAX_POLYGON_POINTS} points to a polygon, not {}", items.len());
+        return Err((format!("{at}.vertices"), why));
+    }
+    items
+        .iter()
+        .map(|p| {
+            let xy = p.as_sequence().filter(|_| is_numbers(p)).ok_or_else(bad)?;
+            match xy.as_slice() {
+                [x, y, ..] => {
+                    Ok([x.as_f64().unwrap_or(0.0) as f32, y.as_f64().unwrap_or(0.0) as f32])
+                }
+                _ => Err(bad()),
+            }
+        })
+        .collect()
+}
+
+fn range<const N: usize>(
+    v: &Value,
+    key: &str,
+    at: &str,
+    default: [f64; N],
+) -> Result<[f64; N], Refusal> {
+    match numbers(v, key, at)? {
+        None => Ok(default),
+        Some(xs) if xs.len() == N => Ok(std::array::from_fn(|i| f64::from(xs[i]))),
+        Some(_) => Err((format!("{at}.{key}"), format!("must be {N} numbers"))),
+    }
+}
+
+fn shape(v: Option<&Value>, at: &str, placer: &mut Placer) -> Result<Shape, Refusal> {
+    let at = format!("{at}.shape");
+    let Some(v) = v.filter(|v| !v.is_null()) else {
+        return Ok(Shape::Circle { radius: 0.2, center: [0.0; 2] });
+    };
+    let name = v.get("name").and_then(Value::as_str).unwrap_or("circle");
+    let size = |key: &str| -> Result<f32, Refusal> {
+        number(v, key, &at)?.ok_or_else(|| (format!("{at}.{key}"), "missing".to_owned()))
+    };
+    // IR-SIM draws a random shape's size from its ranges, here from the world's seed.
+    if flag(v, "random_shape", &at)? {
+        return match name {
+            "circle" => {
+                let [low, high] = range(v, "radius_range", &at, [0.1, 1.0])?;
+                Ok(Shape::Circle { radius: placer.uniform(low, high) as f32, center: [0.0; 2] })
+            }
+            "polygon" => {
+                let whole = range(v, "num_vertices_range", &at, [4.0, 10.0])?;
+                let ranges = PolygonRanges {
+                    center: range(v, "center_range", &at, [0.0; 4])?,
+                    avg_radius: range(v, "avg_radius_range", &at, [0.1, 1.0])?,
+                    irregularity: range(v, "irregularity_range", &at, [0.0, 1.0])?,
+                    spikeyness: range(v, "spikeyness_range", &at, [0.0, 1.0])?,
+                    vertices: whole.map(|x| x as i64),
+                };
+                let (c, points) = placer.polygon(&ranges);
+                let f = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
+                Ok(Shape::Star { center: f(c), vertices: points.into_iter().map(f).collect() })
+            }
+            other => {
+                let why = format!("a random `{other}` is not supported; only circles and polygons");
+                Err((format!("{at}.random_shape"), why))
+            }
+        };
+    }
+    Ok(match name {
+        "circle" => {
+            let center = numbers(v, "center", &at)?.unwrap_or_default();
+            let c = |i: usize| center.get(i).copied().unwrap_or(0.0);
+            Shape::Circle { radius: number(v, "radius", &at)?.unwrap_or(0.2), center: [c(0), c(1)] }
+        }
+        "rectangle" => Shape::Rectangle { length: size("length")?, width: size("width")? },
+        "polygon" => Shape::Polygon { vertices: points(v, &at)? },
+        "linestring" => Shape::Linestring { vertices: points(v, &at)? },
+        other => {
+            return Err((format!("{at}.name"), format!("a shape `{other}` is not supported")));
+        }
+    })
+}
+
+/// Its goals: one `[x, y, ...]`, or a list of them.
+fn goals(v: Option<&Value>, at: &str) -> Result<Vec<[f32; 2]>, Refusal> {
+    let bad = || (format!("{at}.goal"), "must be [x, y, heading] or a list of them".to_owned());
+    let Some(v) = v.filter(|v| !v.is_null()) else { return Ok(vec![[1.0, 9.0]]) };
+    let one = |g: &Value| -> Result<[f32; 2], Refusal> {
+        let xs = g.as_sequence().filter(|_| is_numbers(g)).ok_or_else(bad)?;
+        match xs.as_slice() {
+            [x, y, ..] => Ok([x.as_f64().unwrap_or(0.0) as f32, y.as_f64().unwrap_or(0.0) as f32]),
+            _ => Err(bad()),
+        }
+    };
+    if is_numbers(v) {
+        return Ok(vec![one(v)?]);
+    }
+    let items = v.as_sequence().filter(|s| !s.is_empty()).ok_or_else(bad)?;
+    items.iter().map(one).collect()
+}
+
+impl Object {
+    /// Reads one object's mapping; `at` names its group (`robot[0]`, `obstacle[2]`).
+    pub(super) fn read(v: &Value, at: &str, placer: &mut Placer) -> Result<Self, Refusal> {
+        let robot = at.starts_with("robot");
+        if let Some(mode) = v.get("arrive_mode").filter(|m| m.as_str() != Some("position")) {
+            let _ = mode;
+            let why = "only `position` is supported (a goal is reached at its position)";
+            return Err((format!("{at}.arrive_mode"), why.into()));
+        }
+        let shape = shape(v.get("shape"), at, placer)?;
+        // Vertices without a state stand where they are given (IR-SIM's default state [1, 1,
+        // 0] for the others).
+        let vertices =
+            matches!(shape, Shape::Polygon { .. } | Shape::Linestring { .. } | Shape::Star { .. });
+        let default = if vertices { vec![0.0, 0.0, 0.0] } else { vec![1.0, 1.0, 0.0] };
+        let state = numbers(v, "state", at)?.unwrap_or(default);
+        let [x, y, rest @ ..] = state.as_slice() else {
+            return Err((format!("{at}.state"), "needs [x, y] or [x, y, heading]".into()));
+        };
+        let heading = rest.first().copied().unwrap_or(0.0);
+        let unobstructed = flag(v, "unobstructed", at)?;
+        let still = flag(v, "static", at)?;
+        let kinematics = match v.get("kinematics").filter(|k| !k.is_null()) {
+            None => robot.then(|| "diff".to_owned()),
+            Some(k) => Some(k.get("name").and_then(Value::as_str).unwrap_or("diff").to_owned()),
+        };
+        if let Some(mode) = v.get("kinematics").and_then(|k| k.get("mode")).and_then(Value::as_str)
+            && mode != "steer"
+        {
+            let why = format!("ackermann mode `{mode}` is not supported; only `steer`");
+            return Err((format!("{at}.kinematics.mode"), why));
+        }
+        let behavior = match v.get("behavior").filter(|b| !b.is_null()) {
+            None => None,
+            Some(b) => match b.get("name").and_then(Value::as_str) {
+                Some("dash") => Some(b),
+                other => {
+                    let name = other.unwrap_or("(none)");
+                    let why = format!("behaviour `{name}` is not supported; only `dash`");
+                    return Err((format!("{at}.behavior.name"), why));
+                }
+            },
+        };
+        let shuttle = behavior.map(|b| flag(b, "loop", &format!("{at}.behavior"))).transpose()?;
+        let shuttle = shuttle.unwrap_or(false);
+        let tolerance = behavior
+            .map(|b| number(b, "angle_tolerance", &format!("{at}.behavior")))
+            .transpose()?
+            .flatten()
+            .unwrap_or(0.1);
+        let goal_threshold = number(v, "goal_threshold", at)?.unwrap_or(0.1);
+        let goals = goals(v.get("goal"), at)?;
+        if shuttle && goals.len() > 1 {
+            let why = "looping over several goals is not supported (one goal shuttles)";
+            return Err((format!("{at}.behavior.loop"), why.into()));
+        }
+        let dims = match kinematics.as_deref() {
+            Some("omni_angular") => 3,
+            _ => 2,
+        };
+        let vel_max = numbers(v, "vel_max", at)?.unwrap_or_else(|| vec![1.0; dims]);
+        let vel_min = numbers(v, "vel_min", at)?.unwrap_or_else(|| vec![-1.0; dims]);
+        let acce = numbers(v, "acce", at)?;
+        let component = |xs: &[f32], i: usize, default: f32| xs.get(i).copied().unwrap_or(default);
+        // A robot without a behaviour, or a static one, stands still, as in IR-SIM.
+        let moves = behavior.is_some() && !still;
+        let dash = DashParams {
+            speed: if moves { component(&vel_max, 0, 1.0) } else { 0.0 },
+            turn_rate: if moves { component(&vel_max, 1, 1.0) } else { 0.0 },
+            angle_tolerance: tolerance,
+            goal_threshold,
+            shuttle,
+        };
+        let drive = match kinematics.as_deref() {
+            None | Some("diff") => {
+                if robot && acce.as_ref().is_some_and(|a| a.iter().any(|x| x.is_finite())) {
+                    let why = "acceleration limits on a `diff` robot are not supported (only on \
+                               omni, omni_angular and acker robots)";
+                    return Err((format!("{at}.acce"), why.into()));
+                }
+                Drive::Wheels(dash)
+            }
+            Some(name @ ("omni" | "omni_angular" | "acker")) => {
+                let three = |xs: &[f32], default: f32| {
+                    [0, 1, 2].map(|i| if i < dims { component(xs, i, default) } else { 0.0 })
+                };
+                let (vel_max, vel_min) = if moves {
+                    (three(&vel_max, 1.0), three(&vel_min, -1.0))
+                } else {
+                    ([0.0; 3], [0.0; 3])
+                };
+                let wheelbase = match v.get("shape").and_then(|s| s.get("wheelbase")) {
+                    Some(w) if name == "acker" => w.as_f64().map_or(1.0, |w| w as f32),
+                    _ => 1.0,
+                };
+                if name == "acker" && rest.get(1).is_some_and(|steer| *steer != 0.0) {
+                    let why = "a car starting with its wheels turned is not supported";
+                    return Err((format!("{at}.state"), why.into()));
+                }
+                let acce = acce.filter(|a| a.iter().any(|x| x.is_finite())).map(|a| {
+                    [0, 1, 2].map(|i| a.get(i).copied().filter(|x| x.is_finite()).unwrap_or(1e9))
+                });
+                let model = Model {
+                    name: match name {
+                        "omni" => "omni",
+                        "omni_angular" => "omni-angular",
+                        _ => "acker",
+                    },
+                    vel_max,
+                    vel_min,
+                    wheelbase,
+                    acce,
+                };
+                Drive::Kinematic(dash, model)
+            }
+            Some(other) => {
+                let why = format!(
+                    "kinematics `{other}` is not supported; only `diff`, `omni`, `omni_angular` \
+                     and `acker`"
+                );
+                return Err((format!("{at}.kinematics.name"), why));
+            }
+        };
+        if robot {
+            if unobstructed {
+                let why = "a robot nothing collides with is not supported";
+                return Err((format!("{at}.unobstructed"), why.into()));
+            }
+            if let Some(d) = v.get("state_dim").filter(|d| d.as_f64() != Some(3.0)) {
+                let _ = d;
+                return Err((
+                    format!("{at}.state_dim"),
+                    "only 3 (x, y, heading) is supported".into(),
+                ));
+            }
+            if matches!(shape, Shape::Circle { center, .. } if center != [0.0; 2]) {
+                let why = "a robot's shape off its centre is not supported";
+                return Err((format!("{at}.shape.center"), why.into()));
+            }
+        }
+        let lidar = lidar(v.get("sensors"), at)?;
+        let moving = behavior.filter(|_| !robot && !still).map(|_| Moving {
+            kinematics: kinematics.clone().unwrap_or_default(),
+            vel_max: vel_max.clone(),
+            goal_threshold,
+            shuttle,
+        });
+        if !robot && moving.is_some() && kinematics.is_none() {
+            let why = "an obstacle with a behaviour needs its `kinematics`";
+            return Err((format!("{at}.kinematics"), why.into()));
+        }
+        Ok(Self { state: [*x, *y, heading], goals, shape, drive, lidar, unobstructed, moving })
+    }
+
+    /// As a walking obstacle (a scenario's `[[people]]` entry): an omni obstacle dashing for
+    /// its goal walks there in a straight line at its speed, and stops where IR-SIM's stops,
+    /// the first step within its goal threshold. `None` if it does not move.
+    pub(super) fn walker(
+        &self,
+        at: &str,
+        step: f32,
+        unobstructed_obstacles: bool,
+    ) -> Result<Option<String>, Refusal> {
+        let Some(m) = &self.moving else { return Ok(None) };
+        if self.unobstructed {
+            return Ok(None);
+        }
+        let refuse = |key: &str, why: &str| Err((format!("{at}.{key}"), why.to_owned()));
+        if !unobstructed_obstacles {
+            return refuse(
+                "behavior",
+                "a moving obstacle stops at its first contact in IR-SIM's `stop` collision mode; \
+                 guidebot's moving obstacles walk on (use `unobstructed_obstacles`)",
+            );
+        }
+        if m.kinematics != "omni" {
+            return refuse("kinematics.name", "only `omni` obstacles move (in a straight line)");
+        }
+        let Shape::Circle { radius, center: [0.0, 0.0] } = self.shape else {
+            return refuse("shape", "only a circle centred on the obstacle moves");
+        };
+        let speed = m.vel_max.first().copied().unwrap_or(1.0);
+        if m.vel_max.get(1).copied().unwrap_or(1.0) != speed || self.state[2] != 0.0 {
+            let why = "a moving obstacle needs the same top speed forward and sideways and a \
+                       heading of 0 (else it does not go straight)";
+            return refuse("vel_max", why);
+        }
+        if m.shuttle || self.goals.len() > 1 {
+            return refuse("behavior", "a moving obstacle heads for one goal (no `loop`)");
+        }
+        let (from, goal) = ([self.state[0], self.state[1]], self.goals[0]);
+        let length = (goal[0] - from[0]).hypot(goal[1] - from[1]);
+        // It moves a full step at a time while farther than the threshold.
+        let stride = speed * step;
+        let travel = if length <= m.goal_threshold || stride <= 0.0 {
+            0.0
+        } else {
+            ((length - m.goal_threshold) / stride).ceil() * stride
+        };
+        let t = if length > 0.0 { travel / length } else { 0.0 };
+        let to = [from[0] + (goal[0] - from[0]) * t, from[1] + (goal[1] - from[1]) * t];
+        Ok(Some(format!(
+            "radius = {radius}\nspeed = {speed}\npath = [[{}, {}], [{}, {}]]\nmode = \"once\"\nyields = false",
+            from[0], from[1], to[0], to[1]
+        )))
+    }
+
+    /// As fixed obstacles (`[[obstacles]]` entries): none if nothing collides with it.
+    pub(super) fn fixed(&self, at: &str) -> Result<Vec<String>, Refusal> {
+        if self.unobstructed {
+            return Ok(Vec::new());
+        }
+        let [x, y, heading] = self.state;
+        let (c, s) = (heading.cos(), heading.sin());
+        let place = |[vx, vy]: [f32; 2]| [x + c * vx - s * vy, y + s * vx + c * vy];
+        Ok(match &self.shape {
+            Shape::Circle { radius, center } => {
+                let [cx, cy] = place(*center);
+                vec![format!("kind = \"circle\"\ncentre = [{cx}, {cy}]\nradius = {radius}")]
+            }
+            Shape::Rectangle { length, width } => vec![format!(
+                "kind = \"box\"\ncentre = [{x}, {y}]\nsize = [{length}, {width}]\nheading = {heading}"
+            )],
+            Shape::Polygon { vertices } => {
+                let points: Vec<String> = vertices
+                    .iter()
+                    .map(|v| place(*v))
+                    .map(|[a, b]| format!("[{a}, {b}]"))
+                    .collect();
+                vec![format!("kind = \"polygon\"\npoints = [{}]", points.join(", "))]
+            }
+            Shape::Star { center, vertices } => {
+                // A fan of triangles about the centre: guidebot's polygons are convex.
+                let (c, n) = (place(*center), vertices.len());
+                (0..n)
+                    .map(|i| (place(vertices[i]), place(vertices[(i + 1) % n])))
+                    .filter(|(a, b)| {
+                        let area = (a[0] - c[0]) * (b[1] - c[1]) - (a[1] - c[1]) * (b[0] - c[0]);
+                        area.abs() > 1e-6
+                    })
+                    .map(|([ax, ay], [bx, by])| {
+                        format!(
+                            "kind = \"polygon\"\npoints = [[{}, {}], [{ax}, {ay}], [{bx}, {by}]]",
+                            c[0], c[1]
+                        )
+                    })
+                    .collect()
+            }
+            Shape::Linestring { vertices } => {
+                if vertices.len() < 2 {
+                    return Err((
+                        format!("{at}.shape.vertices"),
+                        "needs two points or more".into(),
+                    ));
+                }
+                vertices
+                    .windows(2)
+                    .map(|w| {
+                        let ([ax, ay], [bx, by]) = (place(w[0]), place(w[1]));
+                        format!(
+                            "kind = \"wall\"\nfrom = [{ax}, {ay}]\nto = [{bx}, {by}]\nthickness = {LINE_THICKNESS}"
+                        )
+                    })
+                    .collect()
+            }
+        })
+    }
+}
+
+/// A robot's lidar, as `[lidar]` table lines: IR-SIM's defaults, its range noise only with
+/// `noise: true` (IR-SIM's lidar2d draws no angle noise, whatever `angle_std`).
+fn lidar(sensors: Option<&Value>, at: &str) -> Result<Option<String>, Refusal> {
+    let Some(sensors) = sensors.filter(|s| !s.is_null()) else { return Ok(None) };
+    let sensors = super::yaml::list(sensors);
+    let Some(s) = sensors.first() else { return Ok(None) };
+    let at = format!("{at}.sensors[0]");
+    if sensors.len() > 1 {
+        let why = format!("a robot has at most one `lidar2d`, not {}", sensors.len());
+        return Err((at.replace("[0]", ""), why));
+    }
+    let kind = s
+        .get("type")
+        .and_then(Value::as_str)
+        .or(s.get("name").and_then(Value::as_str))
+        .unwrap_or("lidar2d");
+    if kind != "lidar2d" {
+        let why = format!("sensor `{kind}` is not supported; only `lidar2d`");
+        return Err((at, why));
+    }
+    let noisy = flag(s, "noise", &at)?;
+    let noise = if noisy { number(s, "std", &at)?.unwrap_or(0.2) } else { 0.0 };
+    let offset = numbers(s, "offset", &at)?.unwrap_or_default();
+    let o = |i: usize| offset.get(i).copied().unwrap_or(0.0);
+    let beams = s.get("number").map_or(Some(100), Value::as_u64);
+    let beams =
+        beams.ok_or_else(|| (format!("{at}.number"), "must be a whole number".to_owned()))?;
+    Ok(Some(format!(
+        "beams = {beams}\nrange_min = {}\nrange_max = {}\nangle_range = {}\nnoise = {noise}\noffset = [{}, {}, {}]",
+        number(s, "range_min", &at)?.unwrap_or(0.0),
+        number(s, "range_max", &at)?.unwrap_or(10.0),
+        number(s, "angle_range", &at)?.unwrap_or(std::f32::consts::PI),
+        o(0),
+        o(1),
+        o(2)
+    )))
+}
