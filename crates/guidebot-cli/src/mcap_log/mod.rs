@@ -264,15 +264,15 @@ fn no_return_as_infinity(range: f32, range_max: f32) -> f64 {
     if range >= range_max { f64::INFINITY } else { f64::from(range) }
 }
 
-/// An empty scan of `lidar`: its rays from the robot's centre, evenly spread from the first
-/// angle to the last, as `foxglove.LaserScan` spreads them.
+/// An empty scan of `lidar`: its rays from where it sits on the robot (its `offset`), evenly
+/// spread from the first angle to the last, as `foxglove.LaserScan` spreads them.
 fn scan(lidar: &Lidar) -> LaserScan {
     let mut angles = lidar.angles();
     let start = angles.next().unwrap_or(0.0);
     let end = angles.last().unwrap_or(start);
     LaserScan {
         frame_id: BASE_LINK.into(),
-        pose: Some(pose(0.0, 0.0, rays::SENSOR_HEIGHT, 0.0)),
+        pose: Some(pose(lidar.offset[0], lidar.offset[1], rays::SENSOR_HEIGHT, lidar.offset[2])),
         start_angle: f64::from(start),
         end_angle: f64::from(end),
         ranges: Vec::with_capacity(lidar.beams as usize),
