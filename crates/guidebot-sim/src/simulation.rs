@@ -107,6 +107,8 @@ pub struct Simulation {
     contacts: Vec<ColliderHandle>,
     /// Scratch for the robots' poses each tick (kept to spare an allocation a tick).
     poses: Vec<Pose>,
+    /// Scratch for where each kinematic robot goes this tick, from where it is.
+    paths: Vec<Option<(Pose2, Pose2)>>,
     record: bool,
     /// The trace is cleared before each tick ([`Simulation::latest_tick_only`]).
     latest_only: bool,
@@ -249,6 +251,7 @@ impl Simulation {
             touching: Vec::new(),
             contacts: Vec::new(),
             poses: Vec::new(),
+            paths: Vec::new(),
             record: true,
             latest_only: false,
             trace,
@@ -512,7 +515,8 @@ impl Simulation {
         self.poses.extend(self.robots.iter().map(|r| *self.world.bodies[r.body].position()));
         self.crowd.walk(dt, elapsed, &self.poses, &self.chassis.footprint);
         // Where each kinematic robot goes this tick, from where it is.
-        let mut paths: Vec<Option<(Pose2, Pose2)>> = Vec::with_capacity(self.robots.len());
+        let mut paths = std::mem::take(&mut self.paths);
+        paths.clear();
         for robot in &mut self.robots {
             let path = robot.controller.kinematic().map(|drive| {
                 let p = self.world.bodies[robot.body].position();
@@ -544,6 +548,7 @@ impl Simulation {
             self.world.step();
             self.count_contacts();
         }
+        self.paths = paths;
         // A kinematic robot in contact stops for good, as IR-SIM's `stop` collision mode has it.
         for robot in &mut self.robots {
             let collider = robot.collider;

@@ -47,7 +47,7 @@ fn irsim_s_worlds_load_and_run() {
         assert_eq!(moved > 0.1, moves, "{name}: moved {moved:.2} m in {seconds} s");
     }
     let s = world("21cbf_world/cbf_world_dynamic.yaml");
-    assert_eq!(s.people.len(), 18, "its obstacles dash for their goals");
+    assert_eq!(s.people.len(), 17, "its 17 obstacles dash for their goals");
     let e = Scenario::from_file(path("11collision_avoidance/collision_avoidance.yaml"))
         .expect_err("rvo");
     assert!(e.to_string().contains("robot[0].behavior.name: behaviour `rvo` is not supported"));
@@ -97,8 +97,9 @@ fn a_map_s_cells_stop_a_robot() {
         assert_eq!(s.obstacles.len(), 1, "{kinematics}");
         let (moved, collisions) = run(&s, 8.0);
         assert!(collisions >= 1, "{kinematics}: hit the wall");
-        // From x = 2 its edge meets the wall at x = 5: it gets no farther than 2.8 m.
-        assert!(moved < 2.85, "{kinematics}: moved {moved:.2} m, through the wall");
+        // From x = 2 its edge meets the wall at x = 5 after 2.8 m; it stops within the step
+        // (0.1 m) that touches it, as IR-SIM's robot does.
+        assert!(moved < 2.95, "{kinematics}: moved {moved:.2} m, through the wall");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -107,6 +107,7 @@ struct Source {
     warnings: Arc<[Problem]>,
     /// The IR-SIM world the text was translated from, if any: a `seed` override translates it
     /// again, since its random placements are drawn from the seed.
+    #[cfg_attr(not(feature = "irsim"), allow(dead_code))]
     irsim: Option<Arc<str>>,
 }
 
@@ -194,8 +195,10 @@ impl Scenario {
         resolve(Source { origin, text, overrides, translated: false, warnings, irsim: None })
     }
 
-    /// Reads an IR-SIM world (YAML) as a scenario: its obstacles, its differential-drive
-    /// robots with their `dash` behaviour and `lidar2d` (`docs/irsim.md` says what is read).
+    /// Reads an IR-SIM world (YAML) as a scenario: its obstacles and obstacle map, its robots
+    /// with IR-SIM's `dash` behaviour or standing still, their kinematics, placement and
+    /// `lidar2d` (`docs/irsim.md` says what is read). An obstacle map is looked for beside
+    /// `origin`, taken as the world's path.
     ///
     /// Without the crate's `irsim` feature (on by default) every world is an error saying so.
     pub fn from_irsim(yaml: &str, origin: impl Into<String>) -> Result<Self, ScenarioError> {
@@ -365,18 +368,9 @@ fn route_through(waypoints: &[Point], goal: Point) -> Route {
 }
 
 /// Reads, overrides, types and checks a source; every problem is located in the text.
-fn resolve(mut source: Source) -> Result<Scenario, ScenarioError> {
-    // An IR-SIM world's random placements are drawn from the seed: another seed, another
-    // placement, as IR-SIM's own seeding gives.
+fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
     #[cfg(feature = "irsim")]
-    if let Some(yaml) = &source.irsim {
-        let seed = source.overrides.iter().rev().find(|o| o.key == "seed");
-        if let Some(seed) =
-            seed.and_then(|o| o.value.as_integer()).and_then(|s| u64::try_from(s).ok())
-        {
-            source.text = irsim::to_toml(yaml, &source.origin, seed)?.0.into();
-        }
-    }
+    let source = reseeded(source)?;
     let fail = |problems: Vec<Problem>| Err(locate_all(&source, problems));
     let mut doc: Table = match toml::from_str(&source.text) {
         Ok(doc) => doc,
@@ -455,6 +449,21 @@ fn resolve(mut source: Source) -> Result<Scenario, ScenarioError> {
     };
     let problems = validate::check(&scenario);
     if problems.is_empty() { Ok(scenario) } else { fail(problems) }
+}
+
+/// The source with its IR-SIM world translated again if an override sets the seed: the world's
+/// random placements are drawn from the seed, so another seed places it anew, as a seeded
+/// IR-SIM does.
+#[cfg(feature = "irsim")]
+fn reseeded(mut source: Source) -> Result<Source, ScenarioError> {
+    if let Some(yaml) = &source.irsim {
+        let seed = source.overrides.iter().rev().find(|o| o.key == "seed");
+        let seed = seed.and_then(|o| o.value.as_integer()).and_then(|s| u64::try_from(s).ok());
+        if let Some(seed) = seed {
+            source.text = irsim::to_toml(yaml, &source.origin, seed)?.0.into();
+        }
+    }
+    Ok(source)
 }
 
 /// `preset` with the file's partial table merged over it, typed; problems are collected.

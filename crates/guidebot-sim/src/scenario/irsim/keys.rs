@@ -36,8 +36,9 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
         ("top", "gui") => Display,
         ("world", "step_time" | "collision_mode" | "control_mode" | "obstacle_map") => Read,
         ("world", "height" | "width" | "offset" | "mdownsample") => Read,
-        ("world", "sample_time" | "plot") => Display,
-        ("world", "fog_map") => Refused("a fog map (what the robot has seen) is not supported"),
+        // A fog map records what the lidars have seen, for IR-SIM's drawing and as an
+        // observation; it changes nothing that happens.
+        ("world", "sample_time" | "plot" | "fog_map" | "fog_map_resolution") => Display,
         ("robot", "name" | "number" | "distribution" | "kinematics" | "shape" | "state")
         | ("robot", "goal" | "goal_threshold" | "vel_max" | "vel_min" | "behavior" | "sensors")
         | ("robot", "acce" | "static") => Read,

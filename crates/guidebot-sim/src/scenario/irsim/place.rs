@@ -6,6 +6,11 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_yaml_ng::Value;
 
+use super::Refusal;
+
+/// A group's states and goals, one of each per object.
+type Placed = (Vec<Value>, Vec<Value>);
+
 /// The world's extent, m: IR-SIM's `offset` to `offset + [width, height]`.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Extent {
@@ -61,7 +66,7 @@ impl Placer {
         number: usize,
         extent: Extent,
         at: &str,
-    ) -> Result<Option<(Vec<Value>, Vec<Value>)>, (String, String)> {
+    ) -> Result<Option<Placed>, Refusal> {
         let Some(d) = distribution else { return Ok(None) };
         let name = d.get("name").and_then(Value::as_str).unwrap_or("manual");
         let triple = |key: &str, default: [f64; 3]| -> Result<[f64; 3], (String, String)> {
@@ -86,7 +91,8 @@ impl Placer {
             "random" => {
                 let low = triple("range_low", [extent.low[0] + 0.5, extent.low[1] + 0.5, -pi])?;
                 let high = triple("range_high", [extent.high[0] - 0.5, extent.high[1] - 0.5, pi])?;
-                if (0..3).any(|i| !(low[i] <= high[i])) {
+                // The numbers are finite (the world is checked for others first).
+                if (0..3).any(|i| low[i] > high[i]) {
                     let why = "range_low must not exceed range_high".to_owned();
                     return Err((format!("{at}.distribution.range_low"), why));
                 }

@@ -311,6 +311,13 @@ robot: {shape: {name: circle, radius: 0.2}, state: [1, 1, 0], goal: [9, 9, 0], b
     assert_eq!(warnings.len(), 1);
     assert_eq!(warnings[0].field, "world.control_mode");
     assert!(warnings[0].message.contains("read as `auto`"), "{}", warnings[0].message);
+    // A fog map only records what the lidars saw.
+    let fog = world.replace("control_mode: keyboard", "fog_map: true");
+    let (_, warnings) = to_toml(&fog, "w.yaml", 0).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        (warnings[0].field.as_str(), warnings[0].message.as_str()),
+        ("world.fog_map", DISPLAY_ONLY)
+    );
 }
 
 #[test]
