@@ -83,6 +83,18 @@ impl Crowd {
         out
     }
 
+    /// Appends each as a disc with the velocity of its last tick of `dt` s (what an IR-SIM
+    /// `rvo` robot avoids) to `out`.
+    pub(crate) fn discs(&self, world: &PhysicsWorld, dt: f32, out: &mut Vec<crate::rvo::Disc>) {
+        out.extend(self.walkers.iter().map(|w| {
+            let t = world.bodies[w.body].translation();
+            let ([ax, ay], [bx, by]) =
+                (w.person.position_after(w.walked[0]), w.person.position_after(w.walked[1]));
+            let v = if dt > 0.0 { [(bx - ax) / dt, (by - ay) / dt] } else { [0.0; 2] };
+            crate::surroundings::disc([t.x, t.y], w.person.radius, v)
+        }));
+    }
+
     /// Appends where they are now to `out`.
     pub(crate) fn record(&self, world: &PhysicsWorld, out: &mut Vec<[f32; 2]>) {
         out.extend(self.walkers.iter().map(|w| {

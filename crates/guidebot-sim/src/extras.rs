@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::rvo::{Rvo, RvoMode};
 use crate::world::Point;
 
 /// A 2D lidar at the robot's centre: `beams` rays spread evenly over `angle_range` centred on
@@ -100,6 +101,9 @@ pub enum Model {
     OmniAngular,
     /// A car: a speed and a steering angle, turning at `speed · tan(steer) / wheelbase`.
     Acker,
+    /// A differential drive as IR-SIM moves it (not pushed by wheels): a speed along the
+    /// heading and a yaw rate.
+    Diff,
 }
 
 /// A robot moved by one of IR-SIM's kinematic models with IR-SIM's `dash` behaviour for it; the
@@ -120,6 +124,23 @@ pub struct Kinematic {
     /// The largest change of each component per second (IR-SIM's `acce`), if limited.
     #[serde(default)]
     pub acce: Option<[f32; 3]>,
+    /// Steered by IR-SIM's `rvo` (avoiding the other robots and the obstacles) instead of
+    /// `dash`, if set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rvo: Option<Rvo>,
+    /// At each goal reached, a new one drawn uniformly in this box (IR-SIM's `wander`), if set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wander: Option<Wander>,
+}
+
+/// Where IR-SIM's `wander` draws a robot's goals: uniformly between two corners.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wander {
+    /// The corner of the smallest x and y, m.
+    pub low: [f32; 2],
+    /// The corner of the largest, m.
+    pub high: [f32; 2],
 }
 
 /// Another robot in the world: the same body, configuration, sensors and controller as the

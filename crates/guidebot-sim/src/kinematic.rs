@@ -1,10 +1,14 @@
-//! IR-SIM's kinematic robots: the `dash` behaviour for its omni, omni-angular and ackermann
-//! models, and each model's motion equation, so a robot of those kinds moves here as IR-SIM
-//! moves it (a kinematic body following the equations, not wheels pushing a body).
+//! IR-SIM's kinematic robots: the `dash` and `rvo` behaviours for its omni, omni-angular,
+//! ackermann and differential models, `wander`, and each model's motion equation, so a robot of
+//! those kinds moves here as IR-SIM moves it (a kinematic body following the equations, not
+//! wheels pushing a body).
 
 use guidebot_core::{Behavior, Command, Events, Pose2, Route, Unicycle, Vec2, wrap_angle};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use crate::extras::{Dash, Kinematic, Model};
+use crate::rvo::{self, Disc};
 
 /// IR-SIM's `dash` command for `model` at `pose` towards `goal`, clipped to the limits: body
 /// frame [forward, lateral, yaw rate] (omni, omni-angular) or [speed, steering angle, 0]
@@ -56,12 +60,101 @@ pub(crate) fn dash(
             [k.vel_max[0], steer.clamp(-k.vel_max[1], k.vel_max[1]), 0.0]
         }
         Model::Acker => [0.0; 3],
+        // IR-SIM's `DiffDash` (its acceleration ramp aside: `acce` limits the command's rate).
+        Model::Diff if distance >= threshold => {
+            let turn =
+                if error.abs() < tolerance { 0.0 } else { k.vel_max[1].abs().copysign(error) };
+            [k.vel_max[0] * error.cos(), turn, 0.0]
+        }
+        Model::Diff => [0.0; 3],
     };
+    clip(k, raw)
+}
+
+/// `raw` clipped to the model's `vel_min`..`vel_max`, component by component.
+fn clip(k: &Kinematic, raw: [f32; 3]) -> [f32; 3] {
     let mut out = [0.0; 3];
     for i in 0..3 {
         out[i] = raw[i].clamp(k.vel_min[i].min(k.vel_max[i]), k.vel_max[i].max(k.vel_min[i]));
     }
     out
+}
+
+/// A command's velocity in the world frame, m/s, at `heading`.
+pub(crate) fn world_velocity(model: Model, heading: f32, command: [f32; 3]) -> [f32; 2] {
+    let (c, s) = (heading.cos(), heading.sin());
+    match model {
+        Model::Omni | Model::OmniAngular => {
+            [c * command[0] - s * command[1], s * command[0] + c * command[1]]
+        }
+        Model::Acker | Model::Diff => [command[0] * c, command[0] * s],
+    }
+}
+
+/// IR-SIM's `vel_world2diff`: a world-frame velocity as a differential drive's [speed, yaw
+/// rate] at `heading`, turning at most 1.5 rad/s to face it within 0.2 s, never backwards.
+fn world_to_diff(heading: f64, v: [f64; 2]) -> [f64; 2] {
+    let speed = v[0].hypot(v[1]);
+    if speed <= 0.02 {
+        return [0.0; 2];
+    }
+    let off = wrap_angle((heading - v[1].atan2(v[0])) as f32) as f64;
+    let yaw = if off.abs() < 0.1 { 0.0 } else { (-off / 0.2).clamp(-1.5, 1.5) };
+    [(speed * off.cos()).max(0.0), yaw]
+}
+
+/// IR-SIM's `rvo` command for a robot of `k`'s model at `pose`, going at `command` now,
+/// heading for `goal`: the velocity [`rvo::velocity`] picks among what is `around`, in
+/// the model's command (a `diff` robot with nothing near turns in place towards its goal
+/// rather than stand), clipped to the limits.
+fn avoid(
+    k: &Kinematic,
+    p: &rvo::Rvo,
+    pose: Pose2,
+    command: [f32; 3],
+    goal: Vec2,
+    radius: f32,
+    around: &Surroundings,
+) -> [f32; 3] {
+    let to_goal = goal - pose.position();
+    // IR-SIM's desired velocity: towards the goal until 0.1 m from it, at the top speeds
+    // (the forward one on both axes for diff and acker robots).
+    let (sx, sy) = match k.model {
+        Model::Diff | Model::Acker => (k.vel_max[0], k.vel_max[0]),
+        _ => (k.vel_max[0], k.vel_max[1]),
+    };
+    let bearing = f64::from(to_goal.y).atan2(f64::from(to_goal.x));
+    let desired = if to_goal.norm() > 0.1 {
+        [f64::from(sx) * bearing.cos(), f64::from(sy) * bearing.sin()]
+    } else {
+        [0.0; 2]
+    };
+    let v = world_velocity(k.model, pose.heading, command);
+    let ego = Disc {
+        x: f64::from(pose.x),
+        y: f64::from(pose.y),
+        vx: f64::from(v[0]),
+        vy: f64::from(v[1]),
+        r: f64::from(radius) + 0.1,
+    };
+    let (chosen, crowded) = rvo::velocity(&ego, desired, &around.discs, &around.lines, p);
+    let heading = f64::from(pose.heading);
+    let raw = match k.model {
+        Model::Diff => {
+            let mut d = world_to_diff(heading, chosen);
+            if d == [0.0; 2] && !crowded {
+                d = world_to_diff(heading, desired);
+                d[0] = 0.0;
+            }
+            [d[0] as f32, d[1] as f32, 0.0]
+        }
+        _ => {
+            let (c, s) = (heading.cos(), heading.sin());
+            let [x, y] = chosen;
+            [(c * x + s * y) as f32, (-s * x + c * y) as f32, 0.0]
+        }
+    };
+    clip(k, raw)
 }
 
 /// One step of `dt` s of IR-SIM's motion equation for `model` from `pose` with the ackermann
@@ -90,7 +183,20 @@ pub(crate) fn step(
             let heading = wrap_angle(pose.heading + v * steer.tan() / wheelbase * dt);
             (Pose2::new(pose.x + v * c * dt, pose.y + v * s * dt, heading), command[1])
         }
+        Model::Diff => {
+            let [v, yaw, _] = command;
+            let heading = wrap_angle(pose.heading + yaw * dt);
+            (Pose2::new(pose.x + v * c * dt, pose.y + v * s * dt, heading), steer)
+        }
     }
+}
+
+/// What an `rvo` robot avoids: the other robots and the obstacles as discs, and walls as
+/// segments `[x1, y1, x2, y2]`.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Surroundings {
+    pub discs: Vec<Disc>,
+    pub lines: Vec<[f64; 4]>,
 }
 
 /// A kinematic robot's controller: IR-SIM's `dash` over the route's points, with the command's
@@ -111,6 +217,12 @@ pub(crate) struct KinematicDrive {
     /// The ackermann steering angle, rad.
     steer: f32,
     pub(crate) pose: Pose2,
+    /// Its footprint's radius, m (for `rvo`).
+    radius: f32,
+    /// What it avoids this tick (for `rvo`).
+    pub(crate) around: Surroundings,
+    /// Where `wander`'s goals are drawn from.
+    rng: ChaCha8Rng,
 }
 
 impl KinematicDrive {
@@ -128,36 +240,80 @@ impl KinematicDrive {
             command: [0.0; 3],
             steer: 0.0,
             pose: start,
+            radius: 0.0,
+            around: Surroundings::default(),
+            rng: ChaCha8Rng::seed_from_u64(0),
         }
+    }
+
+    /// Gives it its footprint's `radius` (what `rvo` keeps clear) and the `seed` its `wander`
+    /// goals are drawn from.
+    pub(crate) fn prepare(&mut self, radius: f32, seed: u64) {
+        self.radius = radius;
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
+    /// Whether it steers by `rvo`, and so needs its surroundings each tick.
+    pub(crate) fn avoids(&self) -> bool {
+        self.model.rvo.is_some()
+    }
+
+    /// Its velocity in the world frame at `heading` under its last command, m/s.
+    pub(crate) fn velocity(&self, heading: f32) -> [f32; 2] {
+        world_velocity(self.model.model, heading, self.command)
+    }
+
+    /// Where its last command takes it in `dt` s from `pose` (what [`advance`](Self::advance)
+    /// will give, without taking the new steering angle).
+    pub(crate) fn next_pose(&self, pose: Pose2, dt: f32) -> Pose2 {
+        step(&self.model, pose, self.steer, self.command, dt).0
+    }
+
+    /// What reaching its target at `truth` does: the next point of the route, turning round
+    /// at the end if it shuttles, a new goal if it wanders, or the end.
+    fn arrive(&mut self, truth: Pose2) -> Events {
+        let reached =
+            (self.points[self.target] - truth.position()).norm() < self.params.goal_threshold;
+        if self.finished || !reached {
+            return Events::empty();
+        }
+        let last = self.points.len() - 1;
+        let at_end = if self.forward { self.target == last } else { self.target == 0 };
+        if let Some(w) = self.model.wander.filter(|_| at_end) {
+            let mut draw = |i: usize| {
+                let (low, high) = (w.low[i].min(w.high[i]), w.high[i].max(w.low[i]));
+                if high > low { self.rng.random_range(low..high) } else { low }
+            };
+            self.points[self.target] = Vec2::new(draw(0), draw(1));
+            return Events::WAYPOINT;
+        }
+        if at_end && !self.params.shuttle {
+            self.finished = true;
+            return Events::AT_GOAL;
+        }
+        if at_end {
+            self.forward = !self.forward;
+        }
+        self.target = if self.forward { self.target + 1 } else { self.target - 1 };
+        Events::WAYPOINT
     }
 
     /// Decides the command for a tick of `dt` s from the true pose (as IR-SIM's behaviours
     /// do), and reports it as a core command with no wheel set-points.
     pub(crate) fn decide(&mut self, truth: Pose2, dt: f32) -> Command {
         self.pose = truth;
-        let mut events = Events::empty();
-        if !self.finished
-            && (self.points[self.target] - truth.position()).norm() < self.params.goal_threshold
-        {
-            let last = self.points.len() - 1;
-            let at_end = if self.forward { self.target == last } else { self.target == 0 };
-            if at_end && !self.params.shuttle {
-                self.finished = true;
-                events |= Events::AT_GOAL;
-            } else {
-                if at_end {
-                    self.forward = !self.forward;
-                }
-                self.target = if self.forward { self.target + 1 } else { self.target - 1 };
-                events |= Events::WAYPOINT;
-            }
-        }
+        let events = self.arrive(truth);
         let goal = self.points[self.target];
-        let wanted = if self.finished || self.stopped {
-            [0.0; 3]
-        } else {
-            let p = &self.params;
-            dash(&self.model, truth, goal, truth.heading, p.goal_threshold, p.angle_tolerance, dt)
+        let p = &self.params;
+        let wanted = match self.model.rvo {
+            _ if self.stopped => [0.0; 3],
+            // IR-SIM's `rvo` runs on at the goal: it keeps clear of the others there.
+            Some(r) => avoid(&self.model, &r, truth, self.command, goal, self.radius, &self.around),
+            None if self.finished => [0.0; 3],
+            None => {
+                let (threshold, tolerance) = (p.goal_threshold, p.angle_tolerance);
+                dash(&self.model, truth, goal, truth.heading, threshold, tolerance, dt)
+            }
         };
         for (i, w) in wanted.into_iter().enumerate() {
             self.command[i] = match self.model.acce {
@@ -176,6 +332,7 @@ impl KinematicDrive {
                 let wheelbase = self.model.wheelbase.max(f32::MIN_POSITIVE);
                 Unicycle::new(self.command[0], self.command[0] * self.steer.tan() / wheelbase)
             }
+            Model::Diff => Unicycle::new(self.command[0], self.command[1]),
             _ => Unicycle::new(self.command[0], self.command[2]),
         };
         Command {
@@ -215,7 +372,8 @@ mod tests {
     use super::*;
 
     fn model(model: Model, vel_max: [f32; 3]) -> Kinematic {
-        Kinematic { model, vel_max, vel_min: vel_max.map(|v| -v), wheelbase: 3.0, acce: None }
+        let vel_min = vel_max.map(|v| -v);
+        Kinematic { model, vel_max, vel_min, wheelbase: 3.0, acce: None, rvo: None, wander: None }
     }
 
     #[test]

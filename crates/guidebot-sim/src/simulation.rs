@@ -24,12 +24,15 @@ use crate::excitation::ExcitationSignal;
 use crate::fixes::{FixSources, FixTally};
 use crate::instruments::{Instruments, Readings};
 use crate::judge::Judge;
+use crate::kinematic::Surroundings;
 use crate::linked::Linked;
 use crate::metrics::Metrics;
 use crate::motor::Motor;
 use crate::raycast::{RayIndex, Shape};
+use crate::rvo::Disc;
 use crate::scenario::Scenario;
 use crate::serial::LinkTally;
+use crate::surroundings;
 use crate::trace::Trace;
 
 /// Standard gravity, m/s², for the wheels' normal loads.
@@ -109,6 +112,9 @@ pub struct Simulation {
     poses: Vec<Pose>,
     /// Scratch for where each kinematic robot goes this tick, from where it is.
     paths: Vec<Option<(Pose2, Pose2)>>,
+    /// What IR-SIM's `rvo` robots avoid, if any robot steers by it: the fixed obstacles, the
+    /// people and the robots (as each decides, where it goes, as IR-SIM steps them in turn).
+    avoidance: Option<Avoidance>,
     record: bool,
     /// The trace is cleared before each tick ([`Simulation::latest_tick_only`]).
     latest_only: bool,
@@ -117,6 +123,16 @@ pub struct Simulation {
     judge: Judge,
     /// What drives the first robot's wheels instead of its controller, if anything.
     excitation: Option<ExcitationSignal>,
+}
+
+/// The discs and lines `rvo` robots avoid.
+#[derive(Debug, Clone, Default)]
+struct Avoidance {
+    fixed: Surroundings,
+    people: Vec<Disc>,
+    robots: Vec<Disc>,
+    /// Each robot's footprint radius, m.
+    radius: f32,
 }
 
 /// Running totals behind [`Metrics`].
@@ -216,6 +232,22 @@ impl Simulation {
                 command: WheelSpeeds::ZERO,
             });
         }
+        let radius = match body.shape {
+            BodyShape::Disc => body.width / 2.0,
+            BodyShape::Box => body.length.hypot(body.width) / 2.0,
+        };
+        let mut avoiding = false;
+        for (i, robot) in robots.iter_mut().enumerate() {
+            if let Some(drive) = robot.controller.kinematic() {
+                drive.prepare(radius, s.seed.wrapping_add(i as u64));
+                avoiding |= drive.avoids();
+            }
+        }
+        let avoidance = avoiding.then(|| Avoidance {
+            fixed: surroundings::fixed(obstacles.iter().map(|(_, o)| o)),
+            radius,
+            ..Avoidance::default()
+        });
         let crowd = Crowd::new(&s.people, &mut world);
         let mut moving = crowd.shapes();
         moving
@@ -252,6 +284,7 @@ impl Simulation {
             contacts: Vec::new(),
             poses: Vec::new(),
             paths: Vec::new(),
+            avoidance,
             record: true,
             latest_only: false,
             trace,
@@ -349,6 +382,7 @@ impl Simulation {
             self.trace.clear();
         }
         self.update_moving();
+        self.gather_avoidance();
         let now = self.time();
         let mut first = None;
         for i in 0..self.robots.len() {
@@ -362,10 +396,21 @@ impl Simulation {
                 let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
                 fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
             }
+            let avoidance = self.avoidance.as_mut();
+            let drive = robot.controller.kinematic().filter(|d| d.avoids());
+            if let (Some(a), Some(drive)) = (avoidance, drive) {
+                surroundings::fill(&mut drive.around, &a.fixed, &a.people, &a.robots, i);
+            }
             let mut command = match &mut robot.link {
                 None => robot.controller.decide(&readings.frame, truth, dt),
                 Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
             };
+            // The robots after it see where it goes, as IR-SIM steps its objects in turn.
+            if let (Some(a), Some(drive)) = (self.avoidance.as_mut(), robot.controller.kinematic())
+            {
+                let next = drive.next_pose(truth, dt);
+                a.robots[i] = surroundings::robot(next, a.radius, drive.velocity(next.heading));
+            }
             if let Some(signal) = self.excitation.as_mut().filter(|_| i == 0) {
                 command.wheels = signal.setpoints(self.tick);
             }
@@ -490,6 +535,26 @@ impl Simulation {
             ticks: self.tick,
         };
         Outcome { trace: self.trace, metrics }
+    }
+
+    /// Where the people and robots are and how fast they go, for the `rvo` robots (nothing
+    /// without one).
+    fn gather_avoidance(&mut self) {
+        let Some(a) = self.avoidance.as_mut() else { return };
+        let dt = self.scenario.control_period;
+        a.people.clear();
+        self.crowd.discs(&self.world, dt, &mut a.people);
+        a.robots.clear();
+        for robot in &mut self.robots {
+            let body = &self.world.bodies[robot.body];
+            let p = body.position();
+            let pose = Pose2::new(p.translation.x, p.translation.y, p.rotation.angle());
+            let v = match robot.controller.kinematic() {
+                Some(drive) => drive.velocity(pose.heading),
+                None => [body.linvel().x, body.linvel().y],
+            };
+            a.robots.push(surroundings::robot(pose, a.radius, v));
+        }
     }
 
     /// Moves the shapes the sensors see to where the people and robots are now.

@@ -339,6 +339,17 @@ fn check_extras(c: &mut Checks, s: &Scenario) {
                 c.require(*x > 0.0, format!("{at}.acce[{i}]"), "must be positive (or no limit)");
             }
         }
+        if let Some(r) = k.rvo {
+            c.non_negative(format!("{at}.rvo.vxmax"), r.vxmax);
+            c.non_negative(format!("{at}.rvo.vymax"), r.vymax);
+            c.non_negative(format!("{at}.rvo.acce"), r.acce);
+            c.non_negative(format!("{at}.rvo.factor"), r.factor);
+            c.non_negative(format!("{at}.rvo.neighbor_threshold"), r.neighbor_threshold);
+        }
+        if let Some(w) = k.wander {
+            c.finite(format!("{at}.wander.low"), &w.low);
+            c.finite(format!("{at}.wander.high"), &w.high);
+        }
     }
     if let Some(l) = &s.link {
         c.require(
