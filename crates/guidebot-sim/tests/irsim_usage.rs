@@ -48,9 +48,25 @@ fn irsim_s_worlds_load_and_run() {
     }
     let s = world("21cbf_world/cbf_world_dynamic.yaml");
     assert_eq!(s.people.len(), 17, "its 17 obstacles dash for their goals");
-    let e = Scenario::from_file(path("11collision_avoidance/collision_avoidance.yaml"))
-        .expect_err("rvo");
-    assert!(e.to_string().contains("robot[0].behavior.name: behaviour `rvo` is not supported"));
+}
+
+#[test]
+fn rvo_robots_pass_each_other_without_touching() {
+    // Ten robots on a circle of 4 m, each heading for the point opposite, as in IR-SIM.
+    let s = world("11collision_avoidance/collision_avoidance.yaml");
+    assert_eq!(s.all_robots().len(), 10);
+    let s = s.with_overrides([Override::new("duration", 10.0)]).expect("valid");
+    let outcome = Simulation::new(&s).expect("valid").run();
+    let end = outcome.trace.true_pose.last().copied().expect("ticks");
+    // IR-SIM's first robot is within 0.3 m of its goal (1, 5) after 10 s, untouched.
+    let off = (end.x - 1.0).hypot(end.y - 5.0);
+    assert!(off < 0.5, "{off:.2} m from the goal after 10 s");
+    assert_eq!(outcome.metrics.collisions, 0);
+    // An obstacle steered by `rvo` is refused, with the field named.
+    let yaml = "robot: {behavior: {name: rvo}}\n\
+                obstacle: {kinematics: {name: omni}, behavior: {name: rvo}}\n";
+    let e = Scenario::from_irsim(yaml, "w.yaml").expect_err("an rvo obstacle");
+    assert!(e.to_string().contains("obstacle[0].behavior.name: an obstacle steered by `rvo`"));
 }
 
 #[test]

@@ -26,10 +26,14 @@ pub(crate) const DISPLAY_ONLY: &str =
 pub(crate) const KEYBOARD: &str = "keyboard control read as `auto` (nobody is at the keys): \
      each robot follows its behaviour, or stands still without one, as in IR-SIM's auto mode";
 
+/// What a field of view is told: only IR-SIM's scripts ask who is in it.
+pub(crate) const FOV: &str = "ignored (a field of view only answers IR-SIM's scripts' question \
+     of who sees whom; no behaviour, sensor or collision uses it)";
+
 /// The keys of each part of a world IR-SIM reads, and what guidebot does with each; a key in
 /// none of them is refused as unknown.
 fn key_of(part: &str, key: &str) -> Option<Key> {
-    use Key::{Display, Read, Refused};
+    use Key::{Display, Read, Refused, Warn};
     const GROUP: &str = "group behaviours (flocking, formations, ORCA crowds) are not supported";
     Some(match (part, key) {
         ("top", "world" | "robot" | "obstacle") => Read,
@@ -44,9 +48,7 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
         | ("robot", "acce" | "static") => Read,
         ("robot" | "obstacle", "color" | "plot") => Display,
         ("robot", "group_behavior") => Refused(GROUP),
-        ("robot" | "obstacle", "fov" | "fov_radius") => {
-            Refused("a field of view (who sees whom) is not supported")
-        }
+        ("robot" | "obstacle", "fov" | "fov_radius") => Warn(FOV),
         // Their values are checked where they are read: the one guidebot does is accepted.
         ("robot" | "obstacle", "arrive_mode" | "unobstructed" | "state_dim") => Read,
         ("obstacle", "name" | "number" | "distribution" | "shape" | "state" | "kinematics")
@@ -60,10 +62,10 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
         ("shape", "irregularity_range" | "spikeyness_range" | "num_vertices_range") => Read,
         ("kinematics", "name" | "mode") => Read,
         ("kinematics", "alpha" | "noise") => Refused("motion noise is not supported"),
-        ("behavior", "name" | "loop" | "angle_tolerance") => Read,
-        ("behavior", "wander") => {
-            Refused("wandering (a new random goal at each arrival) is not supported")
-        }
+        ("behavior", "name" | "loop" | "angle_tolerance" | "wander") => Read,
+        ("behavior", "range_low" | "range_high" | "target_roles") => Read,
+        // `rvo`'s parameters (read for `rvo` only; `dash` has none of them).
+        ("rvo", "vxmax" | "vymax" | "acce" | "factor" | "mode" | "neighbor_threshold") => Read,
         ("sensor", "name" | "type" | "range_min" | "range_max" | "angle_range" | "number") => Read,
         ("sensor", "noise" | "std" | "offset") => Read,
         // IR-SIM's lidar2d draws no angle noise (only `std`, in range), whatever `angle_std`.
@@ -150,11 +152,20 @@ pub(super) fn refused(
                 }
             }
             for b in entry.get("behavior").into_iter().flat_map(list) {
-                // The translation names a behaviour other than `dash`.
-                if b.get("name").and_then(Value::as_str) == Some("dash")
-                    && let Some(problem) = keys("behavior", b, &format!("{at}.behavior"))
-                {
-                    return Some(problem);
+                // The translation names a behaviour other than `dash` and `rvo`.
+                let at = format!("{at}.behavior");
+                let name = b.get("name").and_then(Value::as_str);
+                for (key, value) in b.as_mapping().into_iter().flatten() {
+                    let key = key.as_str().unwrap_or_default();
+                    let read = match name {
+                        Some("dash") => key_of("behavior", key).is_some(),
+                        Some("rvo") => key_of("behavior", key).or(key_of("rvo", key)).is_some(),
+                        _ => true,
+                    };
+                    if !read && !value.is_null() {
+                        let why = "is not supported (guidebot does not read it)".to_owned();
+                        return Some((format!("{at}.{key}"), why));
+                    }
                 }
             }
             for (k, sensor) in entry.get("sensors").into_iter().flat_map(list).enumerate() {

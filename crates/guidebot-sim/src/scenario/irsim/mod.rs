@@ -13,6 +13,8 @@
 //! naming its field, as are kinematics, shapes and behaviours it cannot run and names given
 //! twice.
 
+mod behavior;
+mod fields;
 mod keys;
 mod map;
 mod object;
@@ -260,6 +262,11 @@ pub(crate) fn to_toml(
             downsample.and_then(|d| usize::try_from(d).ok()).filter(|d| *d >= 1).ok_or_else(
                 || fail("world.mdownsample".into(), "must be a whole number from 1".into(), None),
             )?;
+        if let Some((field, _)) = robots.iter().find(|(_, r)| r.avoids()) {
+            // IR-SIM's `rvo` takes a whole map for one disc round its centre.
+            let why = "`rvo` beside an obstacle map is not supported";
+            return Err(fail(format!("{field}.behavior.name"), why.into(), None));
+        }
         let cells = map::obstacles(image, origin, extent, downsample).map_err(refuse)?;
         if cells.len().saturating_add(obstacles.len()) > MAX_OBSTACLES {
             let why = format!(

@@ -5,9 +5,9 @@
 use serde_yaml_ng::Value;
 
 use super::Refusal;
-use super::place::{Placer, PolygonRanges};
-use super::yaml::is_numbers;
-use crate::scenario::limits::MAX_POLYGON_POINTS;
+use super::behavior::{Steering, steering};
+use super::fields::{flag, goals, lidar, number, numbers, shape};
+use super::place::Placer;
 
 /// A line string's walls are this thick, m: IR-SIM's lines have no thickness.
 const LINE_THICKNESS: f32 = 0.01;
@@ -58,6 +58,8 @@ pub(super) struct Model {
     vel_min: [f32; 3],
     wheelbase: f32,
     acce: Option<[f32; 3]>,
+    /// `rvo` and `wander`, if it steers by them.
+    steering: Steering,
 }
 
 /// How a robot moves.
@@ -90,6 +92,22 @@ impl Drive {
                 );
                 if let Some(a) = m.acce {
                     text.push_str(&format!("\nacce = {}", triple(a)));
+                }
+                if let Some(r) = m.steering.rvo {
+                    let mode = match r.mode {
+                        crate::extras::RvoMode::Rvo => "rvo",
+                        crate::extras::RvoMode::Hrvo => "hrvo",
+                        crate::extras::RvoMode::Vo => "vo",
+                    };
+                    text.push_str(&format!(
+                        "\nrvo = {{ vxmax = {}, vymax = {}, acce = {}, factor = {}, mode = \"{mode}\", neighbor_threshold = {} }}",
+                        r.vxmax, r.vymax, r.acce, r.factor, r.neighbor_threshold
+                    ));
+                }
+                if let Some([[lx, ly], [hx, hy]]) = m.steering.wander {
+                    text.push_str(&format!(
+                        "\nwander = {{ low = [{lx}, {ly}], high = [{hx}, {hy}] }}"
+                    ));
                 }
                 Some(text)
             }
@@ -125,143 +143,12 @@ pub(super) struct Object {
     moving: Option<Moving>,
 }
 
-fn number(v: &Value, key: &str, at: &str) -> Result<Option<f32>, Refusal> {
-    match v.get(key) {
-        None | Some(Value::Null) => Ok(None),
-        Some(x) => x
-            .as_f64()
-            .map(|x| Some(x as f32))
-            .ok_or_else(|| (format!("{at}.{key}"), "must be a number".into())),
-    }
-}
-
-fn numbers(v: &Value, key: &str, at: &str) -> Result<Option<Vec<f32>>, Refusal> {
-    match v.get(key) {
-        None | Some(Value::Null) => Ok(None),
-        Some(x) if is_numbers(x) => Ok(Some(
-            x.as_sequence()
-                .into_iter()
-                .flatten()
-                .filter_map(Value::as_f64)
-                .map(|x| x as f32)
-                .collect(),
-        )),
-        Some(_) => Err((format!("{at}.{key}"), "must be a list of numbers".into())),
-    }
-}
-
-fn flag(v: &Value, key: &str, at: &str) -> Result<bool, Refusal> {
-    match v.get(key) {
-        None | Some(Value::Null) => Ok(false),
-        Some(x) => {
-            x.as_bool().ok_or_else(|| (format!("{at}.{key}"), "must be true or false".into()))
-        }
-    }
-}
-
-fn points(v: &Value, at: &str) -> Result<Vec<[f32; 2]>, Refusal> {
-    let bad = || (format!("{at}.vertices"), "must be a list of [x, y] points".to_owned());
-    let items = v.get("vertices").and_then(Value::as_sequence).ok_or_else(bad)?;
-    if items.len() > MAX_POLYGON_POINTS {
-        let why = format!("at most {MAX_POLYGON_POINTS} points to a polygon, not {}", items.len());
-        return Err((format!("{at}.vertices"), why));
-    }
-    items
-        .iter()
-        .map(|p| {
-            let xy = p.as_sequence().filter(|_| is_numbers(p)).ok_or_else(bad)?;
-            match xy.as_slice() {
-                [x, y, ..] => {
-                    Ok([x.as_f64().unwrap_or(0.0) as f32, y.as_f64().unwrap_or(0.0) as f32])
-                }
-                _ => Err(bad()),
-            }
-        })
-        .collect()
-}
-
-fn range<const N: usize>(
-    v: &Value,
-    key: &str,
-    at: &str,
-    default: [f64; N],
-) -> Result<[f64; N], Refusal> {
-    match numbers(v, key, at)? {
-        None => Ok(default),
-        Some(xs) if xs.len() == N => Ok(std::array::from_fn(|i| f64::from(xs[i]))),
-        Some(_) => Err((format!("{at}.{key}"), format!("must be {N} numbers"))),
-    }
-}
-
-fn shape(v: Option<&Value>, at: &str, placer: &mut Placer) -> Result<Shape, Refusal> {
-    let at = format!("{at}.shape");
-    let Some(v) = v.filter(|v| !v.is_null()) else {
-        return Ok(Shape::Circle { radius: 0.2, center: [0.0; 2] });
-    };
-    let name = v.get("name").and_then(Value::as_str).unwrap_or("circle");
-    let size = |key: &str| -> Result<f32, Refusal> {
-        number(v, key, &at)?.ok_or_else(|| (format!("{at}.{key}"), "missing".to_owned()))
-    };
-    // IR-SIM draws a random shape's size from its ranges, here from the world's seed.
-    if flag(v, "random_shape", &at)? {
-        return match name {
-            "circle" => {
-                let [low, high] = range(v, "radius_range", &at, [0.1, 1.0])?;
-                Ok(Shape::Circle { radius: placer.uniform(low, high) as f32, center: [0.0; 2] })
-            }
-            "polygon" => {
-                let whole = range(v, "num_vertices_range", &at, [4.0, 10.0])?;
-                let ranges = PolygonRanges {
-                    center: range(v, "center_range", &at, [0.0; 4])?,
-                    avg_radius: range(v, "avg_radius_range", &at, [0.1, 1.0])?,
-                    irregularity: range(v, "irregularity_range", &at, [0.0, 1.0])?,
-                    spikeyness: range(v, "spikeyness_range", &at, [0.0, 1.0])?,
-                    vertices: whole.map(|x| x as i64),
-                };
-                let (c, points) = placer.polygon(&ranges);
-                let f = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
-                Ok(Shape::Star { center: f(c), vertices: points.into_iter().map(f).collect() })
-            }
-            other => {
-                let why = format!("a random `{other}` is not supported; only circles and polygons");
-                Err((format!("{at}.random_shape"), why))
-            }
-        };
-    }
-    Ok(match name {
-        "circle" => {
-            let center = numbers(v, "center", &at)?.unwrap_or_default();
-            let c = |i: usize| center.get(i).copied().unwrap_or(0.0);
-            Shape::Circle { radius: number(v, "radius", &at)?.unwrap_or(0.2), center: [c(0), c(1)] }
-        }
-        "rectangle" => Shape::Rectangle { length: size("length")?, width: size("width")? },
-        "polygon" => Shape::Polygon { vertices: points(v, &at)? },
-        "linestring" => Shape::Linestring { vertices: points(v, &at)? },
-        other => {
-            return Err((format!("{at}.name"), format!("a shape `{other}` is not supported")));
-        }
-    })
-}
-
-/// Its goals: one `[x, y, ...]`, or a list of them.
-fn goals(v: Option<&Value>, at: &str) -> Result<Vec<[f32; 2]>, Refusal> {
-    let bad = || (format!("{at}.goal"), "must be [x, y, heading] or a list of them".to_owned());
-    let Some(v) = v.filter(|v| !v.is_null()) else { return Ok(vec![[1.0, 9.0]]) };
-    let one = |g: &Value| -> Result<[f32; 2], Refusal> {
-        let xs = g.as_sequence().filter(|_| is_numbers(g)).ok_or_else(bad)?;
-        match xs.as_slice() {
-            [x, y, ..] => Ok([x.as_f64().unwrap_or(0.0) as f32, y.as_f64().unwrap_or(0.0) as f32]),
-            _ => Err(bad()),
-        }
-    };
-    if is_numbers(v) {
-        return Ok(vec![one(v)?]);
-    }
-    let items = v.as_sequence().filter(|s| !s.is_empty()).ok_or_else(bad)?;
-    items.iter().map(one).collect()
-}
-
 impl Object {
+    /// Whether it steers by `rvo`.
+    pub(super) fn avoids(&self) -> bool {
+        matches!(self.drive, Drive::Kinematic(_, m) if m.steering.rvo.is_some())
+    }
+
     /// Reads one object's mapping; `at` names its group (`robot[0]`, `obstacle[2]`).
     pub(super) fn read(v: &Value, at: &str, placer: &mut Placer) -> Result<Self, Refusal> {
         let robot = at.starts_with("robot");
@@ -297,13 +184,23 @@ impl Object {
             None => None,
             Some(b) => match b.get("name").and_then(Value::as_str) {
                 Some("dash") => Some(b),
+                Some("rvo") if robot => Some(b),
+                Some("rvo") => {
+                    let why = "an obstacle steered by `rvo` is not supported (robots are)";
+                    return Err((format!("{at}.behavior.name"), why.into()));
+                }
                 other => {
                     let name = other.unwrap_or("(none)");
-                    let why = format!("behaviour `{name}` is not supported; only `dash`");
+                    let why = format!("behaviour `{name}` is not supported; only `dash` and `rvo`");
                     return Err((format!("{at}.behavior.name"), why));
                 }
             },
         };
+        let steer = steering(behavior, at)?;
+        if !robot && steer.wander.is_some() {
+            let why = "a wandering obstacle is not supported (robots wander)";
+            return Err((format!("{at}.behavior.wander"), why.into()));
+        }
         let shuttle = behavior.map(|b| flag(b, "loop", &format!("{at}.behavior"))).transpose()?;
         let shuttle = shuttle.unwrap_or(false);
         let tolerance = behavior
@@ -312,7 +209,12 @@ impl Object {
             .flatten()
             .unwrap_or(0.1);
         let goal_threshold = number(v, "goal_threshold", at)?.unwrap_or(0.1);
-        let goals = goals(v.get("goal"), at)?;
+        let mut goals = goals(v.get("goal"), at)?;
+        // A wandering robot's first goal is drawn too, as IR-SIM draws it.
+        if let Some([low, high]) = steer.wander {
+            let mut draw = |i: usize| placer.uniform(f64::from(low[i]), f64::from(high[i])) as f32;
+            goals = vec![[draw(0), draw(1)]];
+        }
         if shuttle && goals.len() > 1 {
             let why = "looping over several goals is not supported (one goal shuttles)";
             return Err((format!("{at}.behavior.loop"), why.into()));
@@ -334,8 +236,14 @@ impl Object {
             goal_threshold,
             shuttle,
         };
+        // A `diff` robot that steers by `rvo` or wanders moves as IR-SIM moves it.
+        let modelled = robot && steer.needs_model();
+        if steer.rvo.is_some() && matches!(kinematics.as_deref(), Some("acker" | "omni_angular")) {
+            let why = "IR-SIM's `rvo` steers `diff` and `omni` robots only";
+            return Err((format!("{at}.behavior.name"), why.into()));
+        }
         let drive = match kinematics.as_deref() {
-            None | Some("diff") => {
+            None | Some("diff") if !modelled => {
                 if robot && acce.as_ref().is_some_and(|a| a.iter().any(|x| x.is_finite())) {
                     let why = "acceleration limits on a `diff` robot are not supported (only on \
                                omni, omni_angular and acker robots)";
@@ -343,7 +251,8 @@ impl Object {
                 }
                 Drive::Wheels(dash)
             }
-            Some(name @ ("omni" | "omni_angular" | "acker")) => {
+            name @ (Some("omni" | "omni_angular" | "acker" | "diff") | None) => {
+                let name = name.unwrap_or("diff");
                 let three = |xs: &[f32], default: f32| {
                     [0, 1, 2].map(|i| if i < dims { component(xs, i, default) } else { 0.0 })
                 };
@@ -367,12 +276,14 @@ impl Object {
                     name: match name {
                         "omni" => "omni",
                         "omni_angular" => "omni-angular",
+                        "diff" => "diff",
                         _ => "acker",
                     },
                     vel_max,
                     vel_min,
                     wheelbase,
                     acce,
+                    steering: steer,
                 };
                 Drive::Kinematic(dash, model)
             }
@@ -528,42 +439,4 @@ impl Object {
             }
         })
     }
-}
-
-/// A robot's lidar, as `[lidar]` table lines: IR-SIM's defaults, its range noise only with
-/// `noise: true` (IR-SIM's lidar2d draws no angle noise, whatever `angle_std`).
-fn lidar(sensors: Option<&Value>, at: &str) -> Result<Option<String>, Refusal> {
-    let Some(sensors) = sensors.filter(|s| !s.is_null()) else { return Ok(None) };
-    let sensors = super::yaml::list(sensors);
-    let Some(s) = sensors.first() else { return Ok(None) };
-    let at = format!("{at}.sensors[0]");
-    if sensors.len() > 1 {
-        let why = format!("a robot has at most one `lidar2d`, not {}", sensors.len());
-        return Err((at.replace("[0]", ""), why));
-    }
-    let kind = s
-        .get("type")
-        .and_then(Value::as_str)
-        .or(s.get("name").and_then(Value::as_str))
-        .unwrap_or("lidar2d");
-    if kind != "lidar2d" {
-        let why = format!("sensor `{kind}` is not supported; only `lidar2d`");
-        return Err((at, why));
-    }
-    let noisy = flag(s, "noise", &at)?;
-    let noise = if noisy { number(s, "std", &at)?.unwrap_or(0.2) } else { 0.0 };
-    let offset = numbers(s, "offset", &at)?.unwrap_or_default();
-    let o = |i: usize| offset.get(i).copied().unwrap_or(0.0);
-    let beams = s.get("number").map_or(Some(100), Value::as_u64);
-    let beams =
-        beams.ok_or_else(|| (format!("{at}.number"), "must be a whole number".to_owned()))?;
-    Ok(Some(format!(
-        "beams = {beams}\nrange_min = {}\nrange_max = {}\nangle_range = {}\nnoise = {noise}\noffset = [{}, {}, {}]",
-        number(s, "range_min", &at)?.unwrap_or(0.0),
-        number(s, "range_max", &at)?.unwrap_or(10.0),
-        number(s, "angle_range", &at)?.unwrap_or(std::f32::consts::PI),
-        o(0),
-        o(1),
-        o(2)
-    )))
 }

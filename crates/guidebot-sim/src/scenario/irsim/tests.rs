@@ -98,12 +98,19 @@ fn odd_numbers_and_file_names_are_named_not_mistranslated() {
 
 #[test]
 fn unsupported_parts_are_named() {
-    let bad = WORLD.replace("name: 'dash'", "name: 'rvo'");
-    let e = to_toml(&bad, "w.yaml", 0).expect_err("rvo");
+    let bad = WORLD.replace("name: 'dash'", "name: 'sfm'");
+    let e = to_toml(&bad, "w.yaml", 0).expect_err("sfm");
     assert!(
-        e.to_string().contains("robot[0].behavior.name: behaviour `rvo` is not supported"),
+        e.to_string().contains("robot[0].behavior.name: behaviour `sfm` is not supported"),
         "{e}"
     );
+    // `rvo` is read, but not a parameter it does not have.
+    let rvo = WORLD.replace("name: 'dash'", "name: 'rvo', vxmax: 2, speedy: 1");
+    let e = to_toml(&rvo, "w.yaml", 0).expect_err("an unknown rvo parameter");
+    assert!(e.to_string().contains("robot[0].behavior.speedy: is not supported"), "{e}");
+    let rvo = WORLD.replace("name: 'dash'", "name: 'rvo', vxmax: 2, mode: 'vo'");
+    let (text, _) = to_toml(&rvo, "w.yaml", 0).unwrap_or_else(|e| panic!("{e}"));
+    assert!(text.contains("mode = \"vo\"") && text.contains("model = \"diff\""), "{text}");
     for (change, field, why) in [
         (
             (
