@@ -13,8 +13,8 @@ use rapier2d::parry::bounding_volume::BoundingVolume;
 use rapier2d::parry::query;
 use rapier2d::parry::shape::SharedShape;
 use rapier2d::prelude::{
-    ColliderBuilder, ColliderHandle, MassProperties, PhysicsWorld, Pose, RigidBodyBuilder,
-    RigidBodyHandle, Vector,
+    ActiveCollisionTypes, ColliderBuilder, ColliderHandle, MassProperties, PhysicsWorld, Pose,
+    RigidBodyBuilder, RigidBodyHandle, Vector,
 };
 
 use crate::body::{Body, BodyShape};
@@ -24,12 +24,15 @@ use crate::excitation::ExcitationSignal;
 use crate::fixes::{FixSources, FixTally};
 use crate::instruments::{Instruments, Readings};
 use crate::judge::Judge;
+use crate::kinematic::Surroundings;
 use crate::linked::Linked;
 use crate::metrics::Metrics;
 use crate::motor::Motor;
 use crate::raycast::{RayIndex, Shape};
+use crate::rvo::Disc;
 use crate::scenario::Scenario;
 use crate::serial::LinkTally;
+use crate::surroundings;
 use crate::trace::Trace;
 
 /// Standard gravity, m/s², for the wheels' normal loads.
@@ -107,6 +110,11 @@ pub struct Simulation {
     contacts: Vec<ColliderHandle>,
     /// Scratch for the robots' poses each tick (kept to spare an allocation a tick).
     poses: Vec<Pose>,
+    /// Scratch for where each kinematic robot goes this tick, from where it is.
+    paths: Vec<Option<(Pose2, Pose2)>>,
+    /// What IR-SIM's `rvo` robots avoid, if any robot steers by it: the fixed obstacles, the
+    /// people and the robots (as each decides, where it goes, as IR-SIM steps them in turn).
+    avoidance: Option<Avoidance>,
     record: bool,
     /// The trace is cleared before each tick ([`Simulation::latest_tick_only`]).
     latest_only: bool,
@@ -115,6 +123,16 @@ pub struct Simulation {
     judge: Judge,
     /// What drives the first robot's wheels instead of its controller, if anything.
     excitation: Option<ExcitationSignal>,
+}
+
+/// The discs and lines `rvo` robots avoid.
+#[derive(Debug, Clone, Default)]
+struct Avoidance {
+    fixed: Surroundings,
+    people: Vec<Disc>,
+    robots: Vec<Disc>,
+    /// Each robot's footprint radius, m.
+    radius: f32,
 }
 
 /// Running totals behind [`Metrics`].
@@ -166,14 +184,32 @@ impl Simulation {
         };
 
         let mut robots = Vec::new();
+        let drives = s.all_drives();
         for (i, (start, route)) in s.all_robots().into_iter().enumerate() {
             let pose = Pose::new(Vector::new(start.x, start.y), start.heading);
-            let (handle, collider) = world.insert(
-                RigidBodyBuilder::dynamic().pose(pose).can_sleep(false).additional_mass_properties(
-                    MassProperties::new(com, body.mass, body.inertia()),
-                ),
-                ColliderBuilder::new(chassis.footprint.clone()).density(0.0).friction(0.3),
-            );
+            let (dash, kinematic) = drives[i];
+            let collider =
+                ColliderBuilder::new(chassis.footprint.clone()).density(0.0).friction(0.3);
+            let (handle, collider) = if kinematic.is_some() {
+                // Its pose follows IR-SIM's equations; its contacts with fixed and other
+                // kinematic bodies are wanted too, to stop it (and count its collisions).
+                world.insert(
+                    RigidBodyBuilder::kinematic_position_based().pose(pose),
+                    collider.active_collision_types(ActiveCollisionTypes::all()),
+                )
+            } else {
+                world.insert(
+                    RigidBodyBuilder::dynamic()
+                        .pose(pose)
+                        .can_sleep(false)
+                        .additional_mass_properties(MassProperties::new(
+                            com,
+                            body.mass,
+                            body.inertia(),
+                        )),
+                    collider,
+                )
+            };
             let instruments = Instruments::new(
                 &s.config.sensors,
                 body.ultrasonic_rays,
@@ -189,13 +225,29 @@ impl Simulation {
                 collider,
                 motors: [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)],
                 instruments,
-                controller: Controller::new(&s.config, s.dash, start, route)?,
+                controller: Controller::new(&s.config, dash, kinematic, start, route)?,
                 link: s.link.map(|link| Linked::new(link, s.seed.wrapping_add(i as u64))),
                 fixes: FixSources::new(&s.fixes, s.seed.wrapping_add(i as u64)),
                 fix_tally: FixTally::default(),
                 command: WheelSpeeds::ZERO,
             });
         }
+        let radius = match body.shape {
+            BodyShape::Disc => body.width / 2.0,
+            BodyShape::Box => body.length.hypot(body.width) / 2.0,
+        };
+        let mut avoiding = false;
+        for (i, robot) in robots.iter_mut().enumerate() {
+            if let Some(drive) = robot.controller.kinematic() {
+                drive.prepare(radius, s.seed.wrapping_add(i as u64));
+                avoiding |= drive.avoids();
+            }
+        }
+        let avoidance = avoiding.then(|| Avoidance {
+            fixed: surroundings::fixed(obstacles.iter().map(|(_, o)| o)),
+            radius,
+            ..Avoidance::default()
+        });
         let crowd = Crowd::new(&s.people, &mut world);
         let mut moving = crowd.shapes();
         moving
@@ -231,6 +283,8 @@ impl Simulation {
             touching: Vec::new(),
             contacts: Vec::new(),
             poses: Vec::new(),
+            paths: Vec::new(),
+            avoidance,
             record: true,
             latest_only: false,
             trace,
@@ -328,6 +382,7 @@ impl Simulation {
             self.trace.clear();
         }
         self.update_moving();
+        self.gather_avoidance();
         let now = self.time();
         let mut first = None;
         for i in 0..self.robots.len() {
@@ -341,10 +396,21 @@ impl Simulation {
                 let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
                 fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
             }
+            let avoidance = self.avoidance.as_mut();
+            let drive = robot.controller.kinematic().filter(|d| d.avoids());
+            if let (Some(a), Some(drive)) = (avoidance, drive) {
+                surroundings::fill(&mut drive.around, &a.fixed, &a.people, &a.robots, i);
+            }
             let mut command = match &mut robot.link {
                 None => robot.controller.decide(&readings.frame, truth, dt),
                 Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
             };
+            // The robots after it see where it goes, as IR-SIM steps its objects in turn.
+            if let (Some(a), Some(drive)) = (self.avoidance.as_mut(), robot.controller.kinematic())
+            {
+                let next = drive.next_pose(truth, dt);
+                a.robots[i] = surroundings::robot(next, a.radius, drive.velocity(next.heading));
+            }
             if let Some(signal) = self.excitation.as_mut().filter(|_| i == 0) {
                 command.wheels = signal.setpoints(self.tick);
             }
@@ -471,6 +537,26 @@ impl Simulation {
         Outcome { trace: self.trace, metrics }
     }
 
+    /// Where the people and robots are and how fast they go, for the `rvo` robots (nothing
+    /// without one).
+    fn gather_avoidance(&mut self) {
+        let Some(a) = self.avoidance.as_mut() else { return };
+        let dt = self.scenario.control_period;
+        a.people.clear();
+        self.crowd.discs(&self.world, dt, &mut a.people);
+        a.robots.clear();
+        for robot in &mut self.robots {
+            let body = &self.world.bodies[robot.body];
+            let p = body.position();
+            let pose = Pose2::new(p.translation.x, p.translation.y, p.rotation.angle());
+            let v = match robot.controller.kinematic() {
+                Some(drive) => drive.velocity(pose.heading),
+                None => [body.linvel().x, body.linvel().y],
+            };
+            a.robots.push(surroundings::robot(pose, a.radius, v));
+        }
+    }
+
     /// Moves the shapes the sensors see to where the people and robots are now.
     fn update_moving(&mut self) {
         let people = self.crowd.len();
@@ -493,14 +579,54 @@ impl Simulation {
         self.poses.clear();
         self.poses.extend(self.robots.iter().map(|r| *self.world.bodies[r.body].position()));
         self.crowd.walk(dt, elapsed, &self.poses, &self.chassis.footprint);
+        // Where each kinematic robot goes this tick, from where it is.
+        let mut paths = std::mem::take(&mut self.paths);
+        paths.clear();
+        for robot in &mut self.robots {
+            let path = robot.controller.kinematic().map(|drive| {
+                let p = self.world.bodies[robot.body].position();
+                let from = Pose2::new(p.translation.x, p.translation.y, p.rotation.angle());
+                (from, drive.advance(from, dt))
+            });
+            paths.push(path);
+        }
         for k in 1..=substeps {
-            for robot in &mut self.robots {
+            let fraction = k as f32 / substeps as f32;
+            for (robot, path) in self.robots.iter_mut().zip(&paths) {
                 let speeds = [robot.motors[0].advance(h), robot.motors[1].advance(h)];
-                push_wheels(&self.chassis, &mut self.world, robot.body, speeds, h);
+                match path {
+                    None => push_wheels(&self.chassis, &mut self.world, robot.body, speeds, h),
+                    Some((from, to)) => {
+                        let turn = guidebot_core::wrap_angle(to.heading - from.heading);
+                        let at = Pose::new(
+                            Vector::new(
+                                from.x + (to.x - from.x) * fraction,
+                                from.y + (to.y - from.y) * fraction,
+                            ),
+                            from.heading + turn * fraction,
+                        );
+                        self.world.bodies[robot.body].set_next_kinematic_position(at);
+                    }
+                }
             }
             self.crowd.place(&mut self.world, k as f32 / substeps as f32);
             self.world.step();
             self.count_contacts();
+        }
+        self.paths = paths;
+        // A kinematic robot in contact stops for good, as IR-SIM's `stop` collision mode has it.
+        for robot in &mut self.robots {
+            let collider = robot.collider;
+            if let Some(drive) = robot.controller.kinematic() {
+                let touching = self
+                    .world
+                    .narrow_phase
+                    .contact_pairs_with(collider)
+                    .any(|pair| pair.has_any_active_contact());
+                if touching {
+                    drive.stop();
+                }
+            }
         }
         let position = self.world.bodies[self.robots[0].body].translation();
         let moved = (position - self.tally.last_position).length();
