@@ -58,7 +58,8 @@ fn rvo_robots_pass_each_other_without_touching() {
     let s = s.with_overrides([Override::new("duration", 10.0)]).expect("valid");
     let outcome = Simulation::new(&s).expect("valid").run();
     let end = outcome.trace.true_pose.last().copied().expect("ticks");
-    // IR-SIM's first robot is within 0.3 m of its goal (1, 5) after 10 s, untouched.
+    // IR-SIM 2.12's first robot comes within 0.14 m of its goal (1, 5) at 11.7 s, untouched,
+    // after a wider detour than guidebot's: within 0.5 m after 10 s is the same outcome.
     let off = (end.x - 1.0).hypot(end.y - 5.0);
     assert!(off < 0.5, "{off:.2} m from the goal after 10 s");
     assert_eq!(outcome.metrics.collisions, 0);
