@@ -45,6 +45,7 @@ struct NavState<'a> {
     /// The active behavior.
     behavior: BehaviorName,
     /// The events that fired.
+    #[schemars(with = "Vec<EventName>")]
     events: EventNames,
     /// The behavior change this tick; left out when there is none.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -81,7 +82,7 @@ struct NavState<'a> {
     /// Encoder counts.
     encoders: Encoders,
     /// Where the people were, world frame, m.
-    #[schemars(with = "Vec<Person>")]
+    #[schemars(with = "Vec<Point>")]
     people: People<'a>,
     /// Contacts begun during the tick.
     collisions: u32,
@@ -119,6 +120,26 @@ fn finite(x: f32) -> Option<f32> {
     x.is_finite().then_some(x)
 }
 
+/// `JsonSchema` for `$ty`: a string, one of `$names` (the core's names), inline.
+macro_rules! name_schema {
+    ($ty:ty, $title:literal, $names:expr) => {
+        impl JsonSchema for $ty {
+            fn schema_name() -> Cow<'static, str> {
+                $title.into()
+            }
+
+            fn inline_schema() -> bool {
+                true
+            }
+
+            fn json_schema(_: &mut SchemaGenerator) -> Schema {
+                let names: Vec<&str> = $names.collect();
+                json_schema!({"type": "string", "enum": names})
+            }
+        }
+    };
+}
+
 /// A behavior, by the core's name for it.
 struct BehaviorName(Behavior);
 
@@ -128,20 +149,7 @@ impl Serialize for BehaviorName {
     }
 }
 
-impl JsonSchema for BehaviorName {
-    fn schema_name() -> Cow<'static, str> {
-        "Behavior".into()
-    }
-
-    fn inline_schema() -> bool {
-        true
-    }
-
-    fn json_schema(_: &mut SchemaGenerator) -> Schema {
-        let names: Vec<&str> = Behavior::ALL.iter().map(|b| b.name()).collect();
-        json_schema!({"type": "string", "enum": names})
-    }
-}
+name_schema!(BehaviorName, "Behavior", Behavior::ALL.iter().map(|b| b.name()));
 
 /// The names of the events set.
 struct EventNames(Events);
@@ -152,20 +160,10 @@ impl Serialize for EventNames {
     }
 }
 
-impl JsonSchema for EventNames {
-    fn schema_name() -> Cow<'static, str> {
-        "Events".into()
-    }
+/// One event's name, in the schema only (an [`EventNames`] is a list of them).
+struct EventName;
 
-    fn inline_schema() -> bool {
-        true
-    }
-
-    fn json_schema(_: &mut SchemaGenerator) -> Schema {
-        let names: Vec<&str> = Events::NAMES.iter().map(|(_, name)| *name).collect();
-        json_schema!({"type": "array", "items": {"type": "string", "enum": names}})
-    }
-}
+name_schema!(EventName, "Event", Events::NAMES.iter().map(|(_, name)| *name));
 
 /// A behavior change.
 #[derive(serde::Serialize, JsonSchema)]
@@ -195,17 +193,30 @@ impl From<WheelSpeeds> for Wheels {
     }
 }
 
-/// A pose: position, m, and heading, rad.
+/// A position, m.
 #[derive(serde::Serialize, JsonSchema)]
-struct Pose {
-    /// Position along x, m.
+struct Point {
+    /// Along x, m.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schemars(with = "f32")]
     x: Option<f32>,
-    /// Position along y, m.
+    /// Along y, m.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schemars(with = "f32")]
     y: Option<f32>,
+}
+
+impl Point {
+    fn new(x: f32, y: f32) -> Self {
+        Self { x: finite(x), y: finite(y) }
+    }
+}
+
+/// A pose: position, m, and heading, rad.
+#[derive(serde::Serialize, JsonSchema)]
+struct Pose {
+    #[serde(flatten)]
+    position: Point,
     /// Heading, rad, counter-clockwise from x.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schemars(with = "f32")]
@@ -214,7 +225,7 @@ struct Pose {
 
 impl From<Pose2> for Pose {
     fn from(p: Pose2) -> Self {
-        Self { x: finite(p.x), y: finite(p.y), heading: finite(p.heading) }
+        Self { position: Point::new(p.x, p.y), heading: finite(p.heading) }
     }
 }
 
@@ -245,25 +256,12 @@ struct Encoders {
     right: i32,
 }
 
-/// A person's position, world frame, m.
-#[derive(serde::Serialize, JsonSchema)]
-struct Person {
-    /// Along x, m.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schemars(with = "f32")]
-    x: Option<f32>,
-    /// Along y, m.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schemars(with = "f32")]
-    y: Option<f32>,
-}
-
-/// People's positions, written as [`Person`]s without a list of them being made.
+/// People's positions, written as [`Point`]s without a list of them being made.
 struct People<'a>(&'a [[f32; 2]]);
 
 impl Serialize for People<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(self.0.iter().map(|p| Person { x: finite(p[0]), y: finite(p[1]) }))
+        s.collect_seq(self.0.iter().map(|p| Point::new(p[0], p[1])))
     }
 }
 
