@@ -26,11 +26,6 @@ impl Navigator {
         let away = || {
             if around.avoid != Vec2::zeros() { around.avoid } else { goal_dir }
         };
-        let towards = |direction: Vec2, speed: f32| Plan {
-            bearing: heading_of(direction),
-            speed,
-            reverse: false,
-        };
         let plan = match *self.supervisor.mode() {
             Mode::GoToGoal => towards(decision.gtg, cruise),
             // Eq. 7, with the avoid vector kept to its part across the gap: it may steer the
@@ -48,42 +43,14 @@ impl Navigator {
                 };
                 towards(follow(around, c, wall.side, boundary), cruise)
             }
-            Mode::Unsafe(wall) => {
-                // Heading for the goal (no wall followed), creep along the look-ahead's way
-                // — it keeps clear of what is near — rather than straight away from the
-                // nearest thing, which turns the robot off its way and back, over and over.
-                let along_way = decision.gap.filter(|gap| {
-                    wall.is_none()
-                        && heading_of(*gap).is_some_and(|b| {
-                            let turn = angle_between(pose.heading, b);
-                            turn.abs() < SLIDE_BEARING || decision.limits.turn_allowed(turn)
-                        })
-                });
-                let aligned = self.last_heading_error.abs() < UNSAFE_ALIGNED;
-                let speed = if aligned { c.unsafe_speed } else { 0.0 };
-                let plan = towards(along_way.unwrap_or_else(away), speed);
-                slide(&Plan { speed: c.unsafe_speed, ..plan }, &decision.limits).unwrap_or(plan)
-            }
+            Mode::Unsafe(wall) => self.creep(wall.is_none(), pose, decision, away()),
             // Far too close: turn in place to face away, and only then crawl away.
             Mode::DoubleUnsafe(_) => {
                 let facing_away = self.last_heading_error.abs() < DOUBLE_UNSAFE_ALIGNED;
                 let plan = towards(away(), if facing_away { c.unsafe_speed } else { 0.0 });
                 slide(&Plan { speed: c.unsafe_speed, ..plan }, &decision.limits).unwrap_or(plan)
             }
-            Mode::Escape(escape) => {
-                let bearing = Some(angle_between(pose.heading, escape.heading));
-                match escape.stage {
-                    EscapeStage::Turn => Plan { bearing, speed: 0.0, reverse: false },
-                    EscapeStage::Drive => {
-                        Plan { bearing, speed: ESCAPE_SPEED * c.unsafe_speed, reverse: false }
-                    }
-                    EscapeStage::Back => Plan {
-                        bearing: Some(core::f32::consts::PI),
-                        speed: if self.came_from_behind(pose) { BACK_SPEED } else { 0.0 },
-                        reverse: true,
-                    },
-                }
-            }
+            Mode::Escape(escape) => self.escape_plan(&escape, pose),
             Mode::AtGoal | Mode::Blocked(_) => {
                 return self.tracker.stop(&self.config, pose.heading, dt);
             }
@@ -104,4 +71,45 @@ impl Navigator {
             dt,
         )
     }
+
+    /// The unsafe mode's plan. Heading for the goal (`to_goal`: no wall followed), creep along
+    /// the look-ahead's way — it keeps clear of what is near — rather than straight `away`
+    /// from the nearest thing, which turns the robot off its way and back, over and over.
+    fn creep(&self, to_goal: bool, pose: &Pose2, decision: &Decision, away: Vec2) -> Plan {
+        let c = &self.config;
+        let along_way = decision.gap.filter(|gap| {
+            to_goal
+                && heading_of(*gap).is_some_and(|b| {
+                    let turn = angle_between(pose.heading, b);
+                    turn.abs() < SLIDE_BEARING || decision.limits.turn_allowed(turn)
+                })
+        });
+        let aligned = self.last_heading_error.abs() < UNSAFE_ALIGNED;
+        let speed = if aligned { c.unsafe_speed } else { 0.0 };
+        let plan = towards(along_way.unwrap_or(away), speed);
+        slide(&Plan { speed: c.unsafe_speed, ..plan }, &decision.limits).unwrap_or(plan)
+    }
+
+    /// An escape's plan: turn in place to its heading, drive along it, or back off along the
+    /// way the robot came (only where it came from straight behind).
+    fn escape_plan(&self, escape: &EscapeState, pose: &Pose2) -> Plan {
+        let c = &self.config;
+        let bearing = Some(angle_between(pose.heading, escape.heading));
+        match escape.stage {
+            EscapeStage::Turn => Plan { bearing, speed: 0.0, reverse: false },
+            EscapeStage::Drive => {
+                Plan { bearing, speed: ESCAPE_SPEED * c.unsafe_speed, reverse: false }
+            }
+            EscapeStage::Back => Plan {
+                bearing: Some(core::f32::consts::PI),
+                speed: if self.came_from_behind(pose) { BACK_SPEED } else { 0.0 },
+                reverse: true,
+            },
+        }
+    }
+}
+
+/// A plan to head along `direction` (robot frame) at up to `speed`, forwards.
+fn towards(direction: Vec2, speed: f32) -> Plan {
+    Plan { bearing: heading_of(direction), speed, reverse: false }
 }
