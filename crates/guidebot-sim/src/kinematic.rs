@@ -8,7 +8,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::extras::{Dash, Kinematic, Model};
-use crate::rvo::{self, Disc};
+use crate::rvo;
+use crate::surroundings::{self, Surroundings};
 
 /// IR-SIM's `dash` command for `model` at `pose` towards `goal`, clipped to the limits: body
 /// frame [forward, lateral, yaw rate] (omni, omni-angular) or [speed, steering angle, 0]
@@ -130,13 +131,7 @@ fn avoid(
         [0.0; 2]
     };
     let v = world_velocity(k.model, pose.heading, command);
-    let ego = Disc {
-        x: f64::from(pose.x),
-        y: f64::from(pose.y),
-        vx: f64::from(v[0]),
-        vy: f64::from(v[1]),
-        r: f64::from(radius) + 0.1,
-    };
+    let ego = surroundings::robot(pose, radius, v);
     let (chosen, crowded) = rvo::velocity(&ego, desired, &around.discs, &around.lines, p);
     let heading = f64::from(pose.heading);
     let raw = match k.model {
@@ -189,14 +184,6 @@ pub(crate) fn step(
             (Pose2::new(pose.x + v * c * dt, pose.y + v * s * dt, heading), steer)
         }
     }
-}
-
-/// What an `rvo` robot avoids: the other robots and the obstacles as discs, and walls as
-/// segments `[x1, y1, x2, y2]`.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Surroundings {
-    pub discs: Vec<Disc>,
-    pub lines: Vec<[f64; 4]>,
 }
 
 /// A kinematic robot's controller: IR-SIM's `dash` over the route's points, with the command's

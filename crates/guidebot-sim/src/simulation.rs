@@ -24,7 +24,6 @@ use crate::excitation::ExcitationSignal;
 use crate::fixes::{FixSources, FixTally};
 use crate::instruments::{Instruments, Readings};
 use crate::judge::Judge;
-use crate::kinematic::Surroundings;
 use crate::linked::Linked;
 use crate::metrics::Metrics;
 use crate::motor::Motor;
@@ -32,7 +31,7 @@ use crate::raycast::{RayIndex, Shape};
 use crate::rvo::Disc;
 use crate::scenario::Scenario;
 use crate::serial::LinkTally;
-use crate::surroundings;
+use crate::surroundings::{self, Surroundings};
 use crate::trace::Trace;
 
 /// Standard gravity, m/s², for the wheels' normal loads.
@@ -232,10 +231,7 @@ impl Simulation {
                 command: WheelSpeeds::ZERO,
             });
         }
-        let radius = match body.shape {
-            BodyShape::Disc => body.width / 2.0,
-            BodyShape::Box => body.length.hypot(body.width) / 2.0,
-        };
+        let radius = body.swept_radius();
         let mut avoiding = false;
         for (i, robot) in robots.iter_mut().enumerate() {
             if let Some(drive) = robot.controller.kinematic() {

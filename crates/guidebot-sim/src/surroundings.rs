@@ -4,9 +4,18 @@
 
 use guidebot_core::Pose2;
 
-use crate::kinematic::Surroundings;
 use crate::rvo::Disc;
 use crate::world::Obstacle;
+
+/// What an `rvo` robot avoids: the other robots and the obstacles as discs, and walls as
+/// segments `[x1, y1, x2, y2]`.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Surroundings {
+    /// The discs: obstacles, people and the other robots.
+    pub discs: Vec<Disc>,
+    /// The walls, each `[x1, y1, x2, y2]`, m.
+    pub lines: Vec<[f64; 4]>,
+}
 
 /// IR-SIM widens every disc by this, m (`radius_extend`).
 const BUFFER: f64 = 0.1;

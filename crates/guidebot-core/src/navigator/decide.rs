@@ -91,12 +91,11 @@ impl Navigator {
 
         // The free-space histogram, only where something is near enough to matter.
         let following = matches!(mode, Mode::FollowWall(_));
+        let near = events.contains(Events::AT_OBSTACLE);
         let lane = self.config.lane_width / 2.0;
-        let space = (!clear || following || events.contains(Events::AT_OBSTACLE))
-            .then(|| FreeSpace::new(around.points(), lane));
+        let space = (!clear || following || near).then(|| FreeSpace::new(around.points(), lane));
         let heading_to_goal = matches!(mode, Mode::GoToGoal | Mode::Blended);
         self.track_goal_progress(heading_to_goal, target.dist, dt);
-        let near = events.contains(Events::AT_OBSTACLE);
         let gap = self.look_ahead(pose, around, &target, clear, near);
         let minimum = self.local_minimum(heading_to_goal, clear, target.dist);
         let dead_end = self.watchdog.escapes() >= WALL_AFTER_ESCAPES;
