@@ -36,7 +36,7 @@ use crate::odometry::{Odometry, WheelTravel};
 use crate::perception::{Boundary, Surroundings};
 use crate::pid::PidOutput;
 use crate::planner;
-use crate::sensors::{GroupRanges, Scan, SensorFrame, SensorGeometry};
+use crate::sensors::{FoldWatch, GroupRanges, Scan, SensorFrame, SensorGeometry};
 use crate::tracker::{ARC_HORIZON, ARC_MARGIN, COMMIT_ABOVE, MotionLimits, Tracker, TrackerOutput};
 use crate::wall_map::{WallLine, WallMap};
 use crate::watchdog::Watchdog;
@@ -53,7 +53,7 @@ mod route;
 use boundary::{best_leave, choose_side, follow, side_of};
 use escape::{BACK_SPEED, ESCAPE_SPEED, plan_escape};
 pub use fix::{FixOutcome, HeadingFix, PositionFix};
-use guard::{SLIDE_BEARING, motion_limits, slide};
+use guard::{SLIDE_BEARING, guard_folds, motion_limits, slide};
 pub use route::{MAX_WAYPOINTS, NavigatorError, Route, RouteFull};
 use route::{check_route, check_start};
 
@@ -123,6 +123,8 @@ pub struct Navigator {
     /// The walls seen while standing still for the compass calibration.
     survey: WallSurvey,
     memory: ObstacleMemory,
+    /// Which infrared sensors read folded back from a near obstacle.
+    folds: FoldWatch,
     watchdog: Watchdog,
     /// The boundary last left and where it was left: met again nearby, it is followed on.
     left_wall: Option<(WallState, Vec2)>,
@@ -216,6 +218,7 @@ impl Navigator {
         let first = route.points().first().copied().unwrap_or(start.position());
         Ok(Self {
             sensors: SensorGeometry::new(&config.sensors),
+            folds: FoldWatch::new(&config.sensors),
             supervisor: Supervisor::new(config.min_dwell, config.wall_lost_ticks),
             tracker: Tracker::new(&config),
             config,
@@ -340,6 +343,7 @@ impl Navigator {
         self.unfixed = 0.0;
         self.position_variance = fix::START_VARIANCE;
         self.memory.clear();
+        self.folds.clear();
         self.last_position = pose.position();
         self.last_heading = pose.heading;
         let (_, dist) = self.target_and_distance(&pose);
@@ -477,6 +481,28 @@ mod tests {
         assert!(slide(&plan, &MotionLimits { forward: 0.02, ..open }).is_none());
         assert!(slide(&Plan { bearing: Some(-2.8), ..plan }, &open).is_none());
         assert!(slide(&Plan { bearing: Some(0.1), ..plan }, &open).is_none());
+    }
+
+    #[test]
+    fn a_near_obstacle_read_folded_stops_what_would_hit_it() {
+        let c = config();
+        let f = c.footprint;
+        // A post 2 cm beside the left face, near its front corner: a left turn (or a curve
+        // to the left) swings the corner into it, a right turn takes the corner away.
+        let post = Vec2::new(f.front - 0.03, f.half_width + 0.02);
+        let mut limits = MotionLimits::FREE;
+        guard_folds(&mut limits, [post].into_iter(), &c);
+        assert!(!limits.turn_left && limits.turn_right, "{limits:?}");
+        assert!(limits.admit(&f, 0.2, 1.2).0 < 0.2);
+        assert_eq!(limits.admit(&f, 0.2, -1.2).0, 0.2);
+        // Just ahead of the front, it stops driving on.
+        let mut limits = MotionLimits::FREE;
+        guard_folds(&mut limits, [Vec2::new(f.front + 0.02, 0.1)].into_iter(), &c);
+        assert_eq!(limits.forward, 0.0);
+        // Nothing seen folded leaves the limits as they were.
+        let mut free = MotionLimits::FREE;
+        guard_folds(&mut free, core::iter::empty(), &c);
+        assert_eq!(free, MotionLimits::FREE);
     }
 
     #[test]

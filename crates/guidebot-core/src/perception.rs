@@ -57,7 +57,7 @@ impl NearPoints {
     }
 
     /// Takes in a point `clearance` m from the body, keeping the nearest.
-    fn offer(&mut self, p: Vec2, clearance: f32) {
+    pub(crate) fn offer(&mut self, p: Vec2, clearance: f32) {
         let at = self.clearances[..self.len].partition_point(|c| *c <= clearance);
         if at >= NEAR_POINTS {
             return;

@@ -6,9 +6,11 @@
 use crate::geometry::{Pose2, Vec2};
 use crate::odometry::EncoderCounts;
 
+mod fold;
 mod layout;
 mod rays;
 
+pub(crate) use fold::FoldWatch;
 pub use layout::{GroupRanges, IrCurve, SensorGroup, SensorKind, SensorLayout, SensorSpec};
 pub use rays::{Ray, SensorGeometry};
 

@@ -1,7 +1,7 @@
 //! The estimate phase: odometry (eq. 3) with its heading corrected from walls of known
 //! direction (on straight moves) or from the compass while its gates let it through, the
-//! right wheel's scale learnt from the corrections, and the obstacle memory brought up to
-//! date with this tick's readings.
+//! right wheel's scale learnt from the corrections, and the obstacle memory and the fold watch
+//! brought up to date with this tick's readings.
 
 use super::*;
 
@@ -35,7 +35,8 @@ const FIX_NEAR: f32 = 0.04;
 const FIX_GROWTH: f32 = 0.1;
 
 impl Navigator {
-    /// Estimate: the pose (odometry and heading fusion) and the obstacle memory.
+    /// Estimate: the pose (odometry and heading fusion), the obstacle memory and the fold
+    /// watch.
     pub(super) fn estimate(
         &mut self,
         frame: &SensorFrame,
@@ -48,6 +49,8 @@ impl Navigator {
         let pose = self.odometry.pose();
         let keep_ms = (self.config.memory_time * 1000.0) as u32;
         self.memory.update(&self.sensors, scan, &pose, self.clock_ms, keep_ms);
+        let last = Pose2::new(self.last_position.x, self.last_position.y, self.last_heading);
+        self.folds.observe(&self.sensors, scan, &last, &pose, self.clock_ms);
         let moved = length(pose.position() - self.last_position);
         let moved = if moved.is_finite() { moved } else { 0.0 };
         self.grow_position_doubt(moved);

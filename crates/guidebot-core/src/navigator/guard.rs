@@ -2,6 +2,7 @@
 //! meeting anything it remembers, and the slide along what it is pressed against.
 
 use super::*;
+use crate::footprint::Zone;
 
 /// Margin kept between the body and anything when turning in place, m (what is remembered of
 /// an obstacle is where a beam met it, not always its nearest point).
@@ -53,5 +54,27 @@ pub(super) fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
         turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN, TURN_LOOKAHEAD),
         arc_points: around
             .nearest_points(&c.footprint, ARC_REACH.max(c.cruise_speed * ARC_HORIZON + ARC_MARGIN)),
+    }
+}
+
+/// Adds to the guard's limits the near obstacles of the infrared sensors read folded this tick
+/// (robot frame): they are not remembered, only kept clear of.
+pub(super) fn guard_folds(
+    limits: &mut MotionLimits,
+    points: impl Iterator<Item = Vec2>,
+    c: &Config,
+) {
+    let f = &c.footprint;
+    for p in points {
+        let (zone, clearance) = f.locate(p);
+        let room = match zone {
+            Zone::Ahead => clearance,
+            Zone::Corner => clearance + CORNER_ALLOWANCE,
+            _ => f32::INFINITY,
+        };
+        limits.forward = limits.forward.min(APPROACH_RATE * (room - STOP_GAP).max(0.0));
+        limits.turn_left &= !f.turn_hits(p, 1.0, TURN_MARGIN, TURN_LOOKAHEAD);
+        limits.turn_right &= !f.turn_hits(p, -1.0, TURN_MARGIN, TURN_LOOKAHEAD);
+        limits.arc_points.offer(p, clearance);
     }
 }

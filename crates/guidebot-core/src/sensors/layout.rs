@@ -97,6 +97,19 @@ impl IrCurve {
             beyond_peak(self.peak_range) * (FOLD_FLOOR + (1.0 - FOLD_FLOOR) * fraction)
         }
     }
+
+    /// The range nearer than the peak that reads as `range` (the other root of the fold), m;
+    /// `None` for a reading no near obstacle gives (nearer than the peak, or beyond what the
+    /// fold reaches at contact).
+    pub fn fold_back(&self, range: f32) -> Option<f32> {
+        // NaN compares false: no near root.
+        if range.is_nan() || range < self.peak_range {
+            return None;
+        }
+        let peak = self.volts_at_range(self.peak_range);
+        let fraction = (self.volts_at_range(range) / peak - FOLD_FLOOR) / (1.0 - FOLD_FLOOR);
+        (0.0..=1.0).contains(&fraction).then_some(fraction * self.peak_range)
+    }
 }
 
 /// The physics a range sensor uses.
