@@ -61,8 +61,9 @@ const RECENT: usize = 8;
 
 /// How long they are kept, ms: a beam that sweeps back onto one jumps straight into the fold,
 /// which the watch cannot tell from a true reading. Long enough to turn back to a post and
-/// creep at it; not so long that a person who walked on still holds the robot back (kept 6 s,
-/// the suites gave as many contacts and a few more timeouts among people, `BENCHMARKS.md`).
+/// creep at it; not so long that a person who walked on still holds the robot back (kept 6 s:
+/// over the suites' 1,700 worlds one contact fewer, one more failure among people and one more
+/// in the office tours, `BENCHMARKS.md`).
 const RECENT_MS: u32 = 2000;
 
 /// Two near obstacles seen folded within this of each other are one, m.
