@@ -2,9 +2,9 @@
 //!
 //! Closer than its peak range an infrared triangulation sensor's output falls again
 //! ([`IrCurve`]), so a post 3 cm from a front corner reads as one 0.4 m away. The corners are
-//! where the body meets posts as it turns and creeps: of the contacts in the generated suites
-//! and BARN at the end of 2026 (`BENCHMARKS.md`), every one but one came with a corner sensor
-//! reading a fold. One reading cannot tell the two apart; the way it changes as the sensor
+//! where the body meets posts as it turns and creeps: six of the eight contacts in the
+//! generated suites and BARN at the end of 2026 came with a corner sensor reading a fold
+//! (`BENCHMARKS.md`). One reading cannot tell the two apart; the way it changes as the sensor
 //! moves can. Driving towards what it sees, a true reading shrinks to the peak range, and
 //! past it — into the fold — grows again. So the watch takes a reading that rises out of the
 //! peak while the sensor nears what it sees for folded, and keeps it so while it grows as the
