@@ -123,7 +123,8 @@ pub struct Navigator {
     /// The walls seen while standing still for the compass calibration.
     survey: WallSurvey,
     memory: ObstacleMemory,
-    /// Which infrared sensors read folded back from a near obstacle.
+    /// Which corner sensors read folded back from a near obstacle, and the near obstacles they
+    /// saw lately, for the motion guard.
     folds: FoldWatch,
     watchdog: Watchdog,
     /// The boundary last left and where it was left: met again nearby, it is followed on.

@@ -57,8 +57,8 @@ pub(super) fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
     }
 }
 
-/// Adds to the guard's limits the near obstacles of the infrared sensors read folded this tick
-/// (robot frame): they are not remembered, only kept clear of.
+/// Adds to the guard's limits the near obstacles the corner sensors read folded lately (robot
+/// frame, from [`FoldWatch::points`]): the memory does not hold them, the guard keeps clear.
 pub(super) fn guard_folds(
     limits: &mut MotionLimits,
     points: impl Iterator<Item = Vec2>,
