@@ -11,7 +11,7 @@
 //! sensor nears and shrinks as it leaves, until it reads beyond the fold's reach, nothing, or
 //! another surface.
 //!
-//! What a folded sensor stands for (the near range) goes to the motion guard only, kept two
+//! What a folded sensor stands for (the near range) goes to the motion guard only, kept six
 //! seconds in the odometry frame: the behaviors and the obstacle memory read the sensors as
 //! before. Fed to the memory as well, these near points stopped the robot short in so many
 //! more tight places that it reached fewer goals than it saved from contacts (measured in
@@ -60,11 +60,11 @@ const JUMP: f32 = 0.05;
 const RECENT: usize = 8;
 
 /// How long they are kept, ms: a beam that sweeps back onto one jumps straight into the fold,
-/// which the watch cannot tell from a true reading. Long enough to turn back to a post and
-/// creep at it; not so long that a person who walked on still holds the robot back (kept 6 s:
-/// over the suites' 1,700 worlds one contact fewer, one more failure among people and one more
-/// in the office tours, `BENCHMARKS.md`).
-const RECENT_MS: u32 = 2000;
+/// which the watch cannot tell from a true reading. Kept 2 s, the suites gave one contact more
+/// over 1,700 worlds and two successes more, but a robot in the competence test's clutter-4
+/// stood 14.7 s in front of a post it read folded without saying it was blocked
+/// (`BENCHMARKS.md`).
+const RECENT_MS: u32 = 6000;
 
 /// Two near obstacles seen folded within this of each other are one, m.
 const RECENT_APART: f32 = 0.04;
@@ -329,7 +329,7 @@ mod tests {
         let truth = ray.point_at(0.06);
         let near: heapless::Vec<Vec2, RECENT> = w.points(&pose, t).collect();
         assert!(near.iter().any(|p| (p - truth).norm() < 0.02), "{near:?} for {truth:?}");
-        // Kept two seconds, then forgotten; a new pose forgets it at once.
+        // Kept six seconds, then forgotten; a new pose forgets it at once.
         assert!(w.points(&pose, t + RECENT_MS).count() > 0);
         assert_eq!(w.points(&pose, t + RECENT_MS + 1).count(), 0);
         w.clear();
