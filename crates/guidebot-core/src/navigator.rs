@@ -53,7 +53,7 @@ mod route;
 use boundary::{best_leave, choose_side, follow, side_of};
 use escape::{BACK_SPEED, ESCAPE_SPEED, plan_escape};
 pub use fix::{FixOutcome, HeadingFix, PositionFix};
-use guard::{SLIDE_BEARING, guard_folds, motion_limits, slide};
+use guard::{SLIDE_BEARING, motion_limits, slide};
 pub use route::{MAX_WAYPOINTS, NavigatorError, Route, RouteFull};
 use route::{check_route, check_start};
 
@@ -491,18 +491,16 @@ mod tests {
         // A post 2 cm beside the left face, near its front corner: a left turn (or a curve
         // to the left) swings the corner into it, a right turn takes the corner away.
         let post = Vec2::new(f.front - 0.03, f.half_width + 0.02);
-        let mut limits = MotionLimits::FREE;
-        guard_folds(&mut limits, [post].into_iter(), &c);
+        let open = Surroundings::of_points(&[]);
+        let limits = motion_limits(&open, [post].into_iter(), &c);
         assert!(!limits.turn_left && limits.turn_right, "{limits:?}");
         assert!(limits.admit(&f, 0.2, 1.2).0 < 0.2);
         assert_eq!(limits.admit(&f, 0.2, -1.2).0, 0.2);
         // Just ahead of the front, it stops driving on.
-        let mut limits = MotionLimits::FREE;
-        guard_folds(&mut limits, [Vec2::new(f.front + 0.02, 0.1)].into_iter(), &c);
+        let limits = motion_limits(&open, [Vec2::new(f.front + 0.02, 0.1)].into_iter(), &c);
         assert_eq!(limits.forward, 0.0);
         // Nothing seen folded leaves the limits as they were.
-        let mut free = MotionLimits::FREE;
-        guard_folds(&mut free, core::iter::empty(), &c);
+        let free = motion_limits(&open, core::iter::empty(), &c);
         assert_eq!(free, MotionLimits::FREE);
     }
 

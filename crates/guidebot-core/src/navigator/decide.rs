@@ -110,8 +110,7 @@ impl Navigator {
         let entry = self.wall_entry(&mode, pose, around, &target, &mut events, &mut boundary);
 
         let here = pose.position();
-        let mut limits = motion_limits(around, &self.config);
-        guard_folds(&mut limits, self.folds.points(pose, self.clock_ms), &self.config);
+        let limits = motion_limits(around, self.folds.points(pose, self.clock_ms), &self.config);
         let escape =
             self.stall_and_escape(&mode, estimate, around, &limits, &target, dt, &mut events);
         let blockage = Blockage { reason: BlockReason::Boxed, position: here, target: self.target };

@@ -44,37 +44,37 @@ pub(super) fn slide(plan: &Plan, limits: &MotionLimits) -> Option<Plan> {
 }
 
 /// The motion guard: how fast the robot may drive and which way it may turn without its body
-/// meeting anything it remembers.
-pub(super) fn motion_limits(around: &Surroundings, c: &Config) -> MotionLimits {
-    let room = around.nearest.front.min(around.nearest.corner + CORNER_ALLOWANCE);
+/// meeting anything it remembers, or any of the `folded` points (robot frame): the near
+/// obstacles the corner sensors read folded lately ([`FoldWatch::points`]), which the memory
+/// does not hold.
+pub(super) fn motion_limits(
+    around: &Surroundings,
+    folded: impl Iterator<Item = Vec2>,
+    c: &Config,
+) -> MotionLimits {
+    let f = &c.footprint;
+    let (mut front, mut corner) = (around.nearest.front, around.nearest.corner);
+    let mut turn_left = !around.turn_blocked(f, 1.0, TURN_MARGIN, TURN_LOOKAHEAD);
+    let mut turn_right = !around.turn_blocked(f, -1.0, TURN_MARGIN, TURN_LOOKAHEAD);
+    let mut arc_points =
+        around.nearest_points(f, ARC_REACH.max(c.cruise_speed * ARC_HORIZON + ARC_MARGIN));
+    for p in folded {
+        let (zone, clearance) = f.locate(p);
+        match zone {
+            Zone::Ahead => front = front.min(clearance),
+            Zone::Corner => corner = corner.min(clearance),
+            _ => {}
+        }
+        turn_left &= !f.turn_hits(p, 1.0, TURN_MARGIN, TURN_LOOKAHEAD);
+        turn_right &= !f.turn_hits(p, -1.0, TURN_MARGIN, TURN_LOOKAHEAD);
+        arc_points.offer(p, clearance);
+    }
+    let room = front.min(corner + CORNER_ALLOWANCE);
     MotionLimits {
         forward: APPROACH_RATE * (room - STOP_GAP).max(0.0),
         backward: APPROACH_RATE * (around.nearest_behind - STOP_GAP).max(0.0),
-        turn_left: !around.turn_blocked(&c.footprint, 1.0, TURN_MARGIN, TURN_LOOKAHEAD),
-        turn_right: !around.turn_blocked(&c.footprint, -1.0, TURN_MARGIN, TURN_LOOKAHEAD),
-        arc_points: around
-            .nearest_points(&c.footprint, ARC_REACH.max(c.cruise_speed * ARC_HORIZON + ARC_MARGIN)),
-    }
-}
-
-/// Adds to the guard's limits the near obstacles the corner sensors read folded lately (robot
-/// frame, from [`FoldWatch::points`]): the memory does not hold them, the guard keeps clear.
-pub(super) fn guard_folds(
-    limits: &mut MotionLimits,
-    points: impl Iterator<Item = Vec2>,
-    c: &Config,
-) {
-    let f = &c.footprint;
-    for p in points {
-        let (zone, clearance) = f.locate(p);
-        let room = match zone {
-            Zone::Ahead => clearance,
-            Zone::Corner => clearance + CORNER_ALLOWANCE,
-            _ => f32::INFINITY,
-        };
-        limits.forward = limits.forward.min(APPROACH_RATE * (room - STOP_GAP).max(0.0));
-        limits.turn_left &= !f.turn_hits(p, 1.0, TURN_MARGIN, TURN_LOOKAHEAD);
-        limits.turn_right &= !f.turn_hits(p, -1.0, TURN_MARGIN, TURN_LOOKAHEAD);
-        limits.arc_points.offer(p, clearance);
+        turn_left,
+        turn_right,
+        arc_points,
     }
 }

@@ -19,8 +19,7 @@
 //! before it is inside the peak range, and watching them too cost goals for no fewer contacts.
 
 use super::{Scan, SensorGeometry, SensorGroup, SensorKind, SensorLayout};
-use crate::geometry::{Pose2, Vec2, angle_between};
-use crate::math;
+use crate::geometry::{Pose2, Vec2, angle_between, rotate};
 use crate::sensors::IrCurve;
 
 /// How many sensors are watched: the first this many corner infrared sensors of the layout.
@@ -195,10 +194,8 @@ impl FoldWatch {
         now_ms: u32,
     ) {
         let turned = angle_between(from.heading, to.heading);
-        // The robot's travel in the frame it started the tick in, and how the turn swings a
-        // point of the body.
-        let moved = rotate(to.position() - from.position(), math::sin_cos(-from.heading));
-        let turn = math::sin_cos(turned);
+        // The robot's travel in the frame it started the tick in.
+        let moved = from.to_local(to.position());
         let mut seen: heapless::Vec<Vec2, WATCHED> = heapless::Vec::new();
         for track in &mut self.tracks {
             let (Some(ray), Some(reading)) =
@@ -211,7 +208,7 @@ impl FoldWatch {
                 track.reset();
                 continue;
             };
-            let travel = (moved + rotate(ray.origin, turn) - ray.origin).dot(&ray.direction);
+            let travel = (moved + rotate(ray.origin, turned) - ray.origin).dot(&ray.direction);
             if track.observe(range, ray.min_range, travel, turned) {
                 let _ = seen.push(to.to_world(ray.point_at(near)));
             }
@@ -257,11 +254,6 @@ impl FoldWatch {
         self.recent[slot] = (p, now_ms);
         self.recent_used |= 1 << slot;
     }
-}
-
-/// `v` turned by the angle whose (sine, cosine) is `by`.
-fn rotate(v: Vec2, (sin, cos): (f32, f32)) -> Vec2 {
-    Vec2::new(cos * v.x - sin * v.y, sin * v.x + cos * v.y)
 }
 
 #[cfg(test)]
