@@ -23,8 +23,10 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod avoidance;
 pub mod barn;
 pub mod body;
+mod chassis;
 mod controller;
 mod crowd;
 pub mod excitation;
@@ -40,6 +42,7 @@ mod linked;
 pub mod metrics;
 pub mod motor;
 mod raycast;
+mod robot;
 mod rvo;
 pub mod scenario;
 pub mod serial;

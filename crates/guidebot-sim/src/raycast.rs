@@ -24,6 +24,18 @@ fn greater(a: f32, b: f32) -> f32 {
     if a > b { a } else { b }
 }
 
+/// The corners of a box centred at `o` with unit axes `along` and `across` and half-sizes
+/// `half` along them: front left, rear left, rear right, front right.
+pub(crate) fn box_corners(o: Vector, along: Vector, across: Vector, half: [f32; 2]) -> [Vector; 4] {
+    let (hx, hy) = (half[0], half[1]);
+    [
+        o + along * hx + across * hy,
+        o - along * hx + across * hy,
+        o - along * hx - across * hy,
+        o + along * hx - across * hy,
+    ]
+}
+
 /// A shape a ray can hit.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Shape {
@@ -43,15 +55,8 @@ impl Shape {
             Obstacle::Box { centre, size, heading } => {
                 let (c, s) = (heading.cos(), heading.sin());
                 let (along, across) = (Vector::new(c, s), Vector::new(-s, c));
-                let (hx, hy) = (size[0] / 2.0, size[1] / 2.0);
-                let o = vector(*centre);
-                let corners = [
-                    o + along * hx + across * hy,
-                    o - along * hx + across * hy,
-                    o - along * hx - across * hy,
-                    o + along * hx - across * hy,
-                ];
-                Shape::convex(&corners)
+                let half = [size[0] / 2.0, size[1] / 2.0];
+                Shape::convex(&box_corners(vector(*centre), along, across, half))
             }
             Obstacle::Wall { from, to, thickness } => {
                 let (a, b) = (vector(*from), vector(*to));

@@ -11,71 +11,28 @@ use guidebot_core::{
 };
 use rapier2d::parry::bounding_volume::BoundingVolume;
 use rapier2d::parry::query;
-use rapier2d::parry::shape::SharedShape;
-use rapier2d::prelude::{
-    ActiveCollisionTypes, ColliderBuilder, ColliderHandle, MassProperties, PhysicsWorld, Pose,
-    RigidBodyBuilder, RigidBodyHandle, Vector,
-};
+use rapier2d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, Vector};
 
-use crate::body::{Body, BodyShape};
-use crate::controller::Controller;
+use crate::avoidance::Avoidance;
+use crate::chassis::Chassis;
 use crate::crowd::Crowd;
 use crate::excitation::ExcitationSignal;
-use crate::fixes::{FixSources, FixTally};
-use crate::instruments::{Instruments, Readings};
+use crate::fixes::FixTally;
 use crate::judge::Judge;
 use crate::linked::Linked;
 use crate::metrics::Metrics;
-use crate::motor::Motor;
 use crate::raycast::{RayIndex, Shape};
-use crate::rvo::Disc;
+use crate::robot::Robot;
 use crate::scenario::Scenario;
 use crate::serial::LinkTally;
-use crate::surroundings::{self, Surroundings};
+use crate::surroundings;
 use crate::trace::Trace;
 
-/// Standard gravity, m/s², for the wheels' normal loads.
-const GRAVITY: f32 = 9.81;
 /// How long the run goes on after the navigator reaches its goal or gives up, so the robot
 /// comes to rest, s.
 const SETTLE_TIME: f32 = 0.5;
 /// Obstacles farther than this from the robot are not measured for clearance, m.
 const CLEARANCE_HORIZON: f32 = 2.0;
-
-/// A powered wheel: where it touches the floor and which way it rolls, in the robot frame.
-#[derive(Debug, Clone, Copy)]
-struct Wheel {
-    contact: Vector,
-    forward: Vector,
-    radius: f32,
-    friction: f32,
-    load: f32,
-}
-
-/// What every robot of a scenario shares: its body's physics.
-#[derive(Debug, Clone)]
-struct Chassis {
-    body: Body,
-    footprint: SharedShape,
-    wheels: [Wheel; 2],
-    caster_load: f32,
-}
-
-/// One robot: its rapier body, motors, instruments and controller.
-struct Robot {
-    body: RigidBodyHandle,
-    collider: ColliderHandle,
-    motors: [Motor; 2],
-    instruments: Instruments,
-    controller: Controller,
-    /// The serial line between its boards, when the scenario has one.
-    link: Option<Linked>,
-    /// Its position fix sources, when the scenario has any.
-    fixes: Option<FixSources>,
-    /// What became of their fixes.
-    fix_tally: FixTally,
-    command: WheelSpeeds,
-}
 
 /// The result of a run.
 #[derive(Debug, Clone)]
@@ -124,16 +81,6 @@ pub struct Simulation {
     excitation: Option<ExcitationSignal>,
 }
 
-/// The discs and lines `rvo` robots avoid.
-#[derive(Debug, Clone, Default)]
-struct Avoidance {
-    fixed: Surroundings,
-    people: Vec<Disc>,
-    robots: Vec<Disc>,
-    /// Each robot's footprint radius, m.
-    radius: f32,
-}
-
 /// Running totals behind [`Metrics`].
 #[derive(Debug, Clone)]
 struct Tally {
@@ -143,6 +90,20 @@ struct Tally {
     time_in: [f64; Behavior::ALL.len()],
     last_position: Vector,
     waypoints_passed: usize,
+}
+
+impl Tally {
+    /// Nothing yet, the robot at `start`.
+    fn new(start: Vector) -> Self {
+        Self {
+            path_length: 0.0,
+            min_clearance: f32::INFINITY,
+            collisions: 0,
+            time_in: [0.0; Behavior::ALL.len()],
+            last_position: start,
+            waypoints_passed: 0,
+        }
+    }
 }
 
 impl Simulation {
@@ -155,14 +116,7 @@ impl Simulation {
         let body = s.body;
         let h = s.control_period / s.physics_substeps as f32;
 
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = h;
-        // Bodies pushed by wheel forces, contacts only in accidents: one solver iteration and
-        // no CCD (a robot moves millimetres a step) cost a quarter of the defaults.
-        world.integration_parameters.num_solver_iterations = 1;
-        world.integration_parameters.max_ccd_substeps = 0;
-
+        let mut world = physics_world(h);
         let obstacles = s.all_obstacles();
         for (_, obstacle) in &obstacles {
             if let Some((pose, shape)) = obstacle.shape() {
@@ -174,80 +128,20 @@ impl Simulation {
         }
         let rays = RayIndex::new(obstacles.iter().filter_map(|(_, o)| Shape::of(o)).collect());
 
-        let crooked = s.faults.crooked.unwrap_or_default();
-        let com = Vector::new(crooked.com_offset[0], crooked.com_offset[1]);
-        let chassis = chassis(&s);
-        let tau = s.faults.skid.map_or(body.motor_time_constant, |skid| skid.motor_time_constant);
-        let motor = |gain| {
-            Motor::new(body.motor_model, tau, body.motor_max_speed, body.motor_stall_speed, gain)
-        };
-
-        let mut robots = Vec::new();
-        let drives = s.all_drives();
-        for (i, (start, route)) in s.all_robots().into_iter().enumerate() {
-            let pose = Pose::new(Vector::new(start.x, start.y), start.heading);
-            let (dash, kinematic) = drives[i];
-            let collider =
-                ColliderBuilder::new(chassis.footprint.clone()).density(0.0).friction(0.3);
-            let (handle, collider) = if kinematic.is_some() {
-                // Its pose follows IR-SIM's equations; its contacts with fixed and other
-                // kinematic bodies are wanted too, to stop it (and count its collisions).
-                world.insert(
-                    RigidBodyBuilder::kinematic_position_based().pose(pose),
-                    collider.active_collision_types(ActiveCollisionTypes::all()),
-                )
-            } else {
-                world.insert(
-                    RigidBodyBuilder::dynamic()
-                        .pose(pose)
-                        .can_sleep(false)
-                        .additional_mass_properties(MassProperties::new(
-                            com,
-                            body.mass,
-                            body.inertia(),
-                        )),
-                    collider,
-                )
-            };
-            let instruments = Instruments::new(
-                &s.config.sensors,
-                body.ultrasonic_rays,
-                body.compass_zero,
-                body.ticks_per_rev,
-                &s.faults,
-                s.lidar,
-                // Each robot draws its own noise, from the scenario's seed.
-                s.seed.wrapping_add(i as u64),
-            );
-            robots.push(Robot {
-                body: handle,
-                collider,
-                motors: [motor(1.0), motor(1.0 + crooked.motor_gain_mismatch)],
-                instruments,
-                controller: Controller::new(&s.config, dash, kinematic, start, route)?,
-                link: s.link.map(|link| Linked::new(link, s.seed.wrapping_add(i as u64))),
-                fixes: FixSources::new(&s.fixes, s.seed.wrapping_add(i as u64)),
-                fix_tally: FixTally::default(),
-                command: WheelSpeeds::ZERO,
-            });
-        }
-        let radius = body.swept_radius();
-        let mut avoiding = false;
-        for (i, robot) in robots.iter_mut().enumerate() {
-            if let Some(drive) = robot.controller.kinematic() {
-                drive.prepare(radius, s.seed.wrapping_add(i as u64));
-                avoiding |= drive.avoids();
-            }
-        }
-        let avoidance = avoiding.then(|| Avoidance {
-            fixed: surroundings::fixed(obstacles.iter().map(|(_, o)| o)),
-            radius,
-            ..Avoidance::default()
-        });
+        let chassis = Chassis::of(&s);
+        let mut robots = s
+            .all_robots()
+            .into_iter()
+            .zip(s.all_drives())
+            .enumerate()
+            .map(|(i, (at, drive))| Robot::new(&s, i, &chassis, &mut world, at, drive))
+            .collect::<Result<Vec<_>, _>>()?;
+        let avoidance = Avoidance::prepare(&mut robots, &obstacles, body.swept_radius(), s.seed);
         let crowd = Crowd::new(&s.people, &mut world);
         let mut moving = crowd.shapes();
-        moving
-            .extend(robots.iter().map(|r| footprint_shape(&body, world.bodies[r.body].position())));
+        moving.extend(
+            robots.iter().map(|r| chassis.footprint_shape(world.bodies[r.body].position())),
+        );
         // Colliders become visible to queries once a step has built the broad phase.
         world.step();
 
@@ -284,14 +178,7 @@ impl Simulation {
             record: true,
             latest_only: false,
             trace,
-            tally: Tally {
-                path_length: 0.0,
-                min_clearance: f32::INFINITY,
-                collisions: 0,
-                time_in: [0.0; Behavior::ALL.len()],
-                last_position: Vector::new(s.start.x, s.start.y),
-                waypoints_passed: 0,
-            },
+            tally: Tally::new(Vector::new(s.start.x, s.start.y)),
             judge,
             excitation: s
                 .excitation
@@ -378,45 +265,14 @@ impl Simulation {
             self.trace.clear();
         }
         self.update_moving();
-        self.gather_avoidance();
+        if let Some(a) = self.avoidance.as_mut() {
+            a.gather(&self.crowd, &self.world, &mut self.robots, self.scenario.control_period);
+        }
         let now = self.time();
         let mut first = None;
         for i in 0..self.robots.len() {
-            let pose = *self.world.bodies[self.robots[i].body].position();
-            let own = Some(self.crowd.len() + i);
-            let robot = &mut self.robots[i];
-            let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
-            let readings = robot.instruments.read(&self.rays, &self.moving, own, &pose, angles);
-            let truth = Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle());
-            if let Some(fixes) = &mut robot.fixes {
-                let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
-                fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
-            }
-            let avoidance = self.avoidance.as_mut();
-            let drive = robot.controller.kinematic().filter(|d| d.avoids());
-            if let (Some(a), Some(drive)) = (avoidance, drive) {
-                surroundings::fill(&mut drive.around, &a.fixed, &a.people, &a.robots, i);
-            }
-            let mut command = match &mut robot.link {
-                None => robot.controller.decide(&readings.frame, truth, dt),
-                Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
-            };
-            // The robots after it see where it goes, as IR-SIM steps its objects in turn.
-            if let (Some(a), Some(drive)) = (self.avoidance.as_mut(), robot.controller.kinematic())
-            {
-                let next = drive.next_pose(truth, dt);
-                a.robots[i] = surroundings::robot(next, a.radius, drive.velocity(next.heading));
-            }
-            if let Some(signal) = self.excitation.as_mut().filter(|_| i == 0) {
-                command.wheels = signal.setpoints(self.tick);
-            }
-            robot.command = command.wheels;
+            let command = self.tick_robot(i, now, dt);
             if i == 0 {
-                if self.record {
-                    let speeds = WheelSpeeds::new(robot.motors[0].speed(), robot.motors[1].speed());
-                    record_tick(&mut self.trace, self.tick, dt, &pose, &command, readings, speeds);
-                    self.crowd.record(&self.world, &mut self.trace.people);
-                }
                 first = Some(command);
             }
         }
@@ -451,6 +307,45 @@ impl Simulation {
         let settled = self.end_tick.is_some_and(|t| self.tick >= t + settle);
         self.done = judged.is_some() || settled || self.tick >= self.max_ticks;
         Some(command)
+    }
+
+    /// One control tick of robot `i` at time `now`: its instruments read the world, its
+    /// controller decides; returns its command (recorded in the trace for the first robot).
+    fn tick_robot(&mut self, i: usize, now: f64, dt: f32) -> Command {
+        let pose = *self.world.bodies[self.robots[i].body].position();
+        let own = Some(self.crowd.len() + i);
+        let robot = &mut self.robots[i];
+        let angles = [robot.motors[0].angle(), robot.motors[1].angle()];
+        let readings = robot.instruments.read(&self.rays, &self.moving, own, &pose, angles);
+        let truth = Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle());
+        if let Some(fixes) = &mut robot.fixes {
+            let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
+            fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
+        }
+        let avoidance = self.avoidance.as_mut();
+        let drive = robot.controller.kinematic().filter(|d| d.avoids());
+        if let (Some(a), Some(drive)) = (avoidance, drive) {
+            surroundings::fill(&mut drive.around, &a.fixed, &a.people, &a.robots, i);
+        }
+        let mut command = match &mut robot.link {
+            None => robot.controller.decide(&readings.frame, truth, dt),
+            Some(link) => link.decide(&mut robot.controller, &readings.frame, truth, now, dt),
+        };
+        // The robots after it see where it goes, as IR-SIM steps its objects in turn.
+        if let (Some(a), Some(drive)) = (self.avoidance.as_mut(), robot.controller.kinematic()) {
+            let next = drive.next_pose(truth, dt);
+            a.robots[i] = surroundings::robot(next, a.radius, drive.velocity(next.heading));
+        }
+        if let Some(signal) = self.excitation.as_mut().filter(|_| i == 0) {
+            command.wheels = signal.setpoints(self.tick);
+        }
+        robot.command = command.wheels;
+        if i == 0 && self.record {
+            let speeds = WheelSpeeds::new(robot.motors[0].speed(), robot.motors[1].speed());
+            self.trace.record_tick(self.tick, dt, &pose, &command, readings, speeds);
+            self.crowd.record(&self.world, &mut self.trace.people);
+        }
+        command
     }
 
     /// What the first robot's sensors read now, for a controller other than the built-in one
@@ -533,32 +428,12 @@ impl Simulation {
         Outcome { trace: self.trace, metrics }
     }
 
-    /// Where the people and robots are and how fast they go, for the `rvo` robots (nothing
-    /// without one).
-    fn gather_avoidance(&mut self) {
-        let Some(a) = self.avoidance.as_mut() else { return };
-        let dt = self.scenario.control_period;
-        a.people.clear();
-        self.crowd.discs(&self.world, dt, &mut a.people);
-        a.robots.clear();
-        for robot in &mut self.robots {
-            let body = &self.world.bodies[robot.body];
-            let p = body.position();
-            let pose = Pose2::new(p.translation.x, p.translation.y, p.rotation.angle());
-            let v = match robot.controller.kinematic() {
-                Some(drive) => drive.velocity(pose.heading),
-                None => [body.linvel().x, body.linvel().y],
-            };
-            a.robots.push(surroundings::robot(pose, a.radius, v));
-        }
-    }
-
     /// Moves the shapes the sensors see to where the people and robots are now.
     fn update_moving(&mut self) {
         let people = self.crowd.len();
         self.crowd.update_shapes(&self.world, &mut self.moving[..people]);
         for (shape, robot) in self.moving[people..].iter_mut().zip(&self.robots) {
-            place_footprint(shape, &self.chassis.body, self.world.bodies[robot.body].position());
+            self.chassis.place_footprint(shape, self.world.bodies[robot.body].position());
         }
     }
 
@@ -591,7 +466,7 @@ impl Simulation {
             for (robot, path) in self.robots.iter_mut().zip(&paths) {
                 let speeds = [robot.motors[0].advance(h), robot.motors[1].advance(h)];
                 match path {
-                    None => push_wheels(&self.chassis, &mut self.world, robot.body, speeds, h),
+                    None => self.chassis.push_wheels(&mut self.world, robot.body, speeds, h),
                     Some((from, to)) => {
                         let turn = guidebot_core::wrap_angle(to.heading - from.heading);
                         let at = Pose::new(
@@ -673,142 +548,14 @@ impl Simulation {
     }
 }
 
-/// The wheels and loads of the scenario's body, with its faults.
-fn chassis(s: &Scenario) -> Chassis {
-    let body = s.body;
-    let crooked = s.faults.crooked.unwrap_or_default();
-    let weight = body.mass * GRAVITY;
-    let half_axle = body.axle_length / 2.0;
-    // The powered wheels share their load by the centre of mass's lateral offset.
-    let left_share = (0.5 + crooked.com_offset[1] / body.axle_length).clamp(0.05, 0.95);
-    let drive_weight = weight * body.drive_load;
-    let friction = s.faults.skid.map_or(body.friction, |skid| skid.friction);
-    let yaw = crooked.axle_yaw;
-    let wheels = [
-        Wheel {
-            contact: Vector::new(0.0, half_axle),
-            forward: Vector::X,
-            radius: body.wheel_radius,
-            friction,
-            load: drive_weight * left_share,
-        },
-        Wheel {
-            contact: Vector::new(0.0, -half_axle),
-            forward: Vector::new(yaw.cos(), yaw.sin()),
-            radius: body.wheel_radius * (1.0 + crooked.wheel_radius_mismatch),
-            friction,
-            load: drive_weight * (1.0 - left_share),
-        },
-    ];
-    Chassis {
-        body,
-        footprint: body.footprint(),
-        wheels,
-        caster_load: weight * (1.0 - body.drive_load),
-    }
-}
-
-/// Applies each wheel's traction force and the casters' rolling drag for one substep.
-///
-/// The force a wheel needs to make the ground at its contact match its rim speed within the
-/// substep (half the robot's mass per wheel) is capped by friction × normal load: a rim that
-/// outruns what the tyre can transmit slips, and the encoder, counting the wheel's turns,
-/// over-counts. Across the wheel the same cap bounds the lateral grip.
-fn push_wheels(
-    chassis: &Chassis,
-    world: &mut PhysicsWorld,
-    handle: RigidBodyHandle,
-    rim_speeds: [f32; 2],
-    h: f32,
-) {
-    let body = &mut world.bodies[handle];
-    body.reset_forces(false);
-    body.reset_torques(false);
-    let pose = *body.position();
-    let mass = chassis.body.mass;
-    let share = mass / 2.0;
-    for (wheel, omega) in chassis.wheels.iter().zip(rim_speeds) {
-        let contact = pose.transform_point(wheel.contact);
-        let forward = pose.rotation * wheel.forward;
-        let lateral = forward.perp();
-        let v = body.velocity_at_point(contact);
-        let slip = omega * wheel.radius - v.dot(forward);
-        let wanted = forward * (share * slip / h) - lateral * (share * v.dot(lateral) / h);
-        let limit = wheel.friction * wheel.load;
-        let force =
-            if wanted.length() > limit { wanted * (limit / wanted.length()) } else { wanted };
-        body.add_force_at_point(force, contact, false);
-    }
-    let velocity = body.linvel();
-    let speed = velocity.length();
-    if speed > 1e-6 {
-        let drag =
-            (chassis.body.caster_rolling_resistance * chassis.caster_load).min(mass * speed / h);
-        body.add_force(-velocity * (drag / speed), false);
-    }
-}
-
-/// Moves a footprint shape (from [`footprint_shape`]) to where the robot now stands, in place.
-fn place_footprint(shape: &mut Shape, body: &Body, pose: &Pose) {
-    match shape {
-        Shape::Circle { centre, .. } => *centre = pose.translation,
-        Shape::Convex { edges } => {
-            let (along, across) = (pose.rotation * Vector::X, pose.rotation * Vector::Y);
-            let (hx, hy) = (body.length / 2.0, body.width / 2.0);
-            let o = pose.translation;
-            // Edge i starts at corner i and faces out along the sides in this order.
-            let corners = [
-                o + along * hx + across * hy,
-                o - along * hx + across * hy,
-                o - along * hx - across * hy,
-                o + along * hx - across * hy,
-            ];
-            let normals = [across, -along, -across, along];
-            for ((edge, corner), normal) in edges.iter_mut().zip(corners).zip(normals) {
-                *edge = (corner, normal);
-            }
-        }
-    }
-}
-
-/// A robot's footprint where it stands, as the sensors of the others see it.
-fn footprint_shape(body: &Body, pose: &Pose) -> Shape {
-    let heading = pose.rotation.angle();
-    let centre = [pose.translation.x, pose.translation.y];
-    let obstacle = match body.shape {
-        BodyShape::Box => {
-            crate::world::Obstacle::Box { centre, size: [body.length, body.width], heading }
-        }
-        BodyShape::Disc => crate::world::Obstacle::Circle { centre, radius: body.width / 2.0 },
-    };
-    Shape::of(&obstacle).unwrap_or(Shape::Circle { centre: pose.translation, radius: 0.0 })
-}
-
-/// Appends one tick of the first robot to the trace.
-fn record_tick(
-    t: &mut Trace,
-    tick: u64,
-    dt: f32,
-    pose: &Pose,
-    command: &Command,
-    readings: &Readings,
-    wheel_speeds: WheelSpeeds,
-) {
-    t.time.push(tick as f64 * f64::from(dt));
-    t.true_pose.push(Pose2::new(pose.translation.x, pose.translation.y, pose.rotation.angle()));
-    t.estimated_pose.push(command.pose);
-    t.setpoints.push(command.wheels);
-    t.wheel_speeds.push(wheel_speeds);
-    t.behavior.push(command.behavior);
-    t.events.push(command.events);
-    t.transitions.push(command.transition);
-    t.target.push(command.target.min(u8::MAX as usize) as u8);
-    t.dist_to_goal.push(command.dist_to_goal);
-    t.heading_error.push(command.heading_error);
-    let n = t.sensor_names.len();
-    t.ranges.extend_from_slice(&readings.frame.ranges[..n]);
-    t.true_ranges.extend_from_slice(&readings.true_ranges[..n]);
-    t.compass.push(readings.frame.compass.unwrap_or(f32::NAN));
-    t.encoders.push(readings.frame.encoders.unwrap_or_default());
-    t.lidar.extend_from_slice(&readings.lidar);
+/// An empty world stepping `h` s at a time, without gravity (the floor is the plane).
+fn physics_world(h: f32) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = h;
+    // Bodies pushed by wheel forces, contacts only in accidents: one solver iteration and
+    // no CCD (a robot moves millimetres a step) cost a quarter of the defaults.
+    world.integration_parameters.num_solver_iterations = 1;
+    world.integration_parameters.max_ccd_substeps = 0;
+    world
 }

@@ -1,6 +1,9 @@
 //! What happened at every control tick of a run, column by column.
 
-use guidebot_core::{Behavior, EncoderCounts, Events, Pose2, Transition, WheelSpeeds};
+use guidebot_core::{Behavior, Command, EncoderCounts, Events, Pose2, Transition, WheelSpeeds};
+use rapier2d::prelude::Pose;
+
+use crate::instruments::Readings;
 
 /// A run's record: one entry per control tick in every column (ranges and people are
 /// flattened row-major: `ranges[tick * n_sensors + sensor]`).
@@ -122,6 +125,40 @@ impl Trace {
     /// The people's positions at one tick.
     pub fn people_at(&self, tick: usize) -> &[[f32; 2]] {
         &self.people[tick * self.n_people..(tick + 1) * self.n_people]
+    }
+
+    /// Appends one control tick of the robot: its true pose at `tick` (`dt` s each), what it
+    /// commanded, what its sensors read and how fast its wheels turned.
+    pub(crate) fn record_tick(
+        &mut self,
+        tick: u64,
+        dt: f32,
+        pose: &Pose,
+        command: &Command,
+        readings: &Readings,
+        wheel_speeds: WheelSpeeds,
+    ) {
+        self.time.push(tick as f64 * f64::from(dt));
+        self.true_pose.push(Pose2::new(
+            pose.translation.x,
+            pose.translation.y,
+            pose.rotation.angle(),
+        ));
+        self.estimated_pose.push(command.pose);
+        self.setpoints.push(command.wheels);
+        self.wheel_speeds.push(wheel_speeds);
+        self.behavior.push(command.behavior);
+        self.events.push(command.events);
+        self.transitions.push(command.transition);
+        self.target.push(command.target.min(u8::MAX as usize) as u8);
+        self.dist_to_goal.push(command.dist_to_goal);
+        self.heading_error.push(command.heading_error);
+        let n = self.sensor_names.len();
+        self.ranges.extend_from_slice(&readings.frame.ranges[..n]);
+        self.true_ranges.extend_from_slice(&readings.true_ranges[..n]);
+        self.compass.push(readings.frame.compass.unwrap_or(f32::NAN));
+        self.encoders.push(readings.frame.encoders.unwrap_or_default());
+        self.lidar.extend_from_slice(&readings.lidar);
     }
 
     /// A 64-bit FNV-1a hash of every bit of every column: equal for bit-identical traces.
