@@ -6,8 +6,40 @@ use guidebot_core::{
     PositionFix, Route, SensorFrame, Unicycle, Vec2, wrap_angle,
 };
 
-use crate::extras::{Dash, Kinematic};
-use crate::kinematic::KinematicDrive;
+use serde::{Deserialize, Serialize};
+
+use crate::kinematic::{Kinematic, KinematicDrive};
+
+/// IR-SIM's `dash` behaviour instead of the navigator: turn towards the goal at `turn_rate`
+/// until within `angle_tolerance` of it, drive at `speed · cos(heading error)`, and at the goal
+/// turn round for the start again when `shuttle` is set. Like IR-SIM's, it steers by the
+/// robot's true pose: it is a scripted peer behaviour, not a navigator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Dash {
+    /// Top forward speed, m/s.
+    pub speed: f32,
+    /// Turn rate while turning, rad/s.
+    pub turn_rate: f32,
+    /// Heading error under which the robot stops turning, rad.
+    pub angle_tolerance: f32,
+    /// Distance at which a goal counts as reached, m.
+    pub goal_threshold: f32,
+    /// Whether to shuttle between the start and the goal for ever.
+    pub shuttle: bool,
+}
+
+impl Default for Dash {
+    fn default() -> Self {
+        Self {
+            speed: 1.0,
+            turn_rate: 3.0,
+            angle_tolerance: 0.02,
+            goal_threshold: 0.1,
+            shuttle: true,
+        }
+    }
+}
 
 /// A robot's controller.
 #[derive(Debug, Clone)]

@@ -10,10 +10,62 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rapier2d::prelude::{Pose, Vector};
+use serde::{Deserialize, Serialize};
 
-use crate::extras::Lidar;
 use crate::faults::{CompassFaults, Faults, SensorFaults};
 use crate::raycast::{Neighbourhood, RayIndex, Shape};
+
+/// A 2D lidar at the robot's centre: `beams` rays spread evenly over `angle_range` centred on
+/// the heading (one beam points straight ahead), as IR-SIM's `lidar2d`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Lidar {
+    /// Number of rays.
+    pub beams: u32,
+    /// Nearest valid range, m.
+    pub range_min: f32,
+    /// Farthest range, m; a ray that hits nothing nearer reads this.
+    pub range_max: f32,
+    /// Angle from the first ray to the last, rad.
+    pub angle_range: f32,
+    /// Standard deviation of range noise, m.
+    pub noise: f32,
+    /// Where the lidar sits on the robot: forward and left of its centre, m, and the angle its
+    /// middle ray makes with the heading, rad (IR-SIM's sensor `offset`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub offset: [f32; 3],
+}
+
+fn is_zero(offset: &[f32; 3]) -> bool {
+    *offset == [0.0; 3]
+}
+
+impl Default for Lidar {
+    fn default() -> Self {
+        Self {
+            beams: 16,
+            range_min: 0.0,
+            range_max: 1.5,
+            angle_range: 5.890486,
+            noise: 0.0,
+            offset: [0.0; 3],
+        }
+    }
+}
+
+impl Lidar {
+    /// The direction of each ray relative to the heading, rad.
+    pub fn angles(&self) -> impl Iterator<Item = f32> + '_ {
+        let n = self.beams.max(1);
+        (0..n).map(move |i| {
+            if n == 1 {
+                0.0
+            } else {
+                -self.angle_range / 2.0 + self.angle_range * i as f32 / (n - 1) as f32
+            }
+        })
+    }
+}
 
 /// Full-scale voltage of the 10-bit ADC the infrared sensors are read through, V.
 const ADC_FULL_SCALE: f32 = 5.0;

@@ -7,9 +7,65 @@ use guidebot_core::{Behavior, Command, Events, Pose2, Route, Unicycle, Vec2, wra
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::extras::{Dash, Kinematic, Model};
-use crate::rvo;
+use serde::{Deserialize, Serialize};
+
+use crate::controller::Dash;
+use crate::rvo::{self, Rvo};
 use crate::surroundings::{self, Surroundings};
+
+/// IR-SIM's motion models for a robot that is not pushed by its wheels: its pose follows the
+/// model's equations each tick, as IR-SIM moves it (a kinematic body, stopped for good by its
+/// first contact, as IR-SIM's `stop` collision mode stops it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Model {
+    /// Moves in any direction without turning: commands are forward and lateral speeds.
+    Omni,
+    /// Moves in any direction and turns: forward and lateral speeds and a yaw rate.
+    OmniAngular,
+    /// A car: a speed and a steering angle, turning at `speed · tan(steer) / wheelbase`.
+    Acker,
+    /// A differential drive as IR-SIM moves it (not pushed by wheels): a speed along the
+    /// heading and a yaw rate.
+    Diff,
+}
+
+/// A robot moved by one of IR-SIM's kinematic models with IR-SIM's `dash` behaviour for it; the
+/// goal threshold, angle tolerance and shuttling are the robot's [`Dash`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Kinematic {
+    /// The motion model.
+    pub model: Model,
+    /// The largest command of each component: forward m/s, lateral m/s (the steering angle,
+    /// rad, for `acker`) and yaw rate rad/s (`omni-angular` only); zeros stand still.
+    pub vel_max: [f32; 3],
+    /// The smallest command of each component, in the same units (IR-SIM's `vel_min`).
+    pub vel_min: [f32; 3],
+    /// Distance between the axles, m (`acker` only).
+    #[serde(default)]
+    pub wheelbase: f32,
+    /// The largest change of each component per second (IR-SIM's `acce`), if limited.
+    #[serde(default)]
+    pub acce: Option<[f32; 3]>,
+    /// Steered by IR-SIM's `rvo` (avoiding the other robots and the obstacles) instead of
+    /// `dash`, if set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rvo: Option<Rvo>,
+    /// At each goal reached, a new one drawn uniformly in this box (IR-SIM's `wander`), if set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wander: Option<Wander>,
+}
+
+/// Where IR-SIM's `wander` draws a robot's goals: uniformly between two corners.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wander {
+    /// The corner of the smallest x and y, m.
+    pub low: [f32; 2],
+    /// The corner of the largest, m.
+    pub high: [f32; 2],
+}
 
 /// IR-SIM's `dash` command for `model` at `pose` towards `goal`, clipped to the limits: body
 /// frame [forward, lateral, yaw rate] (omni, omni-angular) or [speed, steering angle, 0]

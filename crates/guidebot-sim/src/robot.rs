@@ -6,9 +6,10 @@ use rapier2d::prelude::{ColliderHandle, PhysicsWorld, Pose, RigidBodyHandle, Vec
 
 use crate::chassis::Chassis;
 use crate::controller::Controller;
-use crate::extras::{Dash, Kinematic};
+use crate::controller::Dash;
 use crate::fixes::{FixSources, FixTally};
 use crate::instruments::Instruments;
+use crate::kinematic::Kinematic;
 use crate::linked::Linked;
 use crate::motor::Motor;
 use crate::scenario::Scenario;

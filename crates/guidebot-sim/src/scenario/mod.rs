@@ -13,6 +13,7 @@ mod error;
 #[cfg(feature = "irsim")]
 mod irsim;
 pub mod limits;
+mod robots;
 mod validate;
 
 use std::path::Path;
@@ -24,13 +25,16 @@ use toml::{Table, Value};
 
 pub use document::Override;
 pub use error::{Problem, ScenarioError, line_column, locate_nearest, printable};
+pub use robots::{ExtraRobot, StartPose};
 
 use crate::body::Body;
+use crate::controller::Dash;
 use crate::excitation::Excitation;
-use crate::extras::{Dash, ExtraRobot, Kinematic, Lidar, StartPose};
 use crate::faults::Faults;
 use crate::fixes::Fixes;
+use crate::instruments::Lidar;
 use crate::judge::Success;
+use crate::kinematic::Kinematic;
 use crate::serial::SerialLink;
 use crate::world::{Hall, Obstacle, Person, Point};
 

@@ -331,7 +331,7 @@ fn check_extras(c: &mut Checks, s: &Scenario) {
         c.require(dash.is_some(), at.clone(), "a kinematic model is driven by `dash`: add one");
         c.finite(format!("{at}.vel_max"), &k.vel_max);
         c.finite(format!("{at}.vel_min"), &k.vel_min);
-        if k.model == crate::extras::Model::Acker {
+        if k.model == crate::kinematic::Model::Acker {
             c.positive(format!("{at}.wheelbase"), k.wheelbase);
         }
         if let Some(a) = k.acce {

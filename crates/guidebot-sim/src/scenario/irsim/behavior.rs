@@ -5,7 +5,7 @@ use serde_yaml_ng::Value;
 
 use super::Refusal;
 use super::fields::{flag, number, numbers};
-use crate::extras::{Rvo, RvoMode};
+use crate::rvo::{Rvo, RvoMode};
 
 /// How a behaviour steers besides `dash`.
 #[derive(Debug, Clone, Copy, Default)]

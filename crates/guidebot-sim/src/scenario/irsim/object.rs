@@ -95,9 +95,9 @@ impl Drive {
                 }
                 if let Some(r) = m.steering.rvo {
                     let mode = match r.mode {
-                        crate::extras::RvoMode::Rvo => "rvo",
-                        crate::extras::RvoMode::Hrvo => "hrvo",
-                        crate::extras::RvoMode::Vo => "vo",
+                        crate::rvo::RvoMode::Rvo => "rvo",
+                        crate::rvo::RvoMode::Hrvo => "hrvo",
+                        crate::rvo::RvoMode::Vo => "vo",
                     };
                     text.push_str(&format!(
                         "\nrvo = {{ vxmax = {}, vymax = {}, acce = {}, factor = {}, mode = \"{mode}\", neighbor_threshold = {} }}",

@@ -277,7 +277,7 @@ robot:
     let omni = &s.robots[2];
     assert_eq!(omni.waypoints, vec![[3.0, 1.0], [3.0, 4.0]], "several goals are waypoints");
     assert_eq!(omni.goal, [6.0, 4.0]);
-    assert_eq!(omni.kinematic.map(|k| k.model), Some(crate::extras::Model::Omni));
+    assert_eq!(omni.kinematic.map(|k| k.model), Some(crate::kinematic::Model::Omni));
 }
 
 #[test]
