@@ -2,7 +2,9 @@
 //! geometry: infrared and ultrasonic range sensors from ray casts, the compass from the true
 //! heading, the encoders from the true wheel rotation.
 //!
-//! Each reading is produced by a clean model, then corrupted once by the scenario's faults.
+//! Each reading comes from a clean model of its sensor ([`Physics::report`]); the scenario's
+//! faults perturb the sensor's own signal on the way in (the infrared's voltage before its
+//! ADC, the echo's range), then drop or bias what it reports.
 
 use guidebot_core::sensors::IrCurve;
 use guidebot_core::{EncoderCounts, SensorFrame, SensorKind, SensorLayout, wrap_angle};
@@ -85,10 +87,30 @@ struct RangeSensor {
     physics: Physics,
 }
 
+/// How a range sensor turns a true range into what it reports.
 #[derive(Debug, Clone, Copy)]
 enum Physics {
+    /// A Sharp-style infrared sensor: a voltage by its curve, read through a 10-bit ADC.
     Infrared(IrCurve),
+    /// An ultrasonic echo: the range itself, or nothing when no echo comes back.
     Echo,
+}
+
+impl Physics {
+    /// The clean model: what the sensor reports for the true range `truth` (m) with `signal`
+    /// added to its own signal (V for the infrared, m for the echo).
+    fn report(self, truth: f32, signal: f32) -> f32 {
+        match self {
+            Physics::Infrared(curve) => {
+                let volts = curve.volts_at_range(truth) + signal;
+                let code = (volts.clamp(0.0, ADC_FULL_SCALE) / ADC_FULL_SCALE * ADC_STEPS).round();
+                curve.range_from_volts(code * ADC_FULL_SCALE / ADC_STEPS)
+            }
+            Physics::Echo if truth.is_finite() => truth + signal,
+            // No echo comes back: the sensor times out.
+            Physics::Echo => f32::NAN,
+        }
+    }
 }
 
 /// Produces a [`SensorFrame`] from the world, tick by tick.
@@ -254,22 +276,19 @@ impl Instruments {
     }
 }
 
-/// A range sensor's output for a true range, with the sensor faults applied.
-fn measure(rng: &mut ChaCha8Rng, noise: &SensorFaults, physics: Physics, truth: f32) -> f32 {
-    let clean = match physics {
-        Physics::Infrared(curve) => {
-            let volts = curve.volts_at_range(truth) + noise.ir_noise * gaussian(rng);
-            let code = (volts.clamp(0.0, ADC_FULL_SCALE) / ADC_FULL_SCALE * ADC_STEPS).round();
-            curve.range_from_volts(code * ADC_FULL_SCALE / ADC_STEPS)
-        }
-        Physics::Echo if truth.is_finite() => truth + noise.ultrasonic_noise * gaussian(rng),
-        // No echo comes back: the sensor times out.
-        Physics::Echo => f32::NAN,
+/// A range sensor's output for a true range: its clean model ([`Physics::report`]) with the
+/// sensor faults applied — noise on its signal, a dropout, a bias.
+fn measure(rng: &mut ChaCha8Rng, faults: &SensorFaults, physics: Physics, truth: f32) -> f32 {
+    let signal = match physics {
+        Physics::Infrared(_) => faults.ir_noise * gaussian(rng),
+        Physics::Echo if truth.is_finite() => faults.ultrasonic_noise * gaussian(rng),
+        Physics::Echo => 0.0,
     };
-    if noise.dropout > 0.0 && rng.random::<f32>() < noise.dropout {
+    let reading = physics.report(truth, signal);
+    if faults.dropout > 0.0 && rng.random::<f32>() < faults.dropout {
         return f32::NAN;
     }
-    clean + noise.bias
+    reading + faults.bias
 }
 
 fn gaussian(rng: &mut ChaCha8Rng) -> f32 {
