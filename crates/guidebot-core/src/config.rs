@@ -192,68 +192,15 @@ impl Config {
     /// sensors' fields sensor by sensor), so a user can fix them all in one go.
     pub fn for_each_problem(&self, found: impl FnMut(ConfigError)) {
         let mut c = Checks(found);
-        c.positive("drive.wheel_radius", self.drive.wheel_radius);
-        c.positive("drive.axle_length", self.drive.axle_length);
-        c.check(
-            "ticks_per_rev",
-            self.ticks_per_rev.is_finite() && self.ticks_per_rev >= 1.0,
-            "must be at least 1",
-        );
-        c.positive("motors.max_speed", self.motors.max_speed);
-        c.non_negative("motors.stall_speed", self.motors.stall_speed);
-        c.check(
-            "motors.stall_speed",
-            self.motors.stall_speed < self.motors.max_speed / 3.0,
-            "must be under a third of motors.max_speed",
-        );
-        let positive = |x: f32| x.is_finite() && x > 0.0;
-        let non_negative = |x: f32| x.is_finite() && x >= 0.0;
-        for (i, s) in self.sensors.sensors().iter().enumerate() {
-            let mut c = Sensor(&mut c, i);
-            c.check("sensors.pose", s.pose.is_finite(), "must be finite");
-            c.check("sensors.min_range", non_negative(s.min_range), NON_NEGATIVE);
-            c.check("sensors.max_range", positive(s.max_range), POSITIVE);
-            c.check("sensors.max_range", s.max_range > s.min_range, "must exceed min_range");
-            c.check("sensors.weight", non_negative(s.weight), NON_NEGATIVE);
-            c.check("sensors.cone", non_negative(s.cone), NON_NEGATIVE);
-            if let SensorKind::Infrared(k) = &s.kind {
-                c.check("sensors.kind.infrared.scale", positive(k.scale), POSITIVE);
-                c.check("sensors.kind.infrared.exponent", positive(k.exponent), POSITIVE);
-                let peak = non_negative(k.peak_range);
-                c.check("sensors.kind.infrared.peak_range", peak, NON_NEGATIVE);
-            }
-        }
+        self.check_drive(&mut c);
+        self.check_sensors(&mut c);
         c.check("footprint", self.footprint.is_valid(), "every extent must be a positive number");
         c.positive("cruise_speed", self.cruise_speed);
         c.positive("approach_gain", self.approach_gain);
         c.non_negative("unsafe_speed", self.unsafe_speed);
         c.positive("goal_radius", self.goal_radius);
         c.positive("pass_radius", self.pass_radius);
-        let ranges = [
-            ("at_obstacle", self.at_obstacle),
-            ("unsafe_range", self.unsafe_range),
-            ("double_unsafe_range", self.double_unsafe_range),
-        ];
-        for (field, r) in ranges {
-            c.check(
-                field,
-                [r.front, r.corner, r.side].iter().all(|x| x.is_finite() && *x >= 0.0),
-                "every range must be zero or more",
-            );
-        }
-        let nested = |inner: GroupRanges, outer: GroupRanges| {
-            inner.front <= outer.front && inner.corner <= outer.corner && inner.side <= outer.side
-        };
-        c.check(
-            "unsafe_range",
-            nested(self.unsafe_range, self.at_obstacle),
-            "must not exceed at_obstacle",
-        );
-        c.check(
-            "double_unsafe_range",
-            nested(self.double_unsafe_range, self.unsafe_range),
-            "must not exceed unsafe_range",
-        );
+        self.check_ranges(&mut c);
         c.non_negative("hysteresis", self.hysteresis);
         c.positive("avoid_range", self.avoid_range);
         c.check(
@@ -284,6 +231,74 @@ impl Config {
             "must be between 0 and π",
         );
         c.non_negative("wall_hold_range", self.wall_hold_range);
+    }
+
+    /// The drive's and the motors' checks.
+    fn check_drive<F: FnMut(ConfigError)>(&self, c: &mut Checks<F>) {
+        c.positive("drive.wheel_radius", self.drive.wheel_radius);
+        c.positive("drive.axle_length", self.drive.axle_length);
+        c.check(
+            "ticks_per_rev",
+            self.ticks_per_rev.is_finite() && self.ticks_per_rev >= 1.0,
+            "must be at least 1",
+        );
+        c.positive("motors.max_speed", self.motors.max_speed);
+        c.non_negative("motors.stall_speed", self.motors.stall_speed);
+        c.check(
+            "motors.stall_speed",
+            self.motors.stall_speed < self.motors.max_speed / 3.0,
+            "must be under a third of motors.max_speed",
+        );
+    }
+
+    /// Each sensor's checks.
+    fn check_sensors<F: FnMut(ConfigError)>(&self, c: &mut Checks<F>) {
+        let positive = |x: f32| x.is_finite() && x > 0.0;
+        let non_negative = |x: f32| x.is_finite() && x >= 0.0;
+        for (i, s) in self.sensors.sensors().iter().enumerate() {
+            let mut c = Sensor(c, i);
+            c.check("sensors.pose", s.pose.is_finite(), "must be finite");
+            c.check("sensors.min_range", non_negative(s.min_range), NON_NEGATIVE);
+            c.check("sensors.max_range", positive(s.max_range), POSITIVE);
+            c.check("sensors.max_range", s.max_range > s.min_range, "must exceed min_range");
+            c.check("sensors.weight", non_negative(s.weight), NON_NEGATIVE);
+            c.check("sensors.cone", non_negative(s.cone), NON_NEGATIVE);
+            if let SensorKind::Infrared(k) = &s.kind {
+                c.check("sensors.kind.infrared.scale", positive(k.scale), POSITIVE);
+                c.check("sensors.kind.infrared.exponent", positive(k.exponent), POSITIVE);
+                let peak = non_negative(k.peak_range);
+                c.check("sensors.kind.infrared.peak_range", peak, NON_NEGATIVE);
+            }
+        }
+    }
+
+    /// The range thresholds' checks: each is zero or more, and each zone nests in the next.
+    fn check_ranges<F: FnMut(ConfigError)>(&self, c: &mut Checks<F>) {
+        let ranges = [
+            ("at_obstacle", self.at_obstacle),
+            ("unsafe_range", self.unsafe_range),
+            ("double_unsafe_range", self.double_unsafe_range),
+        ];
+        for (field, r) in ranges {
+            c.check(
+                field,
+                [r.front, r.corner, r.side].iter().all(|x| x.is_finite() && *x >= 0.0),
+                "every range must be zero or more",
+            );
+        }
+        let nested = |inner: GroupRanges, outer: GroupRanges| {
+            inner.front <= outer.front && inner.corner <= outer.corner && inner.side <= outer.side
+        };
+        c.check(
+            "unsafe_range",
+            nested(self.unsafe_range, self.at_obstacle),
+            "must not exceed at_obstacle",
+        );
+        c.check(
+            "double_unsafe_range",
+            nested(self.double_unsafe_range, self.unsafe_range),
+            "must not exceed unsafe_range",
+        );
     }
 }
 
