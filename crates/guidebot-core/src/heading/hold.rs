@@ -43,6 +43,41 @@ const OUTLIER: f32 = 0.2;
 /// The probation's two halves may disagree by this much (rad): a wall's do only by noise.
 const HALVES: f32 = 0.05;
 
+impl WallReference {
+    /// Takes one tick of the move: the wall's angle read now (if any), and what odometry
+    /// drove and turned. `None`: the wall is lost (an outlier, a curved surface, or a turn the
+    /// wall and the odometry disagree on); else the heading it measures, once off probation.
+    fn follow(&mut self, angle: Option<f32>, driven: f32, turned: f32) -> Option<Option<f32>> {
+        self.odometry_turn += turned;
+        self.travelled += driven;
+        if let Some(angle) = angle.filter(|a| angle_between(self.seen, *a).abs() < OUTLIER) {
+            self.seen = wrap_angle(self.seen + SMOOTHING * angle_between(self.seen, angle));
+            let on_probation = self.travelled < PROBATION;
+            if on_probation {
+                // The wall's angle when the move began, as this reading says it was
+                // (angles of a wall held are well inside ±π/2: plain sums will do).
+                let then = angle + self.odometry_turn;
+                let half = usize::from(2.0 * self.travelled >= PROBATION);
+                self.halves[half] += then;
+                self.counts[half] = self.counts[half].saturating_add(1);
+                let n = self.counts[0] + self.counts[1];
+                self.wall_angle = (self.halves[0] + self.halves[1]) / f32::from(n.max(1));
+            }
+            let [first, second] = [0, 1].map(|h| self.halves[h] / f32::from(self.counts[h].max(1)));
+            let curved = !on_probation && self.counts[1] > 0 && (first - second).abs() > HALVES;
+            let wall_turn = angle_between(self.seen, self.wall_angle);
+            let drift = wall_turn - self.odometry_turn;
+            let allowed = DRIFT_BASE + DRIFT_PER_METRE * self.travelled;
+            if !curved && wall_turn.abs() < WALL_TURN && drift.abs() <= allowed {
+                return Some(
+                    (self.travelled >= PROBATION).then(|| wrap_angle(self.heading + wall_turn)),
+                );
+            }
+        }
+        None
+    }
+}
+
 /// The straight-move heading hold: on a straight move beside a wall, the side ultrasonic pair
 /// measures how far the robot has turned since the move began.
 ///
@@ -129,40 +164,17 @@ impl HeadingHold {
             return None;
         }
         if let Some(mut reference) = self.reference.take() {
-            reference.odometry_turn += turned;
-            reference.travelled += driven;
             let angle = walls[side_index(reference.side)];
-            if let Some(angle) = angle.filter(|a| angle_between(reference.seen, *a).abs() < OUTLIER)
-            {
-                reference.seen =
-                    wrap_angle(reference.seen + SMOOTHING * angle_between(reference.seen, angle));
-                let on_probation = reference.travelled < PROBATION;
-                if on_probation {
-                    // The wall's angle when the move began, as this reading says it was
-                    // (angles of a wall held are well inside ±π/2: plain sums will do).
-                    let then = angle + reference.odometry_turn;
-                    let half = usize::from(2.0 * reference.travelled >= PROBATION);
-                    reference.halves[half] += then;
-                    reference.counts[half] = reference.counts[half].saturating_add(1);
-                    let n = reference.counts[0] + reference.counts[1];
-                    reference.wall_angle =
-                        (reference.halves[0] + reference.halves[1]) / f32::from(n.max(1));
-                }
-                let [first, second] =
-                    [0, 1].map(|h| reference.halves[h] / f32::from(reference.counts[h].max(1)));
-                let curved =
-                    !on_probation && reference.counts[1] > 0 && (first - second).abs() > HALVES;
-                let wall_turn = angle_between(reference.seen, reference.wall_angle);
-                let drift = wall_turn - reference.odometry_turn;
-                let allowed = DRIFT_BASE + DRIFT_PER_METRE * reference.travelled;
-                if !curved && wall_turn.abs() < WALL_TURN && drift.abs() <= allowed {
+            return match reference.follow(angle, driven, turned) {
+                Some(measured) => {
                     self.reference = Some(reference);
-                    return (reference.travelled >= PROBATION)
-                        .then(|| wrap_angle(reference.heading + wall_turn));
+                    measured
                 }
-            }
-            self.cooldown = COOLDOWN;
-            return None;
+                None => {
+                    self.cooldown = COOLDOWN;
+                    None
+                }
+            };
         }
         if self.cooldown > 0.0 {
             return None;
