@@ -94,6 +94,29 @@ pub fn report(
         let _ = writeln!(t, "with {}", overrides.join(" "));
     }
     t.push('\n');
+    family_table(&mut t, stats);
+    let failed: Vec<(&Row, &String)> =
+        rows.iter().zip(reruns).filter(|(r, _)| !r.success).collect();
+    if failed.is_empty() {
+        t.push_str("\nno failures\n");
+        return t;
+    }
+    let again =
+        if overrides.is_empty() { String::new() } else { format!(" {}", overrides.join(" ")) };
+    let count = match failed.len() {
+        1 => "1 failure".to_owned(),
+        n => format!("{n} failures"),
+    };
+    let _ = writeln!(t, "\n{count} (run one again with `guidebot run NAME{again}`):");
+    let width = failed.iter().map(|(_, name)| name.len()).max().unwrap_or(0);
+    for (row, name) in failed {
+        let _ = writeln!(t, "  {name:<width$}  {}", row.failure.as_deref().unwrap_or("failed"));
+    }
+    t
+}
+
+/// The table of the families (one line each) and its notes, appended to `t`.
+fn family_table(t: &mut String, stats: &[FamilyStats]) {
     let barn = stats.iter().any(|s| s.barn_score.is_some());
     let width = stats.iter().map(|s| s.family.len()).chain([6]).max().unwrap_or(6);
     let mut header = format!(
@@ -152,22 +175,4 @@ pub fn report(
              worlds, with t_opt = reference length / 2 m/s (robot score: / 0.45 m/s)\n",
         );
     }
-    let failed: Vec<(&Row, &String)> =
-        rows.iter().zip(reruns).filter(|(r, _)| !r.success).collect();
-    if failed.is_empty() {
-        t.push_str("\nno failures\n");
-        return t;
-    }
-    let again =
-        if overrides.is_empty() { String::new() } else { format!(" {}", overrides.join(" ")) };
-    let count = match failed.len() {
-        1 => "1 failure".to_owned(),
-        n => format!("{n} failures"),
-    };
-    let _ = writeln!(t, "\n{count} (run one again with `guidebot run NAME{again}`):");
-    let width = failed.iter().map(|(_, name)| name.len()).max().unwrap_or(0);
-    for (row, name) in failed {
-        let _ = writeln!(t, "  {name:<width$}  {}", row.failure.as_deref().unwrap_or("failed"));
-    }
-    t
 }

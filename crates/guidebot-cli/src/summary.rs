@@ -156,6 +156,37 @@ fn text(run: &RunInfo, m: &Metrics) -> String {
     }
     lines.push(how);
     lines.push(String::new());
+    for (name, value) in rows(run, m) {
+        lines.push(format!("  {name:<19}{value}"));
+    }
+    lines.push(String::new());
+    lines.push("  time per behavior".to_owned());
+    let total: f64 = m.time_in.iter().sum();
+    for b in Behavior::ALL {
+        let t = m.time_in(b);
+        if t > 0.0 {
+            let share = if total > 0.0 { 100.0 * t / total } else { 0.0 };
+            lines.push(format!("    {:<19}{t:>8.2} s {share:>6.1}%", b.name()));
+        }
+    }
+    let files = [("log", &run.log), ("plot", &run.plot)];
+    if files.iter().any(|(_, f)| f.is_some()) {
+        lines.push(String::new());
+    }
+    for (what, file) in files {
+        if let Some(path) = file {
+            let hint =
+                if what == "log" { " (open it in Foxglove: File > Open local file)" } else { "" };
+            lines.push(format!("  {what:<19}{}{hint}", path.display()));
+        }
+    }
+    let mut text = lines.join("\n");
+    text.push('\n');
+    text
+}
+
+/// The outcome's rows of the summary: name and value.
+fn rows(run: &RunInfo, m: &Metrics) -> Vec<(&'static str, String)> {
     let reached = if m.reached {
         format!("yes (true position), after {:.2} s", m.time)
     } else {
@@ -196,33 +227,7 @@ fn text(run: &RunInfo, m: &Metrics) -> String {
         ("collisions", m.collisions.to_string()),
         ("behavior switches", m.behavior_switches.to_string()),
     ]);
-    for (name, value) in rows {
-        lines.push(format!("  {name:<19}{value}"));
-    }
-    lines.push(String::new());
-    lines.push("  time per behavior".to_owned());
-    let total: f64 = m.time_in.iter().sum();
-    for b in Behavior::ALL {
-        let t = m.time_in(b);
-        if t > 0.0 {
-            let share = if total > 0.0 { 100.0 * t / total } else { 0.0 };
-            lines.push(format!("    {:<19}{t:>8.2} s {share:>6.1}%", b.name()));
-        }
-    }
-    let files = [("log", &run.log), ("plot", &run.plot)];
-    if files.iter().any(|(_, f)| f.is_some()) {
-        lines.push(String::new());
-    }
-    for (what, file) in files {
-        if let Some(path) = file {
-            let hint =
-                if what == "log" { " (open it in Foxglove: File > Open local file)" } else { "" };
-            lines.push(format!("  {what:<19}{}{hint}", path.display()));
-        }
-    }
-    let mut text = lines.join("\n");
-    text.push('\n');
-    text
+    rows
 }
 
 /// The minimum clearance; infinite (printed `inf`, as text prints every infinity) when
