@@ -402,21 +402,7 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
     };
     let mut problems = Vec::new();
     let mut robot = file.robot;
-    let preset = match robot.remove("preset") {
-        None => "paper".to_owned(),
-        Some(Value::String(name)) => name,
-        Some(other) => {
-            problems
-                .push(Problem::new("robot.preset", format!("must be a preset name, not {other}")));
-            "paper".to_owned()
-        }
-    };
-    if !PRESETS.contains(&preset.as_str()) {
-        problems.push(Problem::new(
-            "robot.preset",
-            format!("unknown preset `{preset}`; presets: {}", PRESETS.join(", ")),
-        ));
-    }
+    let preset = preset(&mut robot, &mut problems);
     let config = over_preset(&Config::paper_robot(), &file.config, "config", &mut problems);
     let body = config
         .as_ref()
@@ -453,6 +439,27 @@ fn resolve(source: Source) -> Result<Scenario, ScenarioError> {
     };
     let problems = validate::check(&scenario);
     if problems.is_empty() { Ok(scenario) } else { fail(problems) }
+}
+
+/// The `[robot]` table's preset, taken out of it (`paper` if none is named), with a problem
+/// for a preset that is not a name or not one of [`PRESETS`].
+fn preset(robot: &mut Table, problems: &mut Vec<Problem>) -> String {
+    let preset = match robot.remove("preset") {
+        None => "paper".to_owned(),
+        Some(Value::String(name)) => name,
+        Some(other) => {
+            problems
+                .push(Problem::new("robot.preset", format!("must be a preset name, not {other}")));
+            "paper".to_owned()
+        }
+    };
+    if !PRESETS.contains(&preset.as_str()) {
+        problems.push(Problem::new(
+            "robot.preset",
+            format!("unknown preset `{preset}`; presets: {}", PRESETS.join(", ")),
+        ));
+    }
+    preset
 }
 
 /// The source with its IR-SIM world translated again if an override sets the seed: the world's

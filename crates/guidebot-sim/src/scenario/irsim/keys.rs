@@ -32,6 +32,9 @@ pub(crate) const FOV: &str = "ignored (a field of view only answers IR-SIM's scr
 
 /// The keys of each part of a world IR-SIM reads, and what guidebot does with each; a key in
 /// none of them is refused as unknown.
+///
+/// Longer than this project's 80 lines on purpose: it is a table, one arm per key of IR-SIM's,
+/// read against IR-SIM's own list; split, it would be harder to check.
 fn key_of(part: &str, key: &str) -> Option<Key> {
     use Key::{Display, Read, Refused, Warn};
     const GROUP: &str = "group behaviours (flocking, formations, ORCA crowds) are not supported";
