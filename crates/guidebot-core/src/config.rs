@@ -233,7 +233,7 @@ impl Config {
         c.non_negative("wall_hold_range", self.wall_hold_range);
     }
 
-    /// The drive's and the motors' checks.
+    /// The drive's, the encoders' and the motors' checks.
     fn check_drive<F: FnMut(ConfigError)>(&self, c: &mut Checks<F>) {
         c.positive("drive.wheel_radius", self.drive.wheel_radius);
         c.positive("drive.axle_length", self.drive.axle_length);

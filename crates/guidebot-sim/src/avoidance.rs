@@ -13,11 +13,11 @@ use crate::world::Obstacle;
 /// The discs and lines `rvo` robots avoid.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Avoidance {
-    pub(crate) fixed: Surroundings,
-    pub(crate) people: Vec<Disc>,
-    pub(crate) robots: Vec<Disc>,
+    fixed: Surroundings,
+    people: Vec<Disc>,
+    robots: Vec<Disc>,
     /// Each robot's footprint radius, m.
-    pub(crate) radius: f32,
+    radius: f32,
 }
 
 impl Avoidance {
@@ -41,6 +41,18 @@ impl Avoidance {
             radius,
             ..Avoidance::default()
         })
+    }
+
+    /// What robot `i` avoids this tick, into `around`: the fixed obstacles, the people and
+    /// the other robots.
+    pub(crate) fn fill(&self, around: &mut Surroundings, i: usize) {
+        surroundings::fill(around, &self.fixed, &self.people, &self.robots, i);
+    }
+
+    /// Robot `i` goes to `next` at `velocity` (m/s, world frame): the robots after it see it
+    /// there, as IR-SIM steps its objects in turn.
+    pub(crate) fn moved(&mut self, i: usize, next: Pose2, velocity: [f32; 2]) {
+        self.robots[i] = surroundings::robot(next, self.radius, velocity);
     }
 
     /// Where the people and robots are and how fast they go, this tick.

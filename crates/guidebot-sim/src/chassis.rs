@@ -29,7 +29,7 @@ struct Wheel {
 #[derive(Debug, Clone)]
 pub(crate) struct Chassis {
     /// The body's dimensions and physical parameters.
-    pub(crate) body: Body,
+    body: Body,
     /// Its footprint as a collider shape.
     pub(crate) footprint: SharedShape,
     wheels: [Wheel; 2],

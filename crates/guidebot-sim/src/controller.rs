@@ -5,7 +5,6 @@ use guidebot_core::{
     Behavior, Command, Config, ConfigError, Events, FixOutcome, Navigator, NavigatorError, Pose2,
     PositionFix, Route, SensorFrame, Unicycle, Vec2, wrap_angle,
 };
-
 use serde::{Deserialize, Serialize};
 
 use crate::kinematic::{Kinematic, KinematicDrive};

@@ -117,7 +117,7 @@ impl Physics {
 #[derive(Debug, Clone)]
 pub(crate) struct Instruments {
     sensors: Vec<RangeSensor>,
-    noise: SensorFaults,
+    sensor_faults: SensorFaults,
     compass: CompassFaults,
     compass_zero: f32,
     ticks_per_rev: f64,
@@ -182,7 +182,7 @@ impl Instruments {
             sensors,
             reach,
             near: Neighbourhood::default(),
-            noise: faults.sensors.unwrap_or_default(),
+            sensor_faults: faults.sensors.unwrap_or_default(),
             compass: faults.compass.clone().unwrap_or_default(),
             compass_zero,
             ticks_per_rev: f64::from(ticks_per_rev),
@@ -228,7 +228,8 @@ impl Instruments {
                 .fold(f32::INFINITY, f32::min);
             self.readings.true_ranges.push(truth);
             if i < frame.ranges.len() {
-                frame.ranges[i] = measure(&mut self.rng, &self.noise, sensor.physics, truth);
+                frame.ranges[i] =
+                    measure(&mut self.rng, &self.sensor_faults, sensor.physics, truth);
             }
         }
         frame.compass = Some(self.compass_reading(pose));

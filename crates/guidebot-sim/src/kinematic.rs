@@ -6,7 +6,6 @@
 use guidebot_core::{Behavior, Command, Events, Pose2, Route, Unicycle, Vec2, wrap_angle};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
 use serde::{Deserialize, Serialize};
 
 use crate::controller::Dash;

@@ -5,8 +5,7 @@ use guidebot_core::{ConfigError, Pose2, Route, WheelSpeeds};
 use rapier2d::prelude::{ColliderHandle, PhysicsWorld, Pose, RigidBodyHandle, Vector};
 
 use crate::chassis::Chassis;
-use crate::controller::Controller;
-use crate::controller::Dash;
+use crate::controller::{Controller, Dash};
 use crate::fixes::{FixSources, FixTally};
 use crate::instruments::Instruments;
 use crate::kinematic::Kinematic;
@@ -32,8 +31,8 @@ pub(crate) struct Robot {
 }
 
 impl Robot {
-    /// Robot `index` of the scenario `s`, standing at `start` to drive `route` (by `drive`,
-    /// IR-SIM's controller and kinematics if it has them), added to `world` on `chassis`.
+    /// Robot `index` of the scenario `s`, standing at `start` to drive `route` (with IR-SIM's
+    /// `dash` and kinematic model if it has them), added to `world` on `chassis`.
     /// Each robot draws its own noise, from the scenario's seed and its index.
     pub(crate) fn new(
         s: &Scenario,

@@ -25,7 +25,6 @@ use crate::raycast::{RayIndex, Shape};
 use crate::robot::Robot;
 use crate::scenario::Scenario;
 use crate::serial::LinkTally;
-use crate::surroundings;
 use crate::trace::Trace;
 
 /// How long the run goes on after the navigator reaches its goal or gives up, so the robot
@@ -266,7 +265,7 @@ impl Simulation {
         }
         self.update_moving();
         if let Some(a) = self.avoidance.as_mut() {
-            a.gather(&self.crowd, &self.world, &mut self.robots, self.scenario.control_period);
+            a.gather(&self.crowd, &self.world, &mut self.robots, dt);
         }
         let now = self.time();
         let mut first = None;
@@ -322,10 +321,10 @@ impl Simulation {
             let (controller, tally) = (&mut robot.controller, &mut robot.fix_tally);
             fixes.each_due(truth, dt, |fix| tally.count(controller.observe_fix(&fix)));
         }
-        let avoidance = self.avoidance.as_mut();
+        let avoidance = self.avoidance.as_ref();
         let drive = robot.controller.kinematic().filter(|d| d.avoids());
         if let (Some(a), Some(drive)) = (avoidance, drive) {
-            surroundings::fill(&mut drive.around, &a.fixed, &a.people, &a.robots, i);
+            a.fill(&mut drive.around, i);
         }
         let mut command = match &mut robot.link {
             None => robot.controller.decide(&readings.frame, truth, dt),
@@ -334,7 +333,7 @@ impl Simulation {
         // The robots after it see where it goes, as IR-SIM steps its objects in turn.
         if let (Some(a), Some(drive)) = (self.avoidance.as_mut(), robot.controller.kinematic()) {
             let next = drive.next_pose(truth, dt);
-            a.robots[i] = surroundings::robot(next, a.radius, drive.velocity(next.heading));
+            a.moved(i, next, drive.velocity(next.heading));
         }
         if let Some(signal) = self.excitation.as_mut().filter(|_| i == 0) {
             command.wheels = signal.setpoints(self.tick);

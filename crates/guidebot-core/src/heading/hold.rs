@@ -45,8 +45,9 @@ const HALVES: f32 = 0.05;
 
 impl WallReference {
     /// Takes one tick of the move: the wall's angle read now (if any), and what odometry
-    /// drove and turned. `None`: the wall is lost (an outlier, a curved surface, or a turn the
-    /// wall and the odometry disagree on); else the heading it measures, once off probation.
+    /// drove and turned. `None`: the wall is lost (no reading this tick, an outlier, a curved
+    /// surface, a turn of [`WALL_TURN`] or more, or a turn the wall and odometry disagree on);
+    /// else `Some` of the heading it measures, `None` while still on probation.
     fn follow(&mut self, angle: Option<f32>, driven: f32, turned: f32) -> Option<Option<f32>> {
         self.odometry_turn += turned;
         self.travelled += driven;
