@@ -93,10 +93,11 @@ struct Track {
 }
 
 impl Track {
-    /// Takes in one tick's reading `range` within the fold's reach of a sensor whose peak
-    /// range is `peak` m, the sensor having moved `travel` m along its beam while the robot
-    /// turned `turned` rad; whether the reading is folded.
-    fn observe(&mut self, range: f32, peak: f32, travel: f32, turned: f32) -> bool {
+    /// Takes in one tick's reading `range` within the fold's reach, the sensor having moved
+    /// `travel` m along its beam while the robot turned `turned` rad; whether the reading is
+    /// folded.
+    fn observe(&mut self, range: f32, travel: f32, turned: f32) -> bool {
+        let peak = self.curve.peak_range;
         // No reading last tick (NaN) is not the same surface.
         let same_surface = (range - self.last).abs() <= JUMP;
         self.last = range;
@@ -209,7 +210,7 @@ impl FoldWatch {
                 continue;
             };
             let travel = (moved + rotate(ray.origin, turned) - ray.origin).dot(&ray.direction);
-            if track.observe(range, ray.min_range, travel, turned) {
+            if track.observe(range, travel, turned) {
                 let _ = seen.push(to.to_world(ray.point_at(near)));
             }
         }
