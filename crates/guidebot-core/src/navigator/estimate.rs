@@ -78,13 +78,7 @@ impl Navigator {
         }
         let pose = self.odometry.pose();
         let heading = pose.heading;
-        let surveyed = core::mem::take(&mut self.survey).lines();
-        for (line, side) in surveyed.iter().zip([Side::Left, Side::Right]) {
-            if let Some(line) = line {
-                self.walls.learn(heading + line.angle, self.doubt.get() + SURVEY_DOUBT);
-                self.wall_map.learn(&pose, side, line);
-            }
-        }
+        self.learn_surveyed_walls(&pose);
         let straight = *self.supervisor.mode() == Mode::GoToGoal
             && self.last_heading_error.abs() < self.config.straight_tolerance;
         let odometry = travel.map(|t| t.driven_and_turned(self.config.drive.axle_length));
@@ -106,31 +100,7 @@ impl Navigator {
             [None; 2]
         };
         let walls = lines.map(|line| line.map(|l| l.angle));
-        // A sighting a steady compass contradicts is of something else than the known wall.
-        let known = self
-            .walls
-            .heading_from(heading, walls, self.doubt.get(), turned, driven)
-            .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
-        let held = self.hold.observe(&self.config, walls, heading, travel, straight);
-        if let Some(direction) = self.hold.unplaced() {
-            // A wall held past its probation, met while the heading is sure, becomes known.
-            self.walls.learn(direction, self.doubt.get());
-            self.hold.place();
-        }
-        let from_wall = match known {
-            Some((measured, learnt)) => {
-                self.doubt.set(learnt + SIGHTING_DOUBT);
-                Some(measured)
-            }
-            None => {
-                if !self.hold.is_measuring()
-                    && let Some(travel) = travel
-                {
-                    self.doubt.grow(allowance, travel.right);
-                }
-                held
-            }
-        };
+        let from_wall = self.wall_heading(walls, heading, (turned, driven), travel, straight);
         // A compass far from a sure heading is near steel, however steadily it reads (without
         // encoders there is no sure heading to judge it by).
         let compass_gate = COMPASS_AGREE + 3.0 * self.doubt.get();
@@ -148,6 +118,57 @@ impl Navigator {
                 let innovation = angle_between(heading, measured);
                 let scale = self.wheel_scale.learn(innovation, travel.right);
                 self.odometry.set_right_scale(scale);
+            }
+        }
+    }
+
+    /// Learns the walls surveyed at rest (if a survey ended this tick): their directions, and
+    /// where their faces lie for the position fix across them.
+    fn learn_surveyed_walls(&mut self, pose: &Pose2) {
+        let surveyed = core::mem::take(&mut self.survey).lines();
+        for (line, side) in surveyed.iter().zip([Side::Left, Side::Right]) {
+            if let Some(line) = line {
+                self.walls.learn(pose.heading + line.angle, self.doubt.get() + SURVEY_DOUBT);
+                self.wall_map.learn(pose, side, line);
+            }
+        }
+    }
+
+    /// The heading the walls seen this tick measure (`walls`: each side's wall's angle in the
+    /// robot frame, on a straight move), with the heading's doubt brought up to date: a
+    /// known wall sighted, or else a wall held since the move began (its doubt growing with
+    /// the drive). `odometry` is this tick's raw (turned, driven).
+    fn wall_heading(
+        &mut self,
+        walls: [Option<f32>; 2],
+        heading: f32,
+        (turned, driven): (f32, f32),
+        travel: Option<WheelTravel>,
+        straight: bool,
+    ) -> Option<f32> {
+        // A sighting a steady compass contradicts is of something else than the known wall.
+        let known = self
+            .walls
+            .heading_from(heading, walls, self.doubt.get(), turned, driven)
+            .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
+        let held = self.hold.observe(&self.config, walls, heading, travel, straight);
+        if let Some(direction) = self.hold.unplaced() {
+            // A wall held past its probation, met while the heading is sure, becomes known.
+            self.walls.learn(direction, self.doubt.get());
+            self.hold.place();
+        }
+        match known {
+            Some((measured, learnt)) => {
+                self.doubt.set(learnt + SIGHTING_DOUBT);
+                Some(measured)
+            }
+            None => {
+                if !self.hold.is_measuring()
+                    && let Some(travel) = travel
+                {
+                    self.doubt.grow(self.wheel_scale.drift_allowance(), travel.right);
+                }
+                held
             }
         }
     }
