@@ -98,10 +98,11 @@ fn clutter_is_threaded_without_stalling() {
 
 #[test]
 fn a_crooked_robot_past_steel_ends_within_ten_centimetres() {
-    // 7 of 10 measured (16 of 20 over seeds 0..20; 184 of 200 held out over 100..300 and 176
-    // of 200 over 300..500, where 86% and 83.5% were reached before the walls' lines fixed the
-    // position across the corridor): the corridor's walls, surveyed at the start, keep the
-    // heading where odometry drifts and the compass is bent, and the robot's place across them.
+    // 7 of 10 measured (16 of 20 over seeds 0..20; 185 of 200 held out over 100..300 and 184
+    // of 200 over 300..500, two of those touching a wall, where 176 and 174 were reached
+    // before two agreeing side walls could overrule a bent compass): the corridor's walls,
+    // surveyed at the start, keep the heading where odometry drifts and the compass is bent,
+    // and the robot's place across them.
     let tally = run_family(Family::SteelCorridor, SEEDS);
     assert_eq!(tally.contacts, 0, "no contact");
     assert!(tally.reached >= 7, "{} of 10 reached", tally.reached);

@@ -66,6 +66,11 @@ const CONTRADICTS: f32 = 0.04;
 /// the estimate is also referees the walls ([`contradicts`](Self::contradicts)): a side pair
 /// of echoes that takes a door jamb or a cupboard for a known wall reads the heading a few
 /// hundredths of a radian off, and such a compass tells it so.
+///
+/// Two side walls that agree outrank it: the navigator then holds it disturbed
+/// ([`distrust`](Self::distrust)). Trusted again by its turns alone while it reads away from
+/// the estimate, the gate says so once ([`take_resumed_off`](Self::take_resumed_off)): what
+/// is left is the compass's zero, off since it was set.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct CompassGate {
     /// The heading odometry alone has turned through since the gate began, rad.
@@ -82,6 +87,11 @@ pub(crate) struct CompassGate {
     offset: f32,
     /// This tick's reading, rad.
     reading: Option<f32>,
+    /// The compass was trusted again by its turns alone, reading away from the estimate.
+    resumed_off: bool,
+    /// The compass is held disturbed because walls said so, not its own turns: trusted
+    /// again, its zero is left as it is (the walls it disagreed with may be the ones off).
+    distrusted: bool,
 }
 
 impl CompassGate {
@@ -94,9 +104,31 @@ impl CompassGate {
     /// Whether this tick's reading, from a compass proven steady, puts the heading farther
     /// than [`CONTRADICTS`] from `heading` (rad).
     pub(crate) fn contradicts(&self, heading: f32) -> bool {
+        self.contradiction(heading).is_some_and(|by| by > CONTRADICTS)
+    }
+
+    /// How far this tick's reading, from a compass proven steady, puts the heading from
+    /// `heading` (rad, unsigned); `None` from a compass not proven.
+    pub(crate) fn contradiction(&self, heading: f32) -> Option<f32> {
         let proven =
             !self.disturbed && self.steady >= PROVEN_STRETCHES && self.offset.abs() < PROVEN_OFFSET;
-        proven && self.reading.is_some_and(|r| angle_between(r, heading).abs() > CONTRADICTS)
+        self.reading.filter(|_| proven).map(|r| angle_between(r, heading).abs())
+    }
+
+    /// Whether the compass was trusted again, since the last call, by its turns alone while
+    /// it read away from the estimate.
+    pub(crate) fn take_resumed_off(&mut self) -> bool {
+        core::mem::take(&mut self.resumed_off)
+    }
+
+    /// Holds the compass disturbed: something surer than its proof (two walls that agree)
+    /// says it reads wrong.
+    pub(crate) fn distrust(&mut self) {
+        self.distrusted = !self.disturbed || self.distrusted;
+        self.disturbed = true;
+        self.agreed = 0;
+        self.steady = 0;
+        self.stretch = None;
     }
 
     /// Takes this tick's compass reading (world frame, rad, if any), the heading estimate, how
@@ -157,7 +189,11 @@ impl CompassGate {
                 if disagreement.abs() <= steady { self.steady.saturating_add(1) } else { 0 };
             let near = angle_between(estimate, raw).abs() < RESUME;
             if near || self.agreed >= RESUME_STRETCHES {
+                if self.disturbed && !near && !self.distrusted {
+                    self.resumed_off = true;
+                }
                 self.disturbed = false;
+                self.distrusted = false;
             }
             self.stretch = None;
         }
@@ -216,6 +252,15 @@ impl CompassOffset {
         let offset = wrap_angle(offset);
         *self = Self::Fixed(offset);
         offset
+    }
+
+    /// Turns a fixed offset by `by` rad (nothing while collecting).
+    pub(crate) fn turn(&mut self, by: f32) {
+        if let Self::Fixed(offset) = self
+            && by.is_finite()
+        {
+            *offset = wrap_angle(*offset + by);
+        }
     }
 }
 
@@ -277,6 +322,50 @@ mod tests {
             gate.check(Some(reading), reading, straight, learner.drift_allowance(), 0.01);
         }
         assert!(!gate.is_disturbed());
+    }
+
+    #[test]
+    fn a_compass_trusted_again_by_its_turns_alone_says_it_reads_off() {
+        let straight = Some((0.0, 0.0035));
+        let allowance = DRIFT_LEARNT;
+        let mut gate = CompassGate::default();
+        for _ in 0..100 {
+            gate.check(Some(0.5), 0.5, straight, allowance, 0.01);
+        }
+        assert!(!gate.take_resumed_off(), "never disturbed");
+        // Steel turns the compass 0.3 rad where the wheels do not turn the robot...
+        for i in 0..100 {
+            gate.check(Some(0.5 + 0.003 * i as f32), 0.5, straight, allowance, 0.01);
+        }
+        assert!(gate.is_disturbed());
+        // ...and it reads steadily 0.3 off from there: its turns agree again, its zero is off.
+        for _ in 0..300 {
+            gate.check(Some(0.8), 0.5, straight, allowance, 0.01);
+        }
+        assert!(!gate.is_disturbed());
+        assert!(gate.take_resumed_off());
+        assert!(!gate.take_resumed_off(), "said once");
+        // Held disturbed by walls rather than by its own turns, it is trusted again without a
+        // word on its zero.
+        gate.distrust();
+        assert!(gate.is_disturbed());
+        for _ in 0..300 {
+            gate.check(Some(0.8), 0.5, straight, allowance, 0.01);
+        }
+        assert!(!gate.is_disturbed());
+        assert!(!gate.take_resumed_off());
+    }
+
+    #[test]
+    fn a_fixed_offset_turns_and_a_collecting_one_does_not() {
+        let mut offset = CompassOffset::Fixed(3.0);
+        offset.turn(0.3);
+        assert!((offset.fix(0.0, 0.0) - (3.3 - 2.0 * PI)).abs() < 1e-5, "wrapped");
+        offset.turn(f32::NAN);
+        assert!(offset.fix(0.0, 0.0).is_finite());
+        let mut collecting = CompassOffset::default();
+        collecting.turn(0.3);
+        assert_eq!(collecting, CompassOffset::default());
     }
 
     #[test]

@@ -14,6 +14,9 @@ const RECOGNISE: f32 = 0.05;
 const SIGHTING: f32 = 0.12;
 /// ...but never beyond this: a wall this far off a known one is another wall.
 const RECOGNISE_AT_MOST: f32 = 0.3;
+/// The two sides' sightings set the heading alike within this, rad (each side's smoothed
+/// correction wanders by about a hundredth either way).
+const PAIR_AGREE: f32 = 0.03;
 
 /// The difference `to - from` of two line directions (angles modulo π), in `(-π/2, π/2]`.
 pub(crate) fn direction_between(from: f32, to: f32) -> f32 {
@@ -149,6 +152,23 @@ impl KnownWalls {
         self.sightings.map(|s| s.is_some_and(|s| s.ticks >= SIGHTING_TICKS))
     }
 
+    /// The heading correction both sides' walls agree on (rad, their smoothed sightings'
+    /// mean), if both were taken for known walls long enough and agree within
+    /// [`PAIR_AGREE`]: a corridor's two walls, which a door's jamb or a cupboard on one side
+    /// does not mimic.
+    pub(crate) fn paired(&self) -> Option<f32> {
+        match self.sightings {
+            [Some(left), Some(right)]
+                if left.ticks >= SIGHTING_TICKS
+                    && right.ticks >= SIGHTING_TICKS
+                    && (left.correction - right.correction).abs() < PAIR_AGREE =>
+            {
+                Some((left.correction + right.correction) / 2.0)
+            }
+            _ => None,
+        }
+    }
+
     #[cfg(test)]
     /// Forgets the sightings under way (the heading estimate was set anew).
     pub(crate) fn lose_sight(&mut self) {
@@ -252,6 +272,32 @@ mod tests {
         assert!(!walls.learn(0.0, 0.04));
         assert!(walls.learn(0.0, 0.001));
         assert!(!walls.directions().iter().any(|&(d, _)| (d + 0.8).abs() < 1e-6));
+    }
+
+    #[test]
+    fn a_corridor_s_two_walls_pair_and_one_side_does_not() {
+        let mut corridor = KnownWalls::default();
+        corridor.learn(0.0, 0.01);
+        // Both walls of a corridor along 0 rad, seen from a robot heading 0.05 (the estimate
+        // says 0.08): each side sets the heading alike.
+        let both = [Some(-0.05), Some(-0.05 + PI)];
+        for _ in 0..SIGHTING_TICKS {
+            assert_eq!(corridor.paired(), None, "not before both are steady");
+            corridor.heading_from(0.08, both, 0.02, 0.0, 0.0);
+        }
+        let correction = corridor.paired().expect("a pair");
+        assert!((correction + 0.03).abs() < 1e-5, "{correction}");
+        // One side alone, or two sides that disagree (a cupboard at an angle), is no pair.
+        let mut one = KnownWalls::default();
+        one.learn(0.0, 0.01);
+        let mut askew = one;
+        for _ in 0..2 * SIGHTING_TICKS {
+            one.heading_from(0.08, [Some(-0.05), None], 0.02, 0.0, 0.0);
+            askew.heading_from(0.08, [Some(-0.05), Some(0.05)], 0.02, 0.0, 0.0);
+        }
+        assert!(one.heading_from(0.08, [Some(-0.05), None], 0.02, 0.0, 0.0).is_some());
+        assert_eq!(one.paired(), None);
+        assert_eq!(askew.paired(), None);
     }
 
     #[test]

@@ -16,6 +16,12 @@ pub(super) const SIGHTING_DOUBT: f32 = 0.01;
 /// the heading's doubt.
 pub(super) const COMPASS_AGREE: f32 = 0.05;
 
+/// A proven compass farther than this from the heading both side walls agree on (their
+/// smoothed sightings) is held disturbed, and the walls are believed, rad: the same bound by
+/// which a proven compass contradicts a wall. Measured against 0.03-0.1 on 400 steel-corridor
+/// worlds (BENCHMARKS.md).
+const PAIR_OVERRULES: f32 = 0.04;
+
 /// The position fix across a surveyed wall takes out its shift over this much driving, m (half
 /// a second at cruise speed; a side pair's distance is good to a centimetre a tick, and the
 /// fix averages some fifty). By distance, not time: the position drifts across only as the
@@ -92,6 +98,7 @@ impl Navigator {
             allowance,
             dt,
         );
+        let compass = compass.map(|c| self.rezero_if_resumed_off(c, heading));
         // Walls of known direction measure the heading itself; a wall held since the move
         // began, only how far the robot has turned since. Both only on a straight move.
         let lines = if straight {
@@ -146,11 +153,7 @@ impl Navigator {
         travel: Option<WheelTravel>,
         straight: bool,
     ) -> Option<f32> {
-        // A sighting a steady compass contradicts is of something else than the known wall.
-        let known = self
-            .walls
-            .heading_from(heading, walls, self.doubt.get(), turned, driven)
-            .filter(|(measured, _)| !self.compass_gate.contradicts(*measured));
+        let known = self.sight_known_walls(heading, walls, turned, driven);
         let held = self.hold.observe(&self.config, walls, heading, travel, straight);
         if let Some(direction) = self.hold.unplaced() {
             // A wall held past its probation, met while the heading is sure, becomes known.
@@ -170,6 +173,52 @@ impl Navigator {
                 }
                 held
             }
+        }
+    }
+
+    /// The heading the known walls seen this tick say the robot has, with their doubt
+    /// ([`KnownWalls::heading_from`]), refereed by the compass.
+    ///
+    /// A sighting a steady compass contradicts ([`CompassGate::contradicts`]) is of
+    /// something else than the known wall: a door's jamb, a cupboard. Unless both side walls
+    /// have been seen steadily and agree ([`KnownWalls::paired`]), and the compass is farther
+    /// than [`PAIR_OVERRULES`] from the heading they set: a corridor's two walls are not
+    /// mimicked by furniture on one side, so then the compass is the one that reads wrong
+    /// (steel nearby bends it smoothly, too smoothly for its gate), and it is held disturbed.
+    /// The pair is judged by its smoothed sightings, not this tick's: both sides' echoes can
+    /// read a tenth of a radian off together for a tick.
+    fn sight_known_walls(
+        &mut self,
+        heading: f32,
+        walls: [Option<f32>; 2],
+        turned: f32,
+        driven: f32,
+    ) -> Option<(f32, f32)> {
+        let sighted = self.walls.heading_from(heading, walls, self.doubt.get(), turned, driven);
+        let pair = self.walls.paired().map(|correction| wrap_angle(heading + correction));
+        let against = pair.and_then(|pair| self.compass_gate.contradiction(pair));
+        let overruled = against.is_some_and(|by| by > PAIR_OVERRULES);
+        if overruled {
+            self.compass_gate.distrust();
+        }
+        sighted.filter(|(measured, _)| overruled || !self.compass_gate.contradicts(*measured))
+    }
+
+    /// The compass reading `compass` (world frame, rad) as the fusion takes it: once its gate
+    /// trusts it again by its turns alone while it reads away from the estimate `heading`,
+    /// the compass's zero is turned to put it on the estimate.
+    ///
+    /// Its turns were proven to match the wheels', its reading was not: what is left between
+    /// the two is the compass's zero, off since it was calibrated (near steel at the start,
+    /// say), as much as the estimate's drift while it was left out, and a wrong zero kept
+    /// would pull the heading off for the rest of the run. The compass goes on refereeing
+    /// turns and walls from there.
+    fn rezero_if_resumed_off(&mut self, compass: f32, heading: f32) -> f32 {
+        if self.compass_gate.take_resumed_off() {
+            self.compass.turn(angle_between(compass, heading));
+            heading
+        } else {
+            compass
         }
     }
 
