@@ -125,10 +125,7 @@ impl CompassGate {
     /// says it reads wrong.
     pub(crate) fn distrust(&mut self) {
         self.distrusted = !self.disturbed || self.distrusted;
-        self.disturbed = true;
-        self.agreed = 0;
-        self.steady = 0;
-        self.stretch = None;
+        self.hold_disturbed();
     }
 
     /// Takes this tick's compass reading (world frame, rad, if any), the heading estimate, how
@@ -156,6 +153,19 @@ impl CompassGate {
             self.filtered = None;
             return Some(raw);
         };
+        let filtered = self.filter_difference(turned, raw, dt);
+        self.judge_stretch(
+            filtered,
+            (turned, moved),
+            drift_allowance,
+            angle_between(estimate, raw),
+        );
+        (!self.disturbed).then_some(raw)
+    }
+
+    /// The difference of the compass reading `raw` and the heading odometry alone has turned
+    /// through (`turned` more this tick), filtered against the compass's noise, rad.
+    fn filter_difference(&mut self, turned: f32, raw: f32, dt: f32) -> f32 {
         self.turned = wrap_angle(self.turned + turned);
         let difference = angle_between(self.turned, raw);
         let gain = HeadingFusion { time_constant: GATE_FILTER }.gain(dt);
@@ -164,6 +174,20 @@ impl CompassGate {
             None => difference,
         };
         self.filtered = Some(filtered);
+        filtered
+    }
+
+    /// Adds this tick's odometry (`turned`, `moved`) and filtered difference to the stretch
+    /// under way, and judges it: a disagreement beyond what odometry's drift allows marks the
+    /// compass disturbed at once; a stretch done that agreed counts towards trusting it again
+    /// (with `off`, the reading's distance from the estimate, rad) and towards proving it.
+    fn judge_stretch(
+        &mut self,
+        filtered: f32,
+        (turned, moved): (f32, f32),
+        drift_allowance: f32,
+        off: f32,
+    ) {
         let stretch = self.stretch.get_or_insert(Stretch {
             difference: filtered,
             turned: 0.0,
@@ -171,15 +195,13 @@ impl CompassGate {
         });
         stretch.turned += turned;
         stretch.travelled += moved.abs();
+        let stretch = *stretch;
         let disagreement = angle_between(stretch.difference, filtered);
         let allowed =
             AGREE + drift_allowance * stretch.travelled + AGREE_PER_RADIAN * stretch.turned.abs();
         let done = stretch.travelled >= STRETCH || stretch.turned.abs() >= STRETCH_TURN;
         if disagreement.abs() > allowed {
-            self.disturbed = true;
-            self.agreed = 0;
-            self.steady = 0;
-            self.stretch = None;
+            self.hold_disturbed();
         } else if done {
             self.agreed = self.agreed.saturating_add(1);
             let steady = STEADY
@@ -187,7 +209,7 @@ impl CompassGate {
                 + STEADY_PER_RADIAN * stretch.turned.abs();
             self.steady =
                 if disagreement.abs() <= steady { self.steady.saturating_add(1) } else { 0 };
-            let near = angle_between(estimate, raw).abs() < RESUME;
+            let near = off.abs() < RESUME;
             if near || self.agreed >= RESUME_STRETCHES {
                 if self.disturbed && !near && !self.distrusted {
                     self.resumed_off = true;
@@ -197,7 +219,14 @@ impl CompassGate {
             }
             self.stretch = None;
         }
-        (!self.disturbed).then_some(raw)
+    }
+
+    /// Marks the compass disturbed and starts its count of agreeing stretches afresh.
+    fn hold_disturbed(&mut self) {
+        self.disturbed = true;
+        self.agreed = 0;
+        self.steady = 0;
+        self.stretch = None;
     }
 }
 
