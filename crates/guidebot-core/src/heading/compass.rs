@@ -124,7 +124,7 @@ impl CompassGate {
     /// Holds the compass disturbed: something surer than its proof (two walls that agree)
     /// says it reads wrong.
     pub(crate) fn distrust(&mut self) {
-        self.distrusted = !self.disturbed || self.distrusted;
+        self.distrusted = true;
         self.hold_disturbed();
     }
 

@@ -107,7 +107,8 @@ impl Navigator {
             [None; 2]
         };
         let walls = lines.map(|line| line.map(|l| l.angle));
-        let from_wall = self.wall_heading(walls, heading, (turned, driven), travel, straight);
+        let from_wall =
+            self.wall_heading(walls, heading, (turned, driven), travel, straight, allowance);
         // A compass far from a sure heading is near steel, however steadily it reads (without
         // encoders there is no sure heading to judge it by).
         let compass_gate = COMPASS_AGREE + 3.0 * self.doubt.get();
@@ -144,7 +145,7 @@ impl Navigator {
     /// The heading the walls seen this tick measure (`walls`: each side's wall's angle in the
     /// robot frame, on a straight move), with the heading's doubt brought up to date: a
     /// known wall sighted, or else a wall held since the move began (its doubt growing with
-    /// the drive). `odometry` is this tick's raw (turned, driven).
+    /// the drive by `drift_allowance`, rad/m). `(turned, driven)` is this tick's raw odometry.
     fn wall_heading(
         &mut self,
         walls: [Option<f32>; 2],
@@ -152,6 +153,7 @@ impl Navigator {
         (turned, driven): (f32, f32),
         travel: Option<WheelTravel>,
         straight: bool,
+        drift_allowance: f32,
     ) -> Option<f32> {
         let known = self.sight_known_walls(heading, walls, turned, driven);
         let held = self.hold.observe(&self.config, walls, heading, travel, straight);
@@ -169,7 +171,7 @@ impl Navigator {
                 if !self.hold.is_measuring()
                     && let Some(travel) = travel
                 {
-                    self.doubt.grow(self.wheel_scale.drift_allowance(), travel.right);
+                    self.doubt.grow(drift_allowance, travel.right);
                 }
                 held
             }
@@ -197,11 +199,11 @@ impl Navigator {
         let sighted = self.walls.heading_from(heading, walls, self.doubt.get(), turned, driven);
         let pair = self.walls.paired().map(|correction| wrap_angle(heading + correction));
         let against = pair.and_then(|pair| self.compass_gate.contradiction(pair));
-        let overruled = against.is_some_and(|by| by > PAIR_OVERRULES);
-        if overruled {
+        if against.is_some_and(|by| by > PAIR_OVERRULES) {
+            // Held disturbed, the compass contradicts nothing: the walls are believed.
             self.compass_gate.distrust();
         }
-        sighted.filter(|(measured, _)| overruled || !self.compass_gate.contradicts(*measured))
+        sighted.filter(|(measured, _)| !self.compass_gate.contradicts(*measured))
     }
 
     /// The compass reading `compass` (world frame, rad) as the fusion takes it: once its gate
