@@ -25,11 +25,29 @@ struct Office {
     depth: f32,
 }
 
+/// The corridor's cross-section: its half-width and the thickness of its walls, m.
+#[derive(Clone, Copy)]
+struct Corridor {
+    half: f32,
+    wall: f32,
+}
+
+impl Corridor {
+    /// Where the wall on `side` of the corridor runs (its centre line), m.
+    fn wall_line(self, side: f32) -> f32 {
+        side * (self.half + self.wall / 2.0)
+    }
+
+    /// The outer face of the corridor's walls, m from its centre line.
+    fn face(self) -> f32 {
+        self.half + self.wall
+    }
+}
+
 pub(super) fn draw(d: &mut Draw) -> Option<Layout> {
-    let corridor = d.uniform(1.6, 2.5);
+    let width = d.uniform(1.6, 2.5);
     let length = d.uniform(12.0, 30.0);
-    let wall = d.uniform(0.1, 0.15);
-    let half = corridor / 2.0;
+    let corridor = Corridor { half: width / 2.0, wall: d.uniform(0.1, 0.15) };
     let fits = (length / MIN_ROOM).floor() as usize;
     let count = d.int(4, 10).min(2 * fits);
     let left = d.int(count.saturating_sub(fits).max(1), (count - 1).min(fits));
@@ -37,48 +55,94 @@ pub(super) fn draw(d: &mut Draw) -> Option<Layout> {
     let mut offices = Vec::new();
     let mut obstacles = Vec::new();
     for (side, rooms, depth) in [(1.0, left, depths[0]), (-1.0, count - left, depths[1])] {
-        let shares: Vec<f32> = (0..rooms).map(|_| d.uniform(1.0, 2.0)).collect();
-        let total: f32 = shares.iter().sum();
-        let spare = length - MIN_ROOM * rooms as f32;
-        let face = half + wall;
-        let mut x = 0.0;
-        let mut corridor_wall_from = -0.1;
-        for (i, share) in shares.iter().enumerate() {
-            let width = MIN_ROOM + spare * share / total;
-            let (x0, x1) = (
-                x + if i == 0 { 0.0 } else { wall / 2.0 },
-                x + width - if i + 1 == rooms { 0.0 } else { wall / 2.0 },
-            );
-            let door_width = d.uniform(0.9, 1.2);
-            let door = d.uniform(x0 + 0.3 + door_width / 2.0, x1 - 0.3 - door_width / 2.0);
-            let line = side * (half + wall / 2.0);
-            obstacles.push(Obstacle::Wall {
-                from: [corridor_wall_from, line],
-                to: [door - door_width / 2.0, line],
-                thickness: wall,
-            });
-            corridor_wall_from = door + door_width / 2.0;
-            if i + 1 < rooms {
-                let at = x + width;
-                obstacles.push(Obstacle::Wall {
-                    from: [at, side * (half + wall / 2.0)],
-                    to: [at, side * (face + depth + 0.1)],
-                    thickness: wall,
-                });
-            }
-            offices.push(Office { side, x0, x1, door, door_width, depth });
-            x += width;
-        }
-        obstacles.push(Obstacle::Wall {
-            from: [corridor_wall_from, side * (half + wall / 2.0)],
-            to: [length + 0.1, side * (half + wall / 2.0)],
-            thickness: wall,
-        });
+        offices_on(d, corridor, length, (side, rooms, depth), &mut offices, &mut obstacles);
     }
 
+    let half = corridor.half;
     let start = [d.uniform(0.8, 2.0), d.uniform(-(half - CLEAR), half - CLEAR)];
-    // Several offices, each entered and left through its door: mostly in the order of their
-    // doors along the corridor, sometimes in any order.
+    let (waypoints, visits, furniture) = tour(d, corridor, &offices)?;
+    let goal =
+        [(start[0] + d.uniform(-0.8, 0.8)).max(0.7), d.uniform(-(half - CLEAR), half - CLEAR)];
+    let mut layout = Layout::new(
+        format!(
+            "A corridor {width:.2} m wide and {length:.1} m long with {} offices ({left} on its left); a tour of {visits} of them, {} route points.",
+            offices.len(),
+            waypoints.len() + 1
+        ),
+        start,
+        d.uniform(-0.3, 0.3),
+        goal,
+    );
+    obstacles.extend(furniture);
+    layout.obstacles = obstacles;
+    layout.waypoints = waypoints;
+    layout.hall = Some(Hall {
+        min: [0.0, -(corridor.face() + depths[1])],
+        max: [length, corridor.face() + depths[0]],
+        wall_thickness: 0.2,
+    });
+    Some(layout)
+}
+
+/// The `rooms` offices on one `side` of the corridor (`depth` m deep), side by side along its
+/// `length`, each with a door: pushed onto `offices`, with the corridor wall's stretches
+/// between the doors and the walls between the offices pushed onto `obstacles`.
+fn offices_on(
+    d: &mut Draw,
+    corridor: Corridor,
+    length: f32,
+    (side, rooms, depth): (f32, usize, f32),
+    offices: &mut Vec<Office>,
+    obstacles: &mut Vec<Obstacle>,
+) {
+    let wall = corridor.wall;
+    let line = corridor.wall_line(side);
+    let shares: Vec<f32> = (0..rooms).map(|_| d.uniform(1.0, 2.0)).collect();
+    let total: f32 = shares.iter().sum();
+    let spare = length - MIN_ROOM * rooms as f32;
+    let mut x = 0.0;
+    let mut corridor_wall_from = -0.1;
+    for (i, share) in shares.iter().enumerate() {
+        let width = MIN_ROOM + spare * share / total;
+        let (x0, x1) = (
+            x + if i == 0 { 0.0 } else { wall / 2.0 },
+            x + width - if i + 1 == rooms { 0.0 } else { wall / 2.0 },
+        );
+        let door_width = d.uniform(0.9, 1.2);
+        let door = d.uniform(x0 + 0.3 + door_width / 2.0, x1 - 0.3 - door_width / 2.0);
+        obstacles.push(Obstacle::Wall {
+            from: [corridor_wall_from, line],
+            to: [door - door_width / 2.0, line],
+            thickness: wall,
+        });
+        corridor_wall_from = door + door_width / 2.0;
+        if i + 1 < rooms {
+            let at = x + width;
+            obstacles.push(Obstacle::Wall {
+                from: [at, line],
+                to: [at, side * (corridor.face() + depth + 0.1)],
+                thickness: wall,
+            });
+        }
+        offices.push(Office { side, x0, x1, door, door_width, depth });
+        x += width;
+    }
+    obstacles.push(Obstacle::Wall {
+        from: [corridor_wall_from, line],
+        to: [length + 0.1, line],
+        thickness: wall,
+    });
+}
+
+/// The tour: several offices, each entered and left through its door — mostly in the order of
+/// their doors along the corridor, sometimes in any order — as its route points (the goal
+/// left out), how many offices it visits, and every office's furniture. `None` if the route
+/// has too few or too many points.
+fn tour(
+    d: &mut Draw,
+    corridor: Corridor,
+    offices: &[Office],
+) -> Option<(Vec<Point>, usize, Vec<Obstacle>)> {
     let mut order: Vec<usize> = (0..offices.len()).collect();
     for i in (1..order.len()).rev() {
         order.swap(i, d.int(0, i));
@@ -92,44 +156,22 @@ pub(super) fn draw(d: &mut Draw) -> Option<Layout> {
     for (k, office) in offices.iter().enumerate() {
         let visited = order[..visits].contains(&k);
         let insides = if visited { d.int(1, 2) } else { 0 };
-        let points: Vec<Point> = (0..insides).map(|_| inside(d, office, half + wall)).collect();
-        furnish(d, office, half + wall, &points, &mut furniture);
+        let points: Vec<Point> = (0..insides).map(|_| inside(d, office, corridor.face())).collect();
+        furnish(d, office, corridor.face(), &points, &mut furniture);
         if visited {
             let p = order.iter().position(|&o| o == k).unwrap_or(0);
-            let s = office.side;
-            let mut stops =
-                vec![[office.door, s * (half - 0.5)], [office.door, s * (half + wall / 2.0)]];
+            let (door, s) = (office.door, office.side);
+            let mut stops = vec![[door, s * (corridor.half - 0.5)], [door, corridor.wall_line(s)]];
             stops.extend(points);
-            stops.push([office.door, s * (half + wall / 2.0)]);
+            stops.push([door, corridor.wall_line(s)]);
             waypoints.push((p, stops));
         }
     }
     waypoints.sort_by_key(|(p, _)| *p);
     let waypoints: Vec<Point> = waypoints.into_iter().flat_map(|(_, stops)| stops).collect();
-    if !(ROUTE_POINTS.0..=ROUTE_POINTS.1).contains(&(waypoints.len() + 1)) {
-        return None;
-    }
-    let goal =
-        [(start[0] + d.uniform(-0.8, 0.8)).max(0.7), d.uniform(-(half - CLEAR), half - CLEAR)];
-    let mut layout = Layout::new(
-        format!(
-            "A corridor {corridor:.2} m wide and {length:.1} m long with {} offices ({left} on its left); a tour of {visits} of them, {} route points.",
-            offices.len(),
-            waypoints.len() + 1
-        ),
-        start,
-        d.uniform(-0.3, 0.3),
-        goal,
-    );
-    obstacles.extend(furniture);
-    layout.obstacles = obstacles;
-    layout.waypoints = waypoints;
-    layout.hall = Some(Hall {
-        min: [0.0, -(half + wall + depths[1])],
-        max: [length, half + wall + depths[0]],
-        wall_thickness: 0.2,
-    });
-    Some(layout)
+    (ROUTE_POINTS.0..=ROUTE_POINTS.1)
+        .contains(&(waypoints.len() + 1))
+        .then_some((waypoints, visits, furniture))
 }
 
 /// A point inside an office, clear of its walls; `face` is the corridor wall's outer face.

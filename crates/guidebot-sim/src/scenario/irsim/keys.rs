@@ -84,6 +84,9 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
     })
 }
 
+/// A key that refuses the world: its field and why.
+type Problem = (String, String);
+
 /// The first key of the world that guidebot would have to drop or change silently, with its
 /// field: a feature it does not have or a key it does not know (the values are checked where
 /// they are read). The keys read past on the way are added to `warnings` with what they are
@@ -91,9 +94,61 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
 pub(super) fn refused(
     value: &Value,
     warnings: &mut Vec<(String, &'static str)>,
-) -> Option<(String, String)> {
-    // Every key of a mapping against its part's table.
-    let mut keys = |part: &str, v: &Value, at: &str| -> Option<(String, String)> {
+) -> Option<Problem> {
+    Walk { warnings }.world(value).err()
+}
+
+/// A walk over a world's keys in the order IR-SIM's parts nest, collecting warnings.
+struct Walk<'a> {
+    warnings: &'a mut Vec<(String, &'static str)>,
+}
+
+impl Walk<'_> {
+    /// The top level, the `world` section, then each robot and obstacle with its parts; two
+    /// objects of one name are refused too, as IR-SIM refuses them.
+    fn world(&mut self, value: &Value) -> Result<(), Problem> {
+        self.keys("top", value, "")?;
+        if let Some(world) = value.get("world") {
+            self.keys("world", world, "world")?;
+        }
+        let mut names = std::collections::HashSet::new();
+        for part in ["robot", "obstacle"] {
+            let Some(entries) = value.get(part) else { continue };
+            for (i, entry) in list(entries).iter().enumerate() {
+                let at = format!("{part}[{i}]");
+                self.keys(part, entry, &at)?;
+                if let Some(name) = entry.get("name").and_then(Value::as_str)
+                    && !names.insert(name)
+                {
+                    return Err((format!("{at}.name"), format!("`{name}` names two objects")));
+                }
+                self.parts(entry, &at)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// An object's shape, kinematics, placement, behaviour and sensors.
+    fn parts(&mut self, entry: &Value, at: &str) -> Result<(), Problem> {
+        for shape in entry.get("shape").into_iter().flat_map(list) {
+            self.keys("shape", shape, &format!("{at}.shape"))?;
+        }
+        for part in ["kinematics", "distribution"] {
+            for v in entry.get(part).into_iter().flat_map(list) {
+                self.keys(part, v, &format!("{at}.{part}"))?;
+            }
+        }
+        for b in entry.get("behavior").into_iter().flat_map(list) {
+            behavior_keys(b, &format!("{at}.behavior"))?;
+        }
+        for (k, sensor) in entry.get("sensors").into_iter().flat_map(list).enumerate() {
+            self.keys("sensor", sensor, &format!("{at}.sensors[{k}]"))?;
+        }
+        Ok(())
+    }
+
+    /// Every key of a mapping against its part's table.
+    fn keys(&mut self, part: &str, v: &Value, at: &str) -> Result<(), Problem> {
         for (key, value) in v.as_mapping().into_iter().flatten() {
             let name = key.as_str().map_or_else(|| format!("{key:?}"), str::to_owned);
             let field = if at.is_empty() { name.clone() } else { format!("{at}.{name}") };
@@ -107,76 +162,34 @@ pub(super) fn refused(
             }
             match kind {
                 Some(Key::Read) => {}
-                Some(Key::Display) => warnings.push((field, DISPLAY_ONLY)),
-                Some(Key::Warn(why)) => warnings.push((field, why)),
+                Some(Key::Display) => self.warnings.push((field, DISPLAY_ONLY)),
+                Some(Key::Warn(why)) => self.warnings.push((field, why)),
                 Some(Key::Refused(_)) if off => {}
-                Some(Key::Refused(why)) => return Some((field, why.to_owned())),
-                None => {
-                    return Some((
-                        field,
-                        "is not supported (guidebot does not read it)".to_owned(),
-                    ));
-                }
+                Some(Key::Refused(why)) => return Err((field, why.to_owned())),
+                None => return Err((field, UNREAD.to_owned())),
             }
         }
-        None
-    };
-    if let Some(problem) = keys("top", value, "") {
-        return Some(problem);
+        Ok(())
     }
-    if let Some(world) = value.get("world")
-        && let Some(problem) = keys("world", world, "world")
-    {
-        return Some(problem);
-    }
-    let mut names = std::collections::HashSet::new();
-    for part in ["robot", "obstacle"] {
-        let Some(entries) = value.get(part) else { continue };
-        for (i, entry) in list(entries).iter().enumerate() {
-            let at = format!("{part}[{i}]");
-            if let Some(problem) = keys(part, entry, &at) {
-                return Some(problem);
-            }
-            if let Some(name) = entry.get("name").and_then(Value::as_str)
-                && !names.insert(name)
-            {
-                return Some((format!("{at}.name"), format!("`{name}` names two objects")));
-            }
-            for shape in entry.get("shape").into_iter().flat_map(list) {
-                if let Some(problem) = keys("shape", shape, &format!("{at}.shape")) {
-                    return Some(problem);
-                }
-            }
-            for part in ["kinematics", "distribution"] {
-                for v in entry.get(part).into_iter().flat_map(list) {
-                    if let Some(problem) = keys(part, v, &format!("{at}.{part}")) {
-                        return Some(problem);
-                    }
-                }
-            }
-            for b in entry.get("behavior").into_iter().flat_map(list) {
-                // The translation names a behaviour other than `dash` and `rvo`.
-                let at = format!("{at}.behavior");
-                let name = b.get("name").and_then(Value::as_str);
-                for (key, value) in b.as_mapping().into_iter().flatten() {
-                    let key = key.as_str().unwrap_or_default();
-                    let read = match name {
-                        Some("dash") => key_of("behavior", key).is_some(),
-                        Some("rvo") => key_of("behavior", key).or(key_of("rvo", key)).is_some(),
-                        _ => true,
-                    };
-                    if !read && !value.is_null() {
-                        let why = "is not supported (guidebot does not read it)".to_owned();
-                        return Some((format!("{at}.{key}"), why));
-                    }
-                }
-            }
-            for (k, sensor) in entry.get("sensors").into_iter().flat_map(list).enumerate() {
-                if let Some(problem) = keys("sensor", sensor, &format!("{at}.sensors[{k}]")) {
-                    return Some(problem);
-                }
-            }
+}
+
+/// What a key guidebot does not know is told.
+const UNREAD: &str = "is not supported (guidebot does not read it)";
+
+/// A behaviour's keys (`at` is its field): those of the behaviour it names, `dash`'s or
+/// `rvo`'s (the translation names any other).
+fn behavior_keys(b: &Value, at: &str) -> Result<(), Problem> {
+    let name = b.get("name").and_then(Value::as_str);
+    for (key, value) in b.as_mapping().into_iter().flatten() {
+        let key = key.as_str().unwrap_or_default();
+        let read = match name {
+            Some("dash") => key_of("behavior", key).is_some(),
+            Some("rvo") => key_of("behavior", key).or(key_of("rvo", key)).is_some(),
+            _ => true,
+        };
+        if !read && !value.is_null() {
+            return Err((format!("{at}.{key}"), UNREAD.to_owned()));
         }
     }
-    None
+    Ok(())
 }

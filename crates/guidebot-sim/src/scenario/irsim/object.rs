@@ -152,8 +152,7 @@ impl Object {
     /// Reads one object's mapping; `at` names its group (`robot[0]`, `obstacle[2]`).
     pub(super) fn read(v: &Value, at: &str, placer: &mut Placer) -> Result<Self, Refusal> {
         let robot = at.starts_with("robot");
-        if let Some(mode) = v.get("arrive_mode").filter(|m| m.as_str() != Some("position")) {
-            let _ = mode;
+        if v.get("arrive_mode").is_some_and(|m| m.as_str() != Some("position")) {
             let why = "only `position` is supported (a goal is reached at its position)";
             return Err((format!("{at}.arrive_mode"), why.into()));
         }
@@ -170,44 +169,14 @@ impl Object {
         let heading = rest.first().copied().unwrap_or(0.0);
         let unobstructed = flag(v, "unobstructed", at)?;
         let still = flag(v, "static", at)?;
-        let kinematics = match v.get("kinematics").filter(|k| !k.is_null()) {
-            None => robot.then(|| "diff".to_owned()),
-            Some(k) => Some(k.get("name").and_then(Value::as_str).unwrap_or("diff").to_owned()),
-        };
-        if let Some(mode) = v.get("kinematics").and_then(|k| k.get("mode")).and_then(Value::as_str)
-            && mode != "steer"
-        {
-            let why = format!("ackermann mode `{mode}` is not supported; only `steer`");
-            return Err((format!("{at}.kinematics.mode"), why));
-        }
-        let behavior = match v.get("behavior").filter(|b| !b.is_null()) {
-            None => None,
-            Some(b) => match b.get("name").and_then(Value::as_str) {
-                Some("dash") => Some(b),
-                Some("rvo") if robot => Some(b),
-                Some("rvo") => {
-                    let why = "an obstacle steered by `rvo` is not supported (robots are)";
-                    return Err((format!("{at}.behavior.name"), why.into()));
-                }
-                other => {
-                    let name = other.unwrap_or("(none)");
-                    let why = format!("behaviour `{name}` is not supported; only `dash` and `rvo`");
-                    return Err((format!("{at}.behavior.name"), why));
-                }
-            },
-        };
+        let kinematics = kinematics_name(v, at, robot)?;
+        let behavior = behavior_of(v, at, robot)?;
         let steer = steering(behavior, at)?;
         if !robot && steer.wander.is_some() {
             let why = "a wandering obstacle is not supported (robots wander)";
             return Err((format!("{at}.behavior.wander"), why.into()));
         }
-        let shuttle = behavior.map(|b| flag(b, "loop", &format!("{at}.behavior"))).transpose()?;
-        let shuttle = shuttle.unwrap_or(false);
-        let tolerance = behavior
-            .map(|b| number(b, "angle_tolerance", &format!("{at}.behavior")))
-            .transpose()?
-            .flatten()
-            .unwrap_or(0.1);
+        let (shuttle, tolerance) = dash_options(behavior, at)?;
         let goal_threshold = number(v, "goal_threshold", at)?.unwrap_or(0.1);
         let mut goals = goals(v.get("goal"), at)?;
         // A wandering robot's first goal is drawn too, as IR-SIM draws it.
@@ -225,8 +194,6 @@ impl Object {
         };
         let vel_max = numbers(v, "vel_max", at)?.unwrap_or_else(|| vec![1.0; dims]);
         let vel_min = numbers(v, "vel_min", at)?.unwrap_or_else(|| vec![-1.0; dims]);
-        let acce = numbers(v, "acce", at)?;
-        let component = |xs: &[f32], i: usize, default: f32| xs.get(i).copied().unwrap_or(default);
         // A robot without a behaviour, or a static one, stands still, as in IR-SIM.
         let moves = behavior.is_some() && !still;
         let dash = DashParams {
@@ -236,81 +203,17 @@ impl Object {
             goal_threshold,
             shuttle,
         };
-        // A `diff` robot that steers by `rvo` or wanders moves as IR-SIM moves it.
-        let modelled = robot && steer.needs_model();
-        if steer.rvo.is_some() && matches!(kinematics.as_deref(), Some("acker" | "omni_angular")) {
-            let why = "IR-SIM's `rvo` steers `diff` and `omni` robots only";
-            return Err((format!("{at}.behavior.name"), why.into()));
-        }
-        let drive = match kinematics.as_deref() {
-            None | Some("diff") if !modelled => {
-                if robot && acce.as_ref().is_some_and(|a| a.iter().any(|x| x.is_finite())) {
-                    let why = "acceleration limits on a `diff` robot are not supported (only on \
-                               omni, omni_angular and acker robots)";
-                    return Err((format!("{at}.acce"), why.into()));
-                }
-                Drive::Wheels(dash)
-            }
-            name @ (Some("omni" | "omni_angular" | "acker" | "diff") | None) => {
-                let name = name.unwrap_or("diff");
-                let three = |xs: &[f32], default: f32| {
-                    [0, 1, 2].map(|i| if i < dims { component(xs, i, default) } else { 0.0 })
-                };
-                let (vel_max, vel_min) = if moves {
-                    (three(&vel_max, 1.0), three(&vel_min, -1.0))
-                } else {
-                    ([0.0; 3], [0.0; 3])
-                };
-                let wheelbase = match v.get("shape").and_then(|s| s.get("wheelbase")) {
-                    Some(w) if name == "acker" => w.as_f64().map_or(1.0, |w| w as f32),
-                    _ => 1.0,
-                };
-                if name == "acker" && rest.get(1).is_some_and(|steer| *steer != 0.0) {
-                    let why = "a car starting with its wheels turned is not supported";
-                    return Err((format!("{at}.state"), why.into()));
-                }
-                let acce = acce.filter(|a| a.iter().any(|x| x.is_finite())).map(|a| {
-                    [0, 1, 2].map(|i| a.get(i).copied().filter(|x| x.is_finite()).unwrap_or(1e9))
-                });
-                let model = Model {
-                    name: match name {
-                        "omni" => "omni",
-                        "omni_angular" => "omni-angular",
-                        "diff" => "diff",
-                        _ => "acker",
-                    },
-                    vel_max,
-                    vel_min,
-                    wheelbase,
-                    acce,
-                    steering: steer,
-                };
-                Drive::Kinematic(dash, model)
-            }
-            Some(other) => {
-                let why = format!(
-                    "kinematics `{other}` is not supported; only `diff`, `omni`, `omni_angular` \
-                     and `acker`"
-                );
-                return Err((format!("{at}.kinematics.name"), why));
-            }
+        let motion = Motion {
+            robot,
+            kinematics: kinematics.as_deref(),
+            dims,
+            vel: if moves { Some((&vel_max, &vel_min)) } else { None },
+            steering: steer,
+            starting_steer: rest.get(1).copied(),
         };
+        let drive = motion.drive(v, at, dash)?;
         if robot {
-            if unobstructed {
-                let why = "a robot nothing collides with is not supported";
-                return Err((format!("{at}.unobstructed"), why.into()));
-            }
-            if let Some(d) = v.get("state_dim").filter(|d| d.as_f64() != Some(3.0)) {
-                let _ = d;
-                return Err((
-                    format!("{at}.state_dim"),
-                    "only 3 (x, y, heading) is supported".into(),
-                ));
-            }
-            if matches!(shape, Shape::Circle { center, .. } if center != [0.0; 2]) {
-                let why = "a robot's shape off its centre is not supported";
-                return Err((format!("{at}.shape.center"), why.into()));
-            }
+            refuse_robot_parts(v, at, &shape, unobstructed)?;
         }
         let lidar = lidar(v.get("sensors"), at)?;
         let moving = behavior.filter(|_| !robot && !still).map(|_| Moving {
@@ -438,5 +341,152 @@ impl Object {
                     .collect()
             }
         })
+    }
+}
+
+/// The `i`th of `xs`, or `default` where it has none.
+fn component(xs: &[f32], i: usize, default: f32) -> f32 {
+    xs.get(i).copied().unwrap_or(default)
+}
+
+/// `dash`'s options in the `behavior` mapping: whether it shuttles (`loop`) and its
+/// `angle_tolerance` (IR-SIM's 0.1 rad by default).
+fn dash_options(behavior: Option<&Value>, at: &str) -> Result<(bool, f32), Refusal> {
+    let at = format!("{at}.behavior");
+    let shuttle = behavior.map(|b| flag(b, "loop", &at)).transpose()?.unwrap_or(false);
+    let tolerance = behavior.map(|b| number(b, "angle_tolerance", &at)).transpose()?.flatten();
+    Ok((shuttle, tolerance.unwrap_or(0.1)))
+}
+
+/// The object's kinematics by IR-SIM's name (a robot's is `diff` unless given; an obstacle has
+/// none unless given); refused: an ackermann mode other than `steer`.
+fn kinematics_name(v: &Value, at: &str, robot: bool) -> Result<Option<String>, Refusal> {
+    let kinematics = match v.get("kinematics").filter(|k| !k.is_null()) {
+        None => robot.then(|| "diff".to_owned()),
+        Some(k) => Some(k.get("name").and_then(Value::as_str).unwrap_or("diff").to_owned()),
+    };
+    if let Some(mode) = v.get("kinematics").and_then(|k| k.get("mode")).and_then(Value::as_str)
+        && mode != "steer"
+    {
+        let why = format!("ackermann mode `{mode}` is not supported; only `steer`");
+        return Err((format!("{at}.kinematics.mode"), why));
+    }
+    Ok(kinematics)
+}
+
+/// The object's `behavior` mapping, if it has one: `dash`, or `rvo` for a robot; any other is
+/// refused.
+fn behavior_of<'v>(v: &'v Value, at: &str, robot: bool) -> Result<Option<&'v Value>, Refusal> {
+    let Some(b) = v.get("behavior").filter(|b| !b.is_null()) else { return Ok(None) };
+    match b.get("name").and_then(Value::as_str) {
+        Some("dash") => Ok(Some(b)),
+        Some("rvo") if robot => Ok(Some(b)),
+        Some("rvo") => {
+            let why = "an obstacle steered by `rvo` is not supported (robots are)";
+            Err((format!("{at}.behavior.name"), why.into()))
+        }
+        other => {
+            let name = other.unwrap_or("(none)");
+            let why = format!("behaviour `{name}` is not supported; only `dash` and `rvo`");
+            Err((format!("{at}.behavior.name"), why))
+        }
+    }
+}
+
+/// What a robot may not be: one nothing collides with, one whose state is not (x, y,
+/// heading), one whose circle is off its centre.
+fn refuse_robot_parts(
+    v: &Value,
+    at: &str,
+    shape: &Shape,
+    unobstructed: bool,
+) -> Result<(), Refusal> {
+    if unobstructed {
+        let why = "a robot nothing collides with is not supported";
+        return Err((format!("{at}.unobstructed"), why.into()));
+    }
+    if v.get("state_dim").is_some_and(|d| d.as_f64() != Some(3.0)) {
+        return Err((format!("{at}.state_dim"), "only 3 (x, y, heading) is supported".into()));
+    }
+    if matches!(shape, Shape::Circle { center, .. } if *center != [0.0; 2]) {
+        let why = "a robot's shape off its centre is not supported";
+        return Err((format!("{at}.shape.center"), why.into()));
+    }
+    Ok(())
+}
+
+/// How an object was given to move, for choosing its [`Drive`].
+struct Motion<'a> {
+    robot: bool,
+    /// IR-SIM's kinematics name, if it has one.
+    kinematics: Option<&'a str>,
+    /// Components of its velocity limits: 3 for `omni_angular`, else 2.
+    dims: usize,
+    /// Its `vel_max` and `vel_min` as given (or their defaults), `None` if it stands still.
+    vel: Option<(&'a [f32], &'a [f32])>,
+    steering: Steering,
+    /// The steering angle its state starts with (an ackermann car's fourth component).
+    starting_steer: Option<f32>,
+}
+
+impl Motion<'_> {
+    /// Its drive: wheels for a `diff` robot that only dashes, else a kinematic model (IR-SIM
+    /// moves `rvo` and wandering robots by their kinematics). Refused: `rvo` on a car or an
+    /// `omni_angular` robot, acceleration limits on wheels, a car starting with its wheels
+    /// turned, kinematics IR-SIM does not have.
+    fn drive(&self, v: &Value, at: &str, dash: DashParams) -> Result<Drive, Refusal> {
+        let acce = numbers(v, "acce", at)?;
+        let modelled = self.robot && self.steering.needs_model();
+        if self.steering.rvo.is_some() && matches!(self.kinematics, Some("acker" | "omni_angular"))
+        {
+            let why = "IR-SIM's `rvo` steers `diff` and `omni` robots only";
+            return Err((format!("{at}.behavior.name"), why.into()));
+        }
+        let name = match self.kinematics {
+            None | Some("diff") if !modelled => {
+                if self.robot && acce.as_ref().is_some_and(|a| a.iter().any(|x| x.is_finite())) {
+                    let why = "acceleration limits on a `diff` robot are not supported (only on \
+                               omni, omni_angular and acker robots)";
+                    return Err((format!("{at}.acce"), why.into()));
+                }
+                return Ok(Drive::Wheels(dash));
+            }
+            Some(name @ ("omni" | "omni_angular" | "acker" | "diff")) => name,
+            None => "diff",
+            Some(other) => {
+                let why = format!(
+                    "kinematics `{other}` is not supported; only `diff`, `omni`, `omni_angular` \
+                     and `acker`"
+                );
+                return Err((format!("{at}.kinematics.name"), why));
+            }
+        };
+        let dims = self.dims;
+        let three = |xs: &[f32], default: f32| {
+            [0, 1, 2].map(|i| if i < dims { component(xs, i, default) } else { 0.0 })
+        };
+        let (vel_max, vel_min) = match self.vel {
+            Some((max, min)) => (three(max, 1.0), three(min, -1.0)),
+            None => ([0.0; 3], [0.0; 3]),
+        };
+        let wheelbase = match v.get("shape").and_then(|s| s.get("wheelbase")) {
+            Some(w) if name == "acker" => w.as_f64().map_or(1.0, |w| w as f32),
+            _ => 1.0,
+        };
+        if name == "acker" && self.starting_steer.is_some_and(|steer| steer != 0.0) {
+            let why = "a car starting with its wheels turned is not supported";
+            return Err((format!("{at}.state"), why.into()));
+        }
+        let acce = acce
+            .filter(|a| a.iter().any(|x| x.is_finite()))
+            .map(|a| [0, 1, 2].map(|i| a.get(i).copied().filter(|x| x.is_finite()).unwrap_or(1e9)));
+        let name = match name {
+            "omni" => "omni",
+            "omni_angular" => "omni-angular",
+            "diff" => "diff",
+            _ => "acker",
+        };
+        let model = Model { name, vel_max, vel_min, wheelbase, acce, steering: self.steering };
+        Ok(Drive::Kinematic(dash, model))
     }
 }
