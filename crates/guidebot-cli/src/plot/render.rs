@@ -6,6 +6,7 @@ use std::sync::Once;
 
 use guidebot_core::Behavior;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -136,6 +137,23 @@ where
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
 
+    draw_world(&mut chart, figure, view)?;
+    draw_robot(&mut chart, figure)
+}
+
+/// The path panel's chart: x and y in metres.
+type PathChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The world under the path: walls, obstacles (clipped to the `view`), people's paths, the
+/// route's points.
+fn draw_world<'a, DB: DrawingBackend + 'a>(
+    chart: &mut PathChart<'a, DB>,
+    figure: &Figure,
+    view: [f64; 4],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
     for (outlines, colour) in [(&figure.world.walls, WALL), (&figure.world.obstacles, OBSTACLE)] {
         for outline in outlines {
             let clipped = clip(outline, view);
@@ -161,7 +179,18 @@ where
                 + Text::new(point.label.clone(), (8, -18), (FONT, 16)),
         ))?;
     }
+    Ok(())
+}
 
+/// The robot's paths: the estimate dashed, the true path coloured by behavior with its
+/// legend, the start.
+fn draw_robot<'a, DB: DrawingBackend + 'a>(
+    chart: &mut PathChart<'a, DB>,
+    figure: &Figure,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
     let estimate: Vec<(f64, f64)> = figure
         .samples
         .iter()

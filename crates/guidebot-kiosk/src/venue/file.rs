@@ -113,6 +113,38 @@ pub(super) fn parse(
             return Err(ScenarioError::single(origin, p));
         }
     };
+    let (world, mut problems) = take_world(&mut doc);
+    if !problems.is_empty() {
+        return fail(problems);
+    }
+    let file: VenueFile = match scenario::typed(Value::Table(doc), "") {
+        Ok(file) => file,
+        Err(p) => return fail(vec![p]),
+    };
+    check_own(&file, &mut problems);
+    let destinations = destinations(&file, read_image, &mut problems);
+    if !problems.is_empty() {
+        return fail(problems);
+    }
+    let home = Pose2::new(file.home.x, file.home.y, file.home.heading);
+    let world = first_world(&world, &file.name, home, &destinations, &origin, &mut problems);
+    let Some(world) = world.filter(|_| problems.is_empty()) else {
+        return fail(problems);
+    };
+    Ok(Venue {
+        name: file.name,
+        description: file.description,
+        home: Home { name: file.home.name, pose: home },
+        destinations,
+        arrival_tolerance: file.arrival_tolerance,
+        world,
+        origin,
+    })
+}
+
+/// Takes the world's keys out of the venue document, as a table of their own; the problems are
+/// keys neither a venue nor a world has, and too many destinations.
+fn take_world(doc: &mut Table) -> (Table, Vec<Problem>) {
     let mut world = Table::new();
     let mut problems = Vec::new();
     for key in doc.keys().cloned().collect::<Vec<_>>() {
@@ -136,15 +168,16 @@ pub(super) fn parse(
             format!("{n} destinations; a venue has at most {MAX_DESTINATIONS}"),
         ));
     }
-    if !problems.is_empty() {
-        return fail(problems);
-    }
-    let file: VenueFile = match scenario::typed(Value::Table(doc), "") {
-        Ok(file) => file,
-        Err(p) => return fail(vec![p]),
-    };
+    (world, problems)
+}
+
+/// The venue's destinations with their images read; an image that cannot be read is a problem.
+fn destinations(
+    file: &VenueFile,
+    read_image: &dyn Fn(&str) -> Result<Image, String>,
+    problems: &mut Vec<Problem>,
+) -> Vec<Destination> {
     let mut destinations = Vec::with_capacity(file.destinations.len());
-    check_own(&file, &mut problems);
     for (i, d) in file.destinations.iter().enumerate() {
         let image = match &d.image {
             None => None,
@@ -165,14 +198,25 @@ pub(super) fn parse(
             waypoints: d.waypoints.clone(),
         });
     }
-    if !problems.is_empty() {
-        return fail(problems);
-    }
-    let home = Pose2::new(file.home.x, file.home.y, file.home.heading);
-    let mut scenarios = Vec::with_capacity(destinations.len());
+    destinations
+}
+
+/// The world as a scenario for the first destination, every destination's scenario checked:
+/// each problem is reported once, under the venue's field for it.
+fn first_world(
+    world: &Table,
+    name: &str,
+    home: Pose2,
+    destinations: &[Destination],
+    origin: &str,
+    problems: &mut Vec<Problem>,
+) -> Option<Scenario> {
+    let mut first = None;
     for (i, d) in destinations.iter().enumerate() {
-        match world_scenario(&world, &file.name, home, d, &origin) {
-            Ok(scenario) => scenarios.push(scenario),
+        match world_scenario(world, name, home, d, origin) {
+            Ok(scenario) => {
+                first.get_or_insert(scenario);
+            }
             Err(e) => {
                 for mut p in e.problems {
                     p.field = venue_field(&p.field, i);
@@ -184,18 +228,7 @@ pub(super) fn parse(
             }
         }
     }
-    let Some(world) = scenarios.into_iter().next().filter(|_| problems.is_empty()) else {
-        return fail(problems);
-    };
-    Ok(Venue {
-        name: file.name,
-        description: file.description,
-        home: Home { name: file.home.name, pose: home },
-        destinations,
-        arrival_tolerance: file.arrival_tolerance,
-        world,
-        origin,
-    })
+    first
 }
 
 /// The checks on the venue's own keys.
