@@ -94,6 +94,13 @@ def test_metrics_to_dict_and_repr(test5_outcome: guidebot.Outcome) -> None:
     assert d["waypoints_visited"] == m.waypoints_visited and d["longest_stop"] == m.longest_stop >= 0.0
 
 
+def test_to_dict_has_every_metric_the_class_has(test5_outcome: guidebot.Outcome) -> None:
+    # One schema: the dict's keys are the class's properties (whose stub `test_api` checks).
+    properties = {n for n, v in vars(guidebot.Metrics).items() if type(v).__name__ == "getset_descriptor"}
+    assert set(test5_outcome.metrics.to_dict()) == properties
+    assert "min_clearance" in properties and "time_in" in properties
+
+
 def test_success_is_judged_on_the_true_position() -> None:
     # The navigator believes its wheels are 4 cm; they are 5 cm: it stops 25% past the goal.
     floor = guidebot.Scenario.from_toml('[route]\ngoal = [3.0, 0.0]\n[robot]\nwheel_radius = 0.05\n')

@@ -42,33 +42,16 @@ struct RunInfo {
     plot: Option<PathBuf>,
 }
 
-/// The JSON summary: the run, then every metric (infinite numbers are `null`, as JSON has no
-/// infinity; see the README's "Outputs").
+/// The JSON summary: the run, why it failed, then every metric as [`Metrics`] serializes
+/// it (infinite numbers are `null`, as JSON has no infinity; see the README's "Outputs").
 #[derive(Serialize)]
 struct Report<'a> {
     #[serde(flatten)]
     run: &'a RunInfo,
-    success: bool,
     /// Why the run failed (`contact`, `blocked(boxed)`, `timeout`, ...), `null` for a success.
     failure: Option<String>,
-    /// Judged on the true position.
-    reached: bool,
-    /// The navigator's own belief.
-    believed_reached: bool,
-    /// The navigator's reason for giving up, if it did.
-    blocked: Option<&'static str>,
-    waypoints_visited: usize,
-    waypoints_passed: usize,
-    time: f64,
-    path_length: f32,
-    final_error: f32,
-    estimate_error: f32,
-    min_clearance: Option<f32>,
-    collisions: u32,
-    behavior_switches: u32,
-    longest_stop: f64,
-    time_in: serde_json::Map<String, serde_json::Value>,
-    ticks: u64,
+    #[serde(flatten)]
+    metrics: &'a Metrics,
 }
 
 impl<'w> Summary<'w> {
@@ -96,30 +79,8 @@ impl<'w> Summary<'w> {
     }
 
     fn json(&self, m: &Metrics) -> serde_json::Result<String> {
-        let time_in = Behavior::ALL
-            .iter()
-            .map(|b| (b.name().to_owned(), serde_json::Value::from(m.time_in(*b))))
-            .collect();
-        serde_json::to_string(&Report {
-            run: &self.run,
-            success: m.success,
-            failure: Failure::of(m, self.run.waypoints).map(|f| f.to_string()),
-            reached: m.reached,
-            believed_reached: m.believed_reached,
-            blocked: m.blocked.map(|b| b.reason.name()),
-            waypoints_visited: m.waypoints_visited,
-            waypoints_passed: m.waypoints_passed,
-            time: m.time,
-            path_length: m.path_length,
-            final_error: m.final_error,
-            estimate_error: m.estimate_error,
-            min_clearance: m.min_clearance.is_finite().then_some(m.min_clearance),
-            collisions: m.collisions,
-            behavior_switches: m.behavior_switches,
-            longest_stop: m.longest_stop,
-            time_in,
-            ticks: m.ticks,
-        })
+        let failure = Failure::of(m, self.run.waypoints).map(|f| f.to_string());
+        serde_json::to_string(&Report { run: &self.run, failure, metrics: m })
     }
 }
 

@@ -4,7 +4,6 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use guidebot_core::Behavior;
 use guidebot_sim::{Metrics, Override, Scenario};
 use serde::Serialize;
 
@@ -127,59 +126,29 @@ impl CsvWriter {
     }
 }
 
-/// The CSV header: the run, its varied fields, then every metric.
-fn csv_header(keys: &[String]) -> String {
-    let mut columns: Vec<String> = ["run", "seed"].map(String::from).to_vec();
-    columns.extend(keys.iter().cloned());
-    columns.extend(
-        [
-            "reached",
-            "believed_reached",
-            "success",
-            "blocked",
-            "waypoints_passed",
-            "waypoints_visited",
-            "time",
-            "path_length",
-            "final_error",
-            "estimate_error",
-            "min_clearance",
-            "collisions",
-            "behavior_switches",
-            "longest_stop",
-            "ticks",
-        ]
-        .map(String::from),
-    );
-    columns.extend(Behavior::ALL.iter().map(|b| format!("time_in_{}", b.name())));
-    columns.join(",")
+/// The CSV header: the run, its varied fields, then every metric ([`Metrics::column_names`]).
+fn csv_header(keys: &[String]) -> Vec<String> {
+    let run = ["run", "seed"].map(String::from);
+    run.into_iter().chain(keys.iter().cloned()).chain(Metrics::column_names()).collect()
 }
 
 /// One run's CSV row (numbers as Rust prints them: `inf` for an unbounded clearance, the
 /// README's "Outputs" rule for CSV).
-fn csv_row(r: &RunRecord) -> String {
-    let m = &r.metrics;
-    let mut fields = vec![r.setup.index.to_string(), r.setup.seed.to_string()];
-    fields.extend(r.setup.varied.iter().map(|o| o.value.to_string()));
-    fields.extend([
-        m.reached.to_string(),
-        m.believed_reached.to_string(),
-        m.success.to_string(),
-        m.blocked.map_or("", |b| b.reason.name()).to_owned(),
-        m.waypoints_passed.to_string(),
-        m.waypoints_visited.to_string(),
-        m.time.to_string(),
-        m.path_length.to_string(),
-        m.final_error.to_string(),
-        m.estimate_error.to_string(),
-        m.min_clearance.to_string(),
-        m.collisions.to_string(),
-        m.behavior_switches.to_string(),
-        m.longest_stop.to_string(),
-        m.ticks.to_string(),
-    ]);
-    fields.extend(m.time_in.iter().map(|t| t.to_string()));
-    fields.join(",")
+fn csv_row(r: &RunRecord) -> Vec<String> {
+    let run = [r.setup.index.to_string(), r.setup.seed.to_string()];
+    let varied = r.setup.varied.iter().map(|o| o.value.to_string());
+    let metrics = r.metrics.values().map(|v| v.csv_field());
+    run.into_iter().chain(varied).chain(metrics).collect()
+}
+
+/// The CSV file's text: the header and a row per record, quoted where a field needs it.
+fn csv_text(keys: &[String], records: &[RunRecord]) -> Result<Vec<u8>, csv::Error> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record(csv_header(keys))?;
+    for r in records {
+        writer.write_record(csv_row(r))?;
+    }
+    writer.into_inner().map_err(|e| e.into_error().into())
 }
 
 impl SweepListener for CsvWriter {
@@ -191,13 +160,8 @@ impl SweepListener for CsvWriter {
     fn finished(&mut self) -> Result<(), CliError> {
         let Some(mut file) = self.file.take() else { return Ok(()) };
         self.records.sort_by_key(|r| r.setup.index);
-        let mut text = csv_header(&self.keys);
-        text.push('\n');
-        for r in &self.records {
-            text.push_str(&csv_row(r));
-            text.push('\n');
-        }
-        file.write_all(text.as_bytes())
+        let text = csv_text(&self.keys, &self.records).map_err(std::io::Error::other);
+        text.and_then(|text| file.write_all(&text))
             .and_then(|()| file.commit())
             .map_err(|e| CliError::output(&self.path, e))
     }
@@ -401,6 +365,8 @@ fn table(s: &SweepStats) -> String {
 
 #[cfg(test)]
 mod tests {
+    use guidebot_core::Behavior;
+
     use super::*;
 
     fn plan(runs: usize, varies: &[&str]) -> SweepPlan {
@@ -525,14 +491,30 @@ mod tests {
         assert!(text.contains("note: the scenario has no noise"), "{text}");
     }
 
+    /// The CSV's columns are the metrics' one schema, after the run and its varied fields;
+    /// a field that needs quoting (a varied array) is quoted.
+    #[test]
+    fn the_csv_columns_are_the_metrics_schema() {
+        let keys = ["config.alpha".to_owned()];
+        let header = csv_header(&keys);
+        assert_eq!(header[..3], ["run", "seed", "config.alpha"]);
+        assert!(header[3..].iter().cloned().eq(Metrics::column_names()));
+        let mut r = record(0, true, 5.0, 0);
+        assert_eq!(csv_row(&r).len(), header.len() - 1, "no varied field in the record");
+        r.setup.varied = vec!["config.alpha=[1, 2]".parse().expect("an override")];
+        let text = String::from_utf8(csv_text(&keys, &[r]).expect("CSV")).expect("utf-8");
+        let row = text.lines().nth(1).expect("a row");
+        assert!(row.starts_with("0,") && row.contains(",\"[1, 2]\","), "{row}");
+    }
+
     /// The README's rule for infinities: `inf` in text and CSV, `null` in JSON.
     #[test]
     fn an_infinite_clearance_is_inf_in_text_and_csv_and_null_in_json() {
         let mut open = record(0, true, 5.0, 0);
         open.metrics.min_clearance = f32::INFINITY;
         let header = csv_header(&[]);
-        let column = header.split(',').position(|c| c == "min_clearance").expect("a column");
-        assert_eq!(csv_row(&open).split(',').nth(column), Some("inf"));
+        let column = header.iter().position(|c| c == "min_clearance").expect("a column");
+        assert_eq!(csv_row(&open)[column], "inf");
         assert_eq!("inf".parse::<f32>(), Ok(f32::INFINITY), "and it reads back");
 
         let plan = plan(1, &[]);

@@ -5,7 +5,7 @@ use std::num::NonZeroUsize;
 
 use guidebot_core::Behavior;
 use guidebot_sim::{
-    Metrics as SimMetrics, Outcome as SimOutcome, Simulation as SimSimulation, Trace,
+    MetricValue, Metrics as SimMetrics, Outcome as SimOutcome, Simulation as SimSimulation, Trace,
 };
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -134,26 +134,20 @@ impl Metrics {
         self.inner.ticks
     }
 
-    /// Every metric as a plain dict.
+    /// Every metric as a plain dict: the names of the Rust crate's `Metrics::COLUMNS`, then
+    /// `time_in` (infinite numbers stay `float('inf')`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let m = &self.inner;
         let d = PyDict::new(py);
-        d.set_item("success", m.success)?;
-        d.set_item("reached", m.reached)?;
-        d.set_item("believed_reached", m.believed_reached)?;
-        d.set_item("blocked", self.blocked())?;
-        d.set_item("waypoints_passed", m.waypoints_passed)?;
-        d.set_item("waypoints_visited", m.waypoints_visited)?;
-        d.set_item("time", m.time)?;
-        d.set_item("path_length", m.path_length)?;
-        d.set_item("final_error", m.final_error)?;
-        d.set_item("estimate_error", m.estimate_error)?;
-        d.set_item("min_clearance", m.min_clearance)?;
-        d.set_item("collisions", m.collisions)?;
-        d.set_item("behavior_switches", m.behavior_switches)?;
-        d.set_item("longest_stop", m.longest_stop)?;
+        for (name, read) in SimMetrics::COLUMNS {
+            match read(&self.inner) {
+                MetricValue::Bool(b) => d.set_item(name, b)?,
+                MetricValue::Count(n) => d.set_item(name, n)?,
+                MetricValue::F32(x) => d.set_item(name, f64::from(x))?,
+                MetricValue::F64(x) => d.set_item(name, x)?,
+                MetricValue::Name(text) => d.set_item(name, text)?,
+            }
+        }
         d.set_item("time_in", self.time_in(py)?)?;
-        d.set_item("ticks", m.ticks)?;
         Ok(d)
     }
 
