@@ -49,6 +49,7 @@ pub mod simulation;
 pub mod stats;
 pub mod suite;
 mod surroundings;
+mod tally;
 pub mod trace;
 pub mod world;
 

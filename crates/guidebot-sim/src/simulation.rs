@@ -6,12 +6,8 @@
 //! its body at its contact point with a traction-limited force. The first robot is the one a
 //! run reports: its trace, its metrics.
 
-use guidebot_core::{
-    Behavior, Blockage, Command, ConfigError, Navigator, Pose2, SensorFrame, WheelSpeeds,
-};
-use rapier2d::parry::bounding_volume::BoundingVolume;
-use rapier2d::parry::query;
-use rapier2d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, Vector};
+use guidebot_core::{Blockage, Command, ConfigError, Navigator, Pose2, SensorFrame, WheelSpeeds};
+use rapier2d::prelude::{ColliderBuilder, PhysicsWorld, Pose, Vector};
 
 use crate::avoidance::Avoidance;
 use crate::chassis::Chassis;
@@ -25,13 +21,12 @@ use crate::raycast::{RayIndex, Shape};
 use crate::robot::Robot;
 use crate::scenario::Scenario;
 use crate::serial::LinkTally;
+use crate::tally::Tally;
 use crate::trace::Trace;
 
 /// How long the run goes on after the navigator reaches its goal or gives up, so the robot
 /// comes to rest, s.
 const SETTLE_TIME: f32 = 0.5;
-/// Obstacles farther than this from the robot are not measured for clearance, m.
-const CLEARANCE_HORIZON: f32 = 2.0;
 
 /// The result of a run.
 #[derive(Debug, Clone)]
@@ -61,8 +56,6 @@ pub struct Simulation {
     /// When the run's end came: the navigator finished or gave up, or the judge's goal was met.
     end_tick: Option<u64>,
     done: bool,
-    touching: Vec<ColliderHandle>,
-    contacts: Vec<ColliderHandle>,
     /// Scratch for the robots' poses each tick (kept to spare an allocation a tick).
     poses: Vec<Pose>,
     /// Scratch for where each kinematic robot goes this tick, from where it is.
@@ -78,31 +71,6 @@ pub struct Simulation {
     judge: Judge,
     /// What drives the first robot's wheels instead of its controller, if anything.
     excitation: Option<ExcitationSignal>,
-}
-
-/// Running totals behind [`Metrics`].
-#[derive(Debug, Clone)]
-struct Tally {
-    path_length: f32,
-    min_clearance: f32,
-    collisions: u32,
-    time_in: [f64; Behavior::ALL.len()],
-    last_position: Vector,
-    waypoints_passed: usize,
-}
-
-impl Tally {
-    /// Nothing yet, the robot at `start`.
-    fn new(start: Vector) -> Self {
-        Self {
-            path_length: 0.0,
-            min_clearance: f32::INFINITY,
-            collisions: 0,
-            time_in: [0.0; Behavior::ALL.len()],
-            last_position: start,
-            waypoints_passed: 0,
-        }
-    }
 }
 
 impl Simulation {
@@ -169,8 +137,6 @@ impl Simulation {
             blockage: None,
             end_tick: None,
             done: false,
-            touching: Vec::new(),
-            contacts: Vec::new(),
             poses: Vec::new(),
             paths: Vec::new(),
             avoidance,
@@ -481,7 +447,7 @@ impl Simulation {
             }
             self.crowd.place(&mut self.world, k as f32 / substeps as f32);
             self.world.step();
-            self.count_contacts();
+            self.tally.count_contacts(&self.world, self.robots[0].collider);
         }
         self.paths = paths;
         // A kinematic robot in contact stops for good, as IR-SIM's `stop` collision mode has it.
@@ -498,52 +464,15 @@ impl Simulation {
                 }
             }
         }
-        let position = self.world.bodies[self.robots[0].body].translation();
-        let moved = (position - self.tally.last_position).length();
-        self.tally.path_length += moved;
-        self.tally.last_position = position;
-        self.tally.min_clearance = self.tally.min_clearance.min(self.clearance());
+        let robot = &self.robots[0];
+        let pose = *self.world.bodies[robot.body].position();
+        let moved = self.tally.moved_to(pose.translation);
+        self.tally.measure_clearance(&self.world, pose, &self.chassis.footprint, robot.collider);
+        let position = pose.translation;
         self.tick += 1;
         if self.end_tick.is_none() {
             self.judge.observe(self.tick, [position.x, position.y], moved, dt);
         }
-    }
-
-    /// Counts contacts of the first robot that began this substep.
-    fn count_contacts(&mut self) {
-        let robot = self.robots[0].collider;
-        self.contacts.clear();
-        self.contacts.extend(
-            self.world
-                .narrow_phase
-                .contact_pairs_with(robot)
-                .filter(|pair| pair.has_any_active_contact())
-                .map(|pair| if pair.collider1 == robot { pair.collider2 } else { pair.collider1 }),
-        );
-        let new = self.contacts.iter().filter(|c| !self.touching.contains(c)).count();
-        self.tally.collisions += new as u32;
-        std::mem::swap(&mut self.touching, &mut self.contacts);
-    }
-
-    /// The gap between the first robot's footprint and the nearest collider, m, where it could
-    /// lower the run's minimum (infinite otherwise): only colliders nearer than the minimum
-    /// so far are measured, so a run far from everything measures almost nothing.
-    fn clearance(&self) -> f32 {
-        let robot = &self.robots[0];
-        let pose = *self.world.bodies[robot.body].position();
-        let footprint = self.chassis.footprint.as_ref();
-        let reach = self.tally.min_clearance.min(CLEARANCE_HORIZON);
-        let aabb = footprint.compute_aabb(&pose).loosened(reach);
-        self.world
-            .query_pipeline()
-            .intersect_aabb_conservative(aabb)
-            .filter(|(handle, _)| *handle != robot.collider)
-            .filter_map(|(_, collider)| {
-                query::distance(&pose, footprint, collider.position(), collider.shape())
-                    .ok()
-                    .map(|d| d.distance)
-            })
-            .fold(f32::INFINITY, f32::min)
     }
 }
 
