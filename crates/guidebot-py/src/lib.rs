@@ -9,6 +9,7 @@
 mod config;
 mod convert;
 mod error;
+mod metrics;
 mod navigator;
 mod scenario;
 mod simulation;
@@ -30,11 +31,13 @@ mod _guidebot {
     #[pymodule_export]
     use crate::error::{_panic_for_tests, ConfigError, InternalError, Problem, ScenarioError};
     #[pymodule_export]
+    use crate::metrics::Metrics;
+    #[pymodule_export]
     use crate::navigator::{_time_rust_navigator, Command, Navigator, SensorFrame};
     #[pymodule_export]
     use crate::scenario::{_scenario_from_source, Scenario};
     #[pymodule_export]
-    use crate::simulation::{_time_rust_run, Metrics, Simulation, run_many};
+    use crate::simulation::{_time_rust_run, Simulation, run_many};
     #[pymodule_export]
     use crate::suite::{generate, run_suite};
     #[pymodule_export]
