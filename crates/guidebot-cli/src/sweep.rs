@@ -497,8 +497,14 @@ mod tests {
     fn the_csv_columns_are_the_metrics_schema() {
         let keys = ["config.alpha".to_owned()];
         let header = csv_header(&keys);
-        assert_eq!(header[..3], ["run", "seed", "config.alpha"]);
-        assert!(header[3..].iter().cloned().eq(Metrics::column_names()));
+        // The column order is a file format users' scripts read: spelt out here.
+        let expected = "run,seed,config.alpha,reached,believed_reached,success,blocked,\
+            waypoints_passed,waypoints_visited,time,path_length,final_error,estimate_error,\
+            min_clearance,collisions,behavior_switches,longest_stop,ticks,time_in_go-to-goal,\
+            time_in_blended,time_in_avoid-obstacles,time_in_follow-wall-left,\
+            time_in_follow-wall-right,time_in_unsafe,time_in_double-unsafe,time_in_escape,\
+            time_in_at-goal,time_in_blocked";
+        assert_eq!(header.join(","), expected);
         let mut r = record(0, true, 5.0, 0);
         assert_eq!(csv_row(&r).len(), header.len() - 1, "no varied field in the record");
         r.setup.varied = vec!["config.alpha=[1, 2]".parse().expect("an override")];

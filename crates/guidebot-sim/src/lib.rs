@@ -61,7 +61,7 @@ pub use fixes::{FixTally, Fixes, Marker, Positioning};
 pub use instruments::Lidar;
 pub use judge::{Failure, Success};
 pub use kinematic::{Kinematic, Model, Wander};
-pub use metrics::{Metrics, Value as MetricValue};
+pub use metrics::{MetricValue, Metrics};
 pub use rvo::{Rvo, RvoMode};
 pub use scenario::{ExtraRobot, Override, Problem, Scenario, ScenarioError, StartPose};
 pub use serial::{LinkTally, SerialLink};

@@ -55,7 +55,7 @@ pub struct Metrics {
 /// One metric's value, as a record holds it: each number keeps its own type, so it prints as
 /// it always has (`f32` metrics with `f32`'s shortest digits).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Value {
+pub enum MetricValue {
     /// A yes or no.
     Bool(bool),
     /// A count.
@@ -68,57 +68,57 @@ pub enum Value {
     Name(Option<&'static str>),
 }
 
-impl Value {
+impl MetricValue {
     /// The value as a CSV field: Rust's printing of it (`inf` for an unbounded number, the
     /// README's "Outputs" rule for CSV), an empty field for no name.
     pub fn csv_field(&self) -> String {
         match self {
-            Value::Bool(b) => b.to_string(),
-            Value::Count(n) => n.to_string(),
-            Value::F32(x) => x.to_string(),
-            Value::F64(x) => x.to_string(),
-            Value::Name(name) => name.unwrap_or_default().to_owned(),
+            MetricValue::Bool(b) => b.to_string(),
+            MetricValue::Count(n) => n.to_string(),
+            MetricValue::F32(x) => x.to_string(),
+            MetricValue::F64(x) => x.to_string(),
+            MetricValue::Name(name) => name.unwrap_or_default().to_owned(),
         }
     }
 }
 
-impl Serialize for Value {
+impl Serialize for MetricValue {
     /// A non-finite number as `null` (JSON has no infinity), a missing name as `null`.
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         match *self {
-            Value::Bool(b) => serializer.serialize_bool(b),
-            Value::Count(n) => serializer.serialize_u64(n),
-            Value::F32(x) if x.is_finite() => serializer.serialize_f32(x),
-            Value::F64(x) if x.is_finite() => serializer.serialize_f64(x),
-            Value::F32(_) | Value::F64(_) => serializer.serialize_none(),
-            Value::Name(Some(name)) => serializer.serialize_str(name),
-            Value::Name(None) => serializer.serialize_none(),
+            MetricValue::Bool(b) => serializer.serialize_bool(b),
+            MetricValue::Count(n) => serializer.serialize_u64(n),
+            MetricValue::F32(x) if x.is_finite() => serializer.serialize_f32(x),
+            MetricValue::F64(x) if x.is_finite() => serializer.serialize_f64(x),
+            MetricValue::F32(_) | MetricValue::F64(_) => serializer.serialize_none(),
+            MetricValue::Name(Some(name)) => serializer.serialize_str(name),
+            MetricValue::Name(None) => serializer.serialize_none(),
         }
     }
 }
 
 /// A metric's column: its name and how to read it.
-type Column = (&'static str, fn(&Metrics) -> Value);
+type Column = (&'static str, fn(&Metrics) -> MetricValue);
 
 impl Metrics {
     /// Every metric but the time in each behavior, by name, in the order records list them
     /// (the times in each behavior follow, as [`time_in_columns`](Self::time_in_columns)).
     pub const COLUMNS: [Column; 15] = [
-        ("reached", |m| Value::Bool(m.reached)),
-        ("believed_reached", |m| Value::Bool(m.believed_reached)),
-        ("success", |m| Value::Bool(m.success)),
-        ("blocked", |m| Value::Name(m.blocked.map(|b| b.reason.name()))),
-        ("waypoints_passed", |m| Value::Count(m.waypoints_passed as u64)),
-        ("waypoints_visited", |m| Value::Count(m.waypoints_visited as u64)),
-        ("time", |m| Value::F64(m.time)),
-        ("path_length", |m| Value::F32(m.path_length)),
-        ("final_error", |m| Value::F32(m.final_error)),
-        ("estimate_error", |m| Value::F32(m.estimate_error)),
-        ("min_clearance", |m| Value::F32(m.min_clearance)),
-        ("collisions", |m| Value::Count(u64::from(m.collisions))),
-        ("behavior_switches", |m| Value::Count(u64::from(m.behavior_switches))),
-        ("longest_stop", |m| Value::F64(m.longest_stop)),
-        ("ticks", |m| Value::Count(m.ticks)),
+        ("reached", |m| MetricValue::Bool(m.reached)),
+        ("believed_reached", |m| MetricValue::Bool(m.believed_reached)),
+        ("success", |m| MetricValue::Bool(m.success)),
+        ("blocked", |m| MetricValue::Name(m.blocked.map(|b| b.reason.name()))),
+        ("waypoints_passed", |m| MetricValue::Count(m.waypoints_passed as u64)),
+        ("waypoints_visited", |m| MetricValue::Count(m.waypoints_visited as u64)),
+        ("time", |m| MetricValue::F64(m.time)),
+        ("path_length", |m| MetricValue::F32(m.path_length)),
+        ("final_error", |m| MetricValue::F32(m.final_error)),
+        ("estimate_error", |m| MetricValue::F32(m.estimate_error)),
+        ("min_clearance", |m| MetricValue::F32(m.min_clearance)),
+        ("collisions", |m| MetricValue::Count(u64::from(m.collisions))),
+        ("behavior_switches", |m| MetricValue::Count(u64::from(m.behavior_switches))),
+        ("longest_stop", |m| MetricValue::F64(m.longest_stop)),
+        ("ticks", |m| MetricValue::Count(m.ticks)),
     ];
 
     /// Time spent in one behavior, s.
@@ -138,8 +138,8 @@ impl Metrics {
     }
 
     /// Every value of a flat record, in [`column_names`](Self::column_names)' order.
-    pub fn values(&self) -> impl Iterator<Item = Value> + '_ {
-        let times = self.time_in.iter().map(|t| Value::F64(*t));
+    pub fn values(&self) -> impl Iterator<Item = MetricValue> + '_ {
+        let times = Behavior::ALL.into_iter().map(|b| MetricValue::F64(self.time_in(b)));
         Self::COLUMNS.iter().map(move |(_, read)| read(self)).chain(times)
     }
 }
@@ -153,7 +153,7 @@ impl Serialize for Metrics {
             fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
                 let mut map = serializer.serialize_map(Some(Behavior::ALL.len()))?;
                 for b in Behavior::ALL {
-                    map.serialize_entry(b.name(), &Value::F64(self.0.time_in(b)))?;
+                    map.serialize_entry(b.name(), &MetricValue::F64(self.0.time_in(b)))?;
                 }
                 map.end()
             }
@@ -187,53 +187,42 @@ mod tests {
             collisions: 1,
             behavior_switches: 7,
             longest_stop: 0.5,
-            time_in: [0.25; Behavior::ALL.len()],
+            // A distinct time per behavior, so a value under another's name shows.
+            time_in: core::array::from_fn(|i| 0.25 * (i + 1) as f64),
             ticks: 1250,
         }
     }
 
+    /// The names of `Metrics`' fields but `time_in`, from a pattern that names every field: a
+    /// field added to the struct fails to compile here until it is named.
+    macro_rules! scalar_fields {
+        ($($field:ident),* $(,)?) => {{
+            let Metrics { $($field: _,)* time_in: _ } = metrics();
+            [$(stringify!($field)),*]
+        }};
+    }
+
     #[test]
     fn every_field_has_its_column() {
-        // No `..`: a field added to `Metrics` fails to compile here until it is named, and
-        // then this test until `COLUMNS` has it.
-        let Metrics {
-            success: _,
-            reached: _,
-            believed_reached: _,
-            blocked: _,
-            waypoints_passed: _,
-            waypoints_visited: _,
-            time: _,
-            path_length: _,
-            final_error: _,
-            estimate_error: _,
-            min_clearance: _,
-            collisions: _,
-            behavior_switches: _,
-            longest_stop: _,
-            time_in: _,
-            ticks: _,
-        } = metrics();
-        let fields = [
-            "success",
-            "reached",
-            "believed_reached",
-            "blocked",
-            "waypoints_passed",
-            "waypoints_visited",
-            "time",
-            "path_length",
-            "final_error",
-            "estimate_error",
-            "min_clearance",
-            "collisions",
-            "behavior_switches",
-            "longest_stop",
-            "ticks",
-        ];
+        let mut fields = scalar_fields!(
+            success,
+            reached,
+            believed_reached,
+            blocked,
+            waypoints_passed,
+            waypoints_visited,
+            time,
+            path_length,
+            final_error,
+            estimate_error,
+            min_clearance,
+            collisions,
+            behavior_switches,
+            longest_stop,
+            ticks,
+        );
         let mut columns: Vec<&str> = Metrics::COLUMNS.iter().map(|(name, _)| *name).collect();
         columns.sort_unstable();
-        let mut fields = fields.to_vec();
         fields.sort_unstable();
         assert_eq!(columns, fields);
     }
@@ -242,12 +231,15 @@ mod tests {
     fn a_flat_record_has_a_value_per_column() {
         let m = metrics();
         let names: Vec<String> = Metrics::column_names().collect();
-        let values: Vec<Value> = m.values().collect();
+        let values: Vec<MetricValue> = m.values().collect();
         assert_eq!(names.len(), values.len());
         assert_eq!(names.len(), Metrics::COLUMNS.len() + Behavior::ALL.len());
         let field = |name: &str| values[names.iter().position(|n| n == name).expect(name)];
-        assert_eq!(field("path_length"), Value::F32(3.25));
-        assert_eq!(field("time_in_unsafe").csv_field(), "0.25");
+        assert_eq!(field("path_length"), MetricValue::F32(3.25));
+        for b in Behavior::ALL {
+            let time = field(&format!("time_in_{}", b.name()));
+            assert_eq!(time, MetricValue::F64(m.time_in(b)), "{}", b.name());
+        }
         assert_eq!(field("min_clearance").csv_field(), "inf");
         assert_eq!(field("blocked").csv_field(), "");
     }
@@ -265,7 +257,9 @@ mod tests {
         assert_eq!(json["min_clearance"], serde_json::Value::Null, "JSON has no infinity");
         assert_eq!(json["blocked"], serde_json::Value::Null);
         assert_eq!(json["path_length"], 3.25);
-        assert_eq!(json["time_in"]["go-to-goal"], 0.25);
+        for b in Behavior::ALL {
+            assert_eq!(json["time_in"][b.name()], metrics().time_in(b), "{}", b.name());
+        }
         assert_eq!(json["time_in"].as_object().map(|t| t.len()), Some(Behavior::ALL.len()));
     }
 }

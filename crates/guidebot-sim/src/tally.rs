@@ -22,9 +22,11 @@ pub(crate) struct Tally {
     pub(crate) time_in: [f64; Behavior::ALL.len()],
     /// Waypoints the navigator believes it passed.
     pub(crate) waypoints_passed: usize,
+    /// Where the robot was at the last [`moved_to`](Self::moved_to).
     last_position: Vector,
-    /// The colliders touching the robot after the last substep, and scratch for this one's.
+    /// The colliders touching the robot after the last substep.
     touching: Vec<ColliderHandle>,
+    /// Scratch for this substep's, swapped into `touching` once counted.
     contacts: Vec<ColliderHandle>,
 }
 

@@ -122,7 +122,7 @@ pub(super) fn parse(
         Err(p) => return fail(vec![p]),
     };
     check_own(&file, &mut problems);
-    let destinations = destinations(&file, read_image, &mut problems);
+    let destinations = read_destinations(&file, read_image, &mut problems);
     if !problems.is_empty() {
         return fail(problems);
     }
@@ -172,7 +172,7 @@ fn take_world(doc: &mut Table) -> (Table, Vec<Problem>) {
 }
 
 /// The venue's destinations with their images read; an image that cannot be read is a problem.
-fn destinations(
+fn read_destinations(
     file: &VenueFile,
     read_image: &dyn Fn(&str) -> Result<Image, String>,
     problems: &mut Vec<Problem>,

@@ -2,10 +2,28 @@
 //! `[robot]` and `[config]` tables merged over their preset, then the checks, every problem
 //! located in the text.
 
+use std::path::Path;
+
+use guidebot_core::{Config, Pose2};
 use serde::{Deserialize, de::DeserializeOwned};
 use toml::{Table, Value};
 
-use super::*;
+#[cfg(feature = "irsim")]
+use super::irsim;
+use super::{
+    ExtraRobot, PRESETS, Problem, Scenario, ScenarioError, Source, StartPose, document, error,
+    limits, validate,
+};
+use crate::body::Body;
+use crate::controller::Dash;
+use crate::excitation::Excitation;
+use crate::faults::Faults;
+use crate::fixes::Fixes;
+use crate::instruments::Lidar;
+use crate::judge::Success;
+use crate::kinematic::Kinematic;
+use crate::serial::SerialLink;
+use crate::world::{Hall, Obstacle, Person, Point};
 
 /// The file's layout, before presets are applied.
 #[derive(Debug, Deserialize)]

@@ -124,7 +124,7 @@ impl Row {
         ]
         .map(String::from)
         .to_vec();
-        columns.extend(Behavior::ALL.iter().map(|b| format!("time_in_{}", b.name())));
+        columns.extend(Metrics::time_in_columns());
         columns.extend(["barn_score".to_owned(), "barn_score_robot".to_owned()]);
         columns.join(",")
     }
@@ -238,5 +238,111 @@ fn family_stats(family: &str, rows: Vec<&Row>) -> FamilyStats {
         final_error_p95: percentile(&errors, 95.0),
         barn_score: mean_of(rows.iter().filter_map(|r| r.barn_score).collect()),
         barn_score_robot: mean_of(rows.iter().filter_map(|r| r.barn_score_robot).collect()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::barn::Barn;
+
+    fn row(family: &str, success: bool, time: f64, final_error: f32) -> Row {
+        Row {
+            name: format!("{family}-1"),
+            family: family.to_owned(),
+            success,
+            failure: (!success).then(|| "timeout".to_owned()),
+            collisions: 0,
+            blocked: None,
+            reached: success,
+            believed_reached: success,
+            time,
+            path_length: 12.0,
+            reference_length: Some(10.0),
+            final_error,
+            longest_stop: 0.0,
+            behavior_switches: 3,
+            waypoints: 0,
+            waypoints_visited: 0,
+            time_in: [0.0; Behavior::ALL.len()],
+            barn_score: None,
+            barn_score_robot: None,
+        }
+    }
+
+    #[test]
+    fn families_are_summed_up_in_order_of_appearance() {
+        let mut rows = vec![
+            row("doorway", true, 30.0, 0.1),
+            row("u-trap", false, 90.0, 3.0),
+            row("doorway", true, 40.0, 0.2),
+            row("doorway", false, 99.0, 5.0),
+        ];
+        rows[3].collisions = 2;
+        rows[3].failure = Some("contact".into());
+        let stats = families(&rows);
+        assert_eq!(
+            stats.iter().map(|s| s.family.as_str()).collect::<Vec<_>>(),
+            ["doorway", "u-trap"]
+        );
+        let d = &stats[0];
+        assert_eq!((d.worlds, d.successes, d.contacts, d.timeouts), (3, 2, 1, 0));
+        assert!((d.success_rate - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!((d.time_mean, d.time_median), (Some(35.0), Some(35.0)));
+        assert_eq!(d.path_ratio_mean, Some(1.2));
+        assert_eq!(d.final_error_median.map(|e| (e * 1e3).round()), Some(200.0));
+        assert_eq!(d.final_error_p95, Some(5.0));
+        assert_eq!((d.barn_score, stats[1].time_mean, stats[1].timeouts), (None, None, 1));
+    }
+
+    #[test]
+    fn a_row_holds_the_run_and_its_csv_matches_the_header() {
+        let s = Scenario::builtin("paper-sim").expect("builtin");
+        let metrics = crate::Simulation::new(&s).expect("valid").without_trace().run().metrics;
+        let r = Row::new("paper-sim", &s, &metrics);
+        assert_eq!((r.success, r.waypoints, r.reference_length), (metrics.success, 1, None));
+        assert_eq!(r.failure.is_none(), metrics.success);
+        assert_eq!(Row::csv_header().split(',').count(), r.csv().split(',').count());
+        let odd = Row { name: "hall, \"big\"".into(), ..r.clone() };
+        assert!(odd.csv().starts_with("\"hall, \"\"big\"\"\",paper-sim,"), "{}", odd.csv());
+        let json = serde_json::to_value(&r).expect("JSON");
+        assert_eq!(json["time_in"]["at-goal"], metrics.time_in(Behavior::AtGoal));
+        assert_eq!(json["barn_score"], serde_json::Value::Null);
+    }
+
+    #[test]
+    fn barn_rows_carry_both_scores() {
+        let world = Barn::embedded().expect("embedded").worlds()[7].clone();
+        let s = world.scenario().expect("valid");
+        let success = Metrics { success: true, time: 30.0, ..fake_metrics() };
+        let r = Row::new(BARN, &s, &success);
+        // 30 s lies between 2 and 8 times BARN's t_opt; under twice the robot's.
+        let t_opt = f64::from(world.reference_length) / 2.0;
+        assert_eq!(r.barn_score, Some(t_opt / 30.0));
+        assert_eq!(r.barn_score_robot, Some(0.5));
+        let failed = Row::new(BARN, &s, &Metrics { success: false, ..success });
+        assert_eq!((failed.barn_score, failed.barn_score_robot), (Some(0.0), Some(0.0)));
+        assert_eq!(Row::new("other", &s, &success).barn_score, None);
+    }
+
+    fn fake_metrics() -> Metrics {
+        Metrics {
+            success: false,
+            reached: false,
+            believed_reached: false,
+            blocked: None,
+            waypoints_passed: 0,
+            waypoints_visited: 0,
+            time: 0.0,
+            path_length: 0.0,
+            final_error: 0.0,
+            estimate_error: 0.0,
+            min_clearance: f32::INFINITY,
+            collisions: 0,
+            behavior_switches: 0,
+            longest_stop: 0.0,
+            time_in: [0.0; Behavior::ALL.len()],
+            ticks: 0,
+        }
     }
 }

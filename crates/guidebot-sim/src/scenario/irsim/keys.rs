@@ -3,6 +3,7 @@
 
 use serde_yaml_ng::Value;
 
+use super::Refusal;
 use super::yaml::list;
 
 /// What guidebot does with a key of an IR-SIM world.
@@ -84,9 +85,6 @@ fn key_of(part: &str, key: &str) -> Option<Key> {
     })
 }
 
-/// A key that refuses the world: its field and why.
-type Problem = (String, String);
-
 /// The first key of the world that guidebot would have to drop or change silently, with its
 /// field: a feature it does not have or a key it does not know (the values are checked where
 /// they are read). The keys read past on the way are added to `warnings` with what they are
@@ -94,19 +92,20 @@ type Problem = (String, String);
 pub(super) fn refused(
     value: &Value,
     warnings: &mut Vec<(String, &'static str)>,
-) -> Option<Problem> {
+) -> Option<Refusal> {
     Walk { warnings }.world(value).err()
 }
 
 /// A walk over a world's keys in the order IR-SIM's parts nest, collecting warnings.
 struct Walk<'a> {
+    /// The keys read past, with what each is told.
     warnings: &'a mut Vec<(String, &'static str)>,
 }
 
 impl Walk<'_> {
     /// The top level, the `world` section, then each robot and obstacle with its parts; two
     /// objects of one name are refused too, as IR-SIM refuses them.
-    fn world(&mut self, value: &Value) -> Result<(), Problem> {
+    fn world(&mut self, value: &Value) -> Result<(), Refusal> {
         self.keys("top", value, "")?;
         if let Some(world) = value.get("world") {
             self.keys("world", world, "world")?;
@@ -129,7 +128,7 @@ impl Walk<'_> {
     }
 
     /// An object's shape, kinematics, placement, behaviour and sensors.
-    fn parts(&mut self, entry: &Value, at: &str) -> Result<(), Problem> {
+    fn parts(&mut self, entry: &Value, at: &str) -> Result<(), Refusal> {
         for shape in entry.get("shape").into_iter().flat_map(list) {
             self.keys("shape", shape, &format!("{at}.shape"))?;
         }
@@ -148,7 +147,7 @@ impl Walk<'_> {
     }
 
     /// Every key of a mapping against its part's table.
-    fn keys(&mut self, part: &str, v: &Value, at: &str) -> Result<(), Problem> {
+    fn keys(&mut self, part: &str, v: &Value, at: &str) -> Result<(), Refusal> {
         for (key, value) in v.as_mapping().into_iter().flatten() {
             let name = key.as_str().map_or_else(|| format!("{key:?}"), str::to_owned);
             let field = if at.is_empty() { name.clone() } else { format!("{at}.{name}") };
@@ -173,12 +172,12 @@ impl Walk<'_> {
     }
 }
 
-/// What a key guidebot does not know is told.
+/// The refusal of a key guidebot does not read.
 const UNREAD: &str = "is not supported (guidebot does not read it)";
 
 /// A behaviour's keys (`at` is its field): those of the behaviour it names, `dash`'s or
 /// `rvo`'s (the translation names any other).
-fn behavior_keys(b: &Value, at: &str) -> Result<(), Problem> {
+fn behavior_keys(b: &Value, at: &str) -> Result<(), Refusal> {
     let name = b.get("name").and_then(Value::as_str);
     for (key, value) in b.as_mapping().into_iter().flatten() {
         let key = key.as_str().unwrap_or_default();

@@ -417,6 +417,7 @@ fn refuse_robot_parts(
 
 /// How an object was given to move, for choosing its [`Drive`].
 struct Motion<'a> {
+    /// Whether the object is a robot (an obstacle is never driven by wheels).
     robot: bool,
     /// IR-SIM's kinematics name, if it has one.
     kinematics: Option<&'a str>,
@@ -424,6 +425,7 @@ struct Motion<'a> {
     dims: usize,
     /// Its `vel_max` and `vel_min` as given (or their defaults), `None` if it stands still.
     vel: Option<(&'a [f32], &'a [f32])>,
+    /// Its `rvo` and `wander`, if it steers by them.
     steering: Steering,
     /// The steering angle its state starts with (an ackermann car's fourth component).
     starting_steer: Option<f32>,
